@@ -1,0 +1,102 @@
+//! Headless subcommands. Errors are one line on stderr with a non-zero exit code.
+
+mod render_cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Exit code for bad input: unreadable file, malformed argument, unwritable path.
+pub const EXIT_BAD_INPUT: u8 = 2;
+
+/// An error that knows its exit code.
+#[derive(Debug)]
+pub struct CliError {
+    /// Process exit code.
+    pub code: u8,
+    /// One-line message.
+    pub message: String,
+}
+
+impl CliError {
+    /// Bad input (exit 2).
+    pub fn bad_input(message: impl Into<String>) -> Self {
+        Self {
+            code: EXIT_BAD_INPUT,
+            message: message.into(),
+        }
+    }
+}
+
+/// ballboy command line.
+#[derive(Debug, Parser)]
+#[command(
+    name = "ballboy",
+    version,
+    about = "A webcam and an EV3 robot as a tennis ball boy"
+)]
+pub struct Cli {
+    /// Subcommand; none opens the desktop app on the bundled demo court.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render a synthetic court scene and its ground truth.
+    Render(render_cmd::RenderArgs),
+}
+
+/// Run a parsed subcommand.
+pub fn run(cmd: Command) -> Result<(), CliError> {
+    match cmd {
+        Command::Render(a) => render_cmd::run(&a),
+    }
+}
+
+/// Parse and run, turning every failure into a one-line message and an exit code.
+pub fn main_with_args<I, T>(args: I, gui: impl FnOnce() -> Result<(), CliError>) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                print!("{e}");
+                return ExitCode::SUCCESS;
+            }
+            let msg = e.to_string();
+            let first = msg
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("bad arguments");
+            eprintln!("{}", first.trim());
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    let result = match cli.command {
+        Some(cmd) => run(cmd),
+        None => gui(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", e.message);
+            ExitCode::from(e.code)
+        }
+    }
+}
+
+/// Parse `"x,y"` (or more comma-separated numbers) into floats.
+pub fn parse_floats(s: &str, n: usize, what: &str) -> Result<Vec<f64>, CliError> {
+    let v: Result<Vec<f64>, _> = s.split(',').map(|t| t.trim().parse::<f64>()).collect();
+    match v {
+        Ok(v) if v.len() == n && v.iter().all(|x| x.is_finite()) => Ok(v),
+        _ => Err(CliError::bad_input(format!(
+            "{what}: expected {n} comma-separated numbers, got {s:?}"
+        ))),
+    }
+}
