@@ -21,3 +21,4 @@ pub mod camera;
 pub mod cli;
 pub mod court;
 pub mod sim;
+pub mod planning;

@@ -1,5 +1,6 @@
 //! Headless subcommands. Errors are one line on stderr with a non-zero exit code.
 
+mod plan_cmd;
 mod render_cmd;
 
 use clap::{Parser, Subcommand};
@@ -45,12 +46,15 @@ pub struct Cli {
 pub enum Command {
     /// Render a synthetic court scene and its ground truth.
     Render(render_cmd::RenderArgs),
+    /// Plan the robot's path to the ball(s) around the players.
+    Plan(plan_cmd::PlanArgs),
 }
 
 /// Run a parsed subcommand.
 pub fn run(cmd: Command) -> Result<(), CliError> {
     match cmd {
         Command::Render(a) => render_cmd::run(&a),
+        Command::Plan(a) => plan_cmd::run(&a),
     }
 }
 
