@@ -17,8 +17,10 @@
 //! The core modules (`court`, `camera`, `sim`, …) know nothing of egui, serial ports, threads or
 //! clocks; the `gui` feature adds the desktop app and the device edges.
 
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod camera;
 pub mod cli;
 pub mod court;
-pub mod sim;
 pub mod planning;
+pub mod sim;

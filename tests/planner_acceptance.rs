@@ -26,20 +26,42 @@ fn paper_scene_seeds_1_to_20() {
     let p = paper_problem();
     let (mut ga, mut out, mut imp) = (Vec::new(), Vec::new(), Vec::new());
     for seed in 1..=20 {
-        let r = plan(&p, &GaConfig { seed, ..GaConfig::default() }).unwrap();
+        let r = plan(
+            &p,
+            &GaConfig {
+                seed,
+                ..GaConfig::default()
+            },
+        )
+        .unwrap();
         assert!(check_path(&r.path_m, &p.discs()).ok(), "seed {seed} safe");
-        assert!(r.min_clearance_m >= 2.0 - 1e-6, "seed {seed} clearance {}", r.min_clearance_m);
-        assert!((r.optimal_length_m - 11.80).abs() < 0.01, "optimum {}", r.optimal_length_m);
+        assert!(
+            r.min_clearance_m >= 2.0 - 1e-6,
+            "seed {seed} clearance {}",
+            r.min_clearance_m
+        );
+        assert!(
+            (r.optimal_length_m - 11.80).abs() < 0.01,
+            "optimum {}",
+            r.optimal_length_m
+        );
         ga.push(r.ga_length_m);
         out.push(r.length_m);
         let i = plan(&p, &GaConfig::improved(seed)).unwrap();
-        assert!(check_path(&i.path_m, &p.discs()).ok(), "improved seed {seed} safe");
+        assert!(
+            check_path(&i.path_m, &p.discs()).ok(),
+            "improved seed {seed} safe"
+        );
         imp.push(i.ratio);
     }
     let (mg, mo, mi) = (median(&mut ga), median(&mut out), median(&mut imp));
     eprintln!("paper scene: GA median {mg:.3} m, after smoothing {mo:.3} m, improved median ratio {mi:.4}, worst {:.4}", imp[imp.len() - 1]);
     assert!(mo <= 11.90, "paper config median {mo}");
-    assert!(imp[imp.len() - 1] <= 1.005, "improved worst ratio {}", imp[imp.len() - 1]);
+    assert!(
+        imp[imp.len() - 1] <= 1.005,
+        "improved worst ratio {}",
+        imp[imp.len() - 1]
+    );
 }
 
 fn random_problem(rng: &mut ChaCha8Rng) -> Problem {
@@ -50,9 +72,17 @@ fn random_problem(rng: &mut ChaCha8Rng) -> Problem {
         let players: Vec<CourtPoint> = (0..n)
             .map(|_| CourtPoint::new(rng.random_range(-xm..xm), rng.random_range(-ym..ym)))
             .collect();
-        let start = CourtPoint::new(rng.random_range(-1.0..3.0), 7.0 * if rng.random_bool(0.5) { 1.0 } else { -1.0 });
+        let start = CourtPoint::new(
+            rng.random_range(-1.0..3.0),
+            7.0 * if rng.random_bool(0.5) { 1.0 } else { -1.0 },
+        );
         let goal = CourtPoint::new(rng.random_range(-xm..xm), rng.random_range(-ym..ym));
-        let p = Problem { start, goal, players, radius_m: 2.0 };
+        let p = Problem {
+            start,
+            goal,
+            players,
+            radius_m: 2.0,
+        };
         if p.validate().is_ok() && goal.x.abs() > 0.1 {
             return p;
         }
@@ -68,10 +98,18 @@ fn random_scenes_500() {
     for k in 0..500u64 {
         let p = random_problem(&mut rng);
         for mode in [Mode::Paper, Mode::Improved] {
-            let cfg = GaConfig { seed: k + 1, mode, ..GaConfig::default() };
+            let cfg = GaConfig {
+                seed: k + 1,
+                mode,
+                ..GaConfig::default()
+            };
             let r = plan(&p, &cfg).unwrap_or_else(|e| panic!("scene {k}: {e}"));
             let s = check_path(&r.path_m, &p.discs());
-            assert!(s.min_margin_m >= -1e-6, "scene {k} {mode:?}: keep-out entered by {}", -s.min_margin_m);
+            assert!(
+                s.min_margin_m >= -1e-6,
+                "scene {k} {mode:?}: keep-out entered by {}",
+                -s.min_margin_m
+            );
             assert_eq!(s.net_crossings, 0, "scene {k} {mode:?}: net crossed");
             assert!(s.in_area, "scene {k}: left the area");
             match mode {

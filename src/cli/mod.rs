@@ -39,6 +39,9 @@ pub struct Cli {
     /// Subcommand; none opens the desktop app on the bundled demo court.
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// Image to open in the app instead of the demo court.
+    #[arg(global = false)]
+    pub image: Option<std::path::PathBuf>,
 }
 
 /// Subcommands.
@@ -59,7 +62,10 @@ pub fn run(cmd: Command) -> Result<(), CliError> {
 }
 
 /// Parse and run, turning every failure into a one-line message and an exit code.
-pub fn main_with_args<I, T>(args: I, gui: impl FnOnce() -> Result<(), CliError>) -> ExitCode
+pub fn main_with_args<I, T>(
+    args: I,
+    gui: impl FnOnce(Option<std::path::PathBuf>) -> Result<(), CliError>,
+) -> ExitCode
 where
     I: IntoIterator<Item = T>,
     T: Into<std::ffi::OsString> + Clone,
@@ -83,7 +89,7 @@ where
     };
     let result = match cli.command {
         Some(cmd) => run(cmd),
-        None => gui(),
+        None => gui(cli.image),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -94,7 +94,11 @@ pub fn run(a: &PlanArgs) -> Result<(), CliError> {
     let mode = match a.mode.as_str() {
         "paper" => Mode::Paper,
         "improved" => Mode::Improved,
-        m => return Err(CliError::bad_input(format!("unknown --mode {m:?} (paper, improved)"))),
+        m => {
+            return Err(CliError::bad_input(format!(
+                "unknown --mode {m:?} (paper, improved)"
+            )))
+        }
     };
     if !(1..=100_000).contains(&a.generations) {
         return Err(CliError::bad_input("--generations: 1 to 100000"));
@@ -141,7 +145,11 @@ pub fn run(a: &PlanArgs) -> Result<(), CliError> {
                 ga_length_m: t.legs.iter().map(|l| l.ga_length_m).sum(),
                 optimal_length_m: t.optimal_length_m,
                 ratio: t.length_m / t.optimal_length_m.max(1e-9),
-                min_clearance_m: t.legs.iter().map(|l| l.min_clearance_m).fold(f64::INFINITY, f64::min),
+                min_clearance_m: t
+                    .legs
+                    .iter()
+                    .map(|l| l.min_clearance_m)
+                    .fold(f64::INFINITY, f64::min),
                 generations: t.legs.iter().map(|l| l.generations).sum(),
                 repaired: t.legs.iter().any(|l| l.repaired),
                 order: Some(t.order),

@@ -40,7 +40,10 @@ enum Edge {
 }
 
 fn on_circle(d: &Disc, a: f64) -> CourtPoint {
-    CourtPoint::new(d.centre.x + d.radius_m * a.cos(), d.centre.y + d.radius_m * a.sin())
+    CourtPoint::new(
+        d.centre.x + d.radius_m * a.cos(),
+        d.centre.y + d.radius_m * a.sin(),
+    )
 }
 
 fn segment_free(a: CourtPoint, b: CourtPoint, discs: &[Disc]) -> bool {
@@ -86,7 +89,11 @@ impl Ord for Item {
 /// The shortest path from `start` to `goal` that keeps out of every disc in `discs`, keeps clear
 /// of the net posts and does not cross the net. `None` when there is none.
 pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Option<Optimum> {
-    let mut all: Vec<Disc> = discs.iter().copied().filter(|d| d.radius_m > 1e-9).collect();
+    let mut all: Vec<Disc> = discs
+        .iter()
+        .copied()
+        .filter(|d| d.radius_m > 1e-9)
+        .collect();
     all.extend(post_discs());
     if segment_free(start, goal, &all) {
         return Some(Optimum {
@@ -95,13 +102,28 @@ pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Opt
         });
     }
     let mut nodes = vec![
-        Node { p: start, disc: None, angle: 0.0 },
-        Node { p: goal, disc: None, angle: 0.0 },
+        Node {
+            p: start,
+            disc: None,
+            angle: 0.0,
+        },
+        Node {
+            p: goal,
+            disc: None,
+            angle: 0.0,
+        },
     ];
     let mut edges: Vec<Vec<(usize, f64, Edge)>> = vec![Vec::new(), Vec::new()];
-    let add_node = |nodes: &mut Vec<Node>, edges: &mut Vec<Vec<(usize, f64, Edge)>>, disc: usize, angle: f64| {
+    let add_node = |nodes: &mut Vec<Node>,
+                    edges: &mut Vec<Vec<(usize, f64, Edge)>>,
+                    disc: usize,
+                    angle: f64| {
         let a = angle.rem_euclid(TAU);
-        nodes.push(Node { p: on_circle(&all[disc], a), disc: Some(disc), angle: a });
+        nodes.push(Node {
+            p: on_circle(&all[disc], a),
+            disc: Some(disc),
+            angle: a,
+        });
         edges.push(Vec::new());
         nodes.len() - 1
     };
@@ -153,7 +175,9 @@ pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Opt
     }
     // Arcs between angularly consecutive tangent points on each circle.
     for (k, d) in all.iter().enumerate() {
-        let mut on: Vec<usize> = (0..nodes.len()).filter(|&n| nodes[n].disc == Some(k)).collect();
+        let mut on: Vec<usize> = (0..nodes.len())
+            .filter(|&n| nodes[n].disc == Some(k))
+            .collect();
         if on.len() < 2 {
             continue;
         }
@@ -163,8 +187,24 @@ pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Opt
             let sweep = (nodes[j].angle - nodes[i].angle).rem_euclid(TAU);
             if arc_free(k, nodes[i].angle, sweep, &all) {
                 let c = d.radius_m * sweep;
-                edges[i].push((j, c, Edge::Arc { disc: k, from: nodes[i].angle, sweep }));
-                edges[j].push((i, c, Edge::Arc { disc: k, from: nodes[j].angle, sweep: -sweep }));
+                edges[i].push((
+                    j,
+                    c,
+                    Edge::Arc {
+                        disc: k,
+                        from: nodes[i].angle,
+                        sweep,
+                    },
+                ));
+                edges[j].push((
+                    i,
+                    c,
+                    Edge::Arc {
+                        disc: k,
+                        from: nodes[j].angle,
+                        sweep: -sweep,
+                    },
+                ));
             }
         }
     }
@@ -209,7 +249,10 @@ pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Opt
             let steps = ((sweep.abs() / ARC_STEP_RAD).ceil() as usize).max(1);
             let half = sweep.abs() / steps as f64 / 2.0;
             // Vertices on a slightly larger circle, so each chord is tangent to the disc.
-            let big = Disc { centre: d.centre, radius_m: d.radius_m / half.cos() };
+            let big = Disc {
+                centre: d.centre,
+                radius_m: d.radius_m / half.cos(),
+            };
             for s in 0..steps {
                 let a = from + sweep * (s as f64 + 0.5) / steps as f64;
                 path.push(on_circle(&big, a));
@@ -217,7 +260,10 @@ pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Opt
         }
         path.push(nodes[to].p);
     }
-    Some(Optimum { length_m: dist[1], path })
+    Some(Optimum {
+        length_m: dist[1],
+        path,
+    })
 }
 
 #[cfg(test)]
@@ -230,12 +276,18 @@ mod tests {
     fn paper_scene_optimum() {
         let start = CourtPoint::new(0.0, 7.0);
         let goal = CourtPoint::new(10.38, 1.85);
-        let disc = Disc { centre: CourtPoint::new(7.64, 1.98), radius_m: 2.0 };
+        let disc = Disc {
+            centre: CourtPoint::new(7.64, 1.98),
+            radius_m: 2.0,
+        };
         assert!((start.distance(goal) - 11.59).abs() < 0.01, "straight line");
         let o = shortest_path(start, goal, &[disc]).unwrap();
         assert!((o.length_m - 11.80).abs() < 0.01, "optimum {}", o.length_m);
         assert!(check_path(&o.path, &[disc]).ok(), "polyline stays outside");
-        assert!((path_length(&o.path) - o.length_m).abs() < 0.01, "polyline length");
+        assert!(
+            (path_length(&o.path) - o.length_m).abs() < 0.01,
+            "polyline length"
+        );
     }
 
     /// A free straight line is the optimum.
@@ -251,7 +303,11 @@ mod tests {
         let o = shortest_path(CourtPoint::new(5.0, 0.0), CourtPoint::new(-5.0, 0.0), &[]).unwrap();
         let via = 2.0 * (5f64.powi(2) + 6.399f64.powi(2)).sqrt();
         // Round the 0.30 m post clearance: the path turns ~104° on it (+0.55 m).
-        assert!(o.length_m > via && o.length_m < via + 0.7, "length {}", o.length_m);
+        assert!(
+            o.length_m > via && o.length_m < via + 0.7,
+            "length {}",
+            o.length_m
+        );
         assert!(check_path(&o.path, &[]).ok(), "no net crossing");
     }
 
@@ -259,10 +315,17 @@ mod tests {
     #[test]
     fn overlapping_discs() {
         let discs = [
-            Disc { centre: CourtPoint::new(5.0, -0.8), radius_m: 1.5 },
-            Disc { centre: CourtPoint::new(5.0, 0.8), radius_m: 1.5 },
+            Disc {
+                centre: CourtPoint::new(5.0, -0.8),
+                radius_m: 1.5,
+            },
+            Disc {
+                centre: CourtPoint::new(5.0, 0.8),
+                radius_m: 1.5,
+            },
         ];
-        let o = shortest_path(CourtPoint::new(1.0, 0.0), CourtPoint::new(9.0, 0.0), &discs).unwrap();
+        let o =
+            shortest_path(CourtPoint::new(1.0, 0.0), CourtPoint::new(9.0, 0.0), &discs).unwrap();
         assert!(check_path(&o.path, &discs).ok(), "clear of both");
         assert!(o.length_m > 8.0 + 0.5, "detour {}", o.length_m);
     }

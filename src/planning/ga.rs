@@ -300,7 +300,8 @@ impl GaRun {
         }
         self.generation += 1;
         let progress = self.generation as f64 / total as f64;
-        let mut next: Vec<Vec<CourtPoint>> = self.pop.iter().take(self.cfg.elitism).cloned().collect();
+        let mut next: Vec<Vec<CourtPoint>> =
+            self.pop.iter().take(self.cfg.elitism).cloned().collect();
         let v = self.cfg.crossover_variation;
         while next.len() < self.pop.len() {
             let (ia, ib) = (self.tournament(), self.tournament());
@@ -316,12 +317,15 @@ impl GaRun {
                 let k = self.rng.random_range(0..child.len());
                 let step = match self.cfg.mode {
                     Mode::Paper => {
-                        self.cfg.mutation_variation * self.scale_m * self.rng.random_range(-1.0..1.0)
+                        self.cfg.mutation_variation
+                            * self.scale_m
+                            * self.rng.random_range(-1.0..1.0)
                     }
                     Mode::Improved => {
                         // Gaussian, shrinking from 2 % to 0.05 % of the distance.
                         let sigma = self.scale_m * (0.02 * (1.0 - progress) + 0.0005);
-                        let (u1, u2): (f64, f64) = (self.rng.random_range(1e-12..1.0), self.rng.random());
+                        let (u1, u2): (f64, f64) =
+                            (self.rng.random_range(1e-12..1.0), self.rng.random());
                         sigma * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
                     }
                 };
@@ -446,15 +450,41 @@ mod tests {
     #[test]
     fn cost_terms() {
         // Away from the net (x = 0), which would add its own penalty.
-        let d = [Disc { centre: CourtPoint::new(5.0, 1.0), radius_m: 2.0 }];
-        let path = vec![CourtPoint::new(2.0, 0.0), CourtPoint::new(5.0, 0.0), CourtPoint::new(9.0, 0.0)];
-        let cfg = GaConfig { weight_nearness: 0.0, ..GaConfig::default() };
-        assert!((cost(&path, &d, &cfg) - (7.0 + 30.0 * 4.0)).abs() < 1e-12, "L + 30 M");
-        let only_n = GaConfig { weight_longest: 0.0, weight_nearness: 1.0, ..GaConfig::default() };
+        let d = [Disc {
+            centre: CourtPoint::new(5.0, 1.0),
+            radius_m: 2.0,
+        }];
+        let path = vec![
+            CourtPoint::new(2.0, 0.0),
+            CourtPoint::new(5.0, 0.0),
+            CourtPoint::new(9.0, 0.0),
+        ];
+        let cfg = GaConfig {
+            weight_nearness: 0.0,
+            ..GaConfig::default()
+        };
+        assert!(
+            (cost(&path, &d, &cfg) - (7.0 + 30.0 * 4.0)).abs() < 1e-12,
+            "L + 30 M"
+        );
+        let only_n = GaConfig {
+            weight_longest: 0.0,
+            weight_nearness: 1.0,
+            ..GaConfig::default()
+        };
         // Closest approach 1 m of a 2 m radius: 40 · (1 − 1/2) = 20.
-        assert!((cost(&path, &d, &only_n) - (7.0 + 20.0)).abs() < 1e-12, "hinge N");
-        let lit = GaConfig { penalty: Penalty::Literal, ..only_n };
+        assert!(
+            (cost(&path, &d, &only_n) - (7.0 + 20.0)).abs() < 1e-12,
+            "hinge N"
+        );
+        let lit = GaConfig {
+            penalty: Penalty::Literal,
+            ..only_n
+        };
         // Literal eq 10 on the one intermediate point at distance 1: 40 − 10 = 30.
-        assert!((cost(&path, &d, &lit) - (7.0 + 30.0)).abs() < 1e-12, "literal N");
+        assert!(
+            (cost(&path, &d, &lit) - (7.0 + 30.0)).abs() < 1e-12,
+            "literal N"
+        );
     }
 }

@@ -107,10 +107,18 @@ impl Problem {
         }
         for (what, p) in [("start", self.start), ("ball", self.goal)] {
             if !Court::in_play_area(p) {
-                return Err(PlanError::OutsideArea { what, x: p.x, y: p.y });
+                return Err(PlanError::OutsideArea {
+                    what,
+                    x: p.x,
+                    y: p.y,
+                });
             }
             if on_net(p) {
-                return Err(PlanError::OnNet { what, x: p.x, y: p.y });
+                return Err(PlanError::OnNet {
+                    what,
+                    x: p.x,
+                    y: p.y,
+                });
             }
         }
         for p in &self.players {
@@ -136,10 +144,7 @@ impl Problem {
         self.players
             .iter()
             .map(|&c| {
-                let reach = c
-                    .distance(self.goal)
-                    .min(c.distance(self.start))
-                    - SHRINK_MARGIN_M;
+                let reach = c.distance(self.goal).min(c.distance(self.start)) - SHRINK_MARGIN_M;
                 Disc {
                     centre: c,
                     radius_m: self.radius_m.min(reach).max(0.0),
@@ -185,7 +190,8 @@ pub fn segment_crosses_net(a: CourtPoint, b: CourtPoint) -> bool {
         return false;
     }
     if (a.x - b.x).abs() < 1e-15 {
-        return a.x.abs() < 1e-12 && (a.y.abs() <= court::NET_POST_Y_M || b.y.abs() <= court::NET_POST_Y_M);
+        return a.x.abs() < 1e-12
+            && (a.y.abs() <= court::NET_POST_Y_M || b.y.abs() <= court::NET_POST_Y_M);
     }
     let t = a.x / (a.x - b.x);
     let y = a.y + t * (b.y - a.y);
@@ -333,8 +339,14 @@ mod tests {
     fn net_crossing() {
         let a = CourtPoint::new(5.0, 0.0);
         assert!(segment_crosses_net(a, CourtPoint::new(-5.0, 1.0)));
-        assert!(!segment_crosses_net(a, CourtPoint::new(-5.0, 14.0)), "passes outside the post");
-        assert!(!segment_crosses_net(CourtPoint::new(5.0, 7.0), CourtPoint::new(-5.0, 7.0)));
+        assert!(
+            !segment_crosses_net(a, CourtPoint::new(-5.0, 14.0)),
+            "passes outside the post"
+        );
+        assert!(!segment_crosses_net(
+            CourtPoint::new(5.0, 7.0),
+            CourtPoint::new(-5.0, 7.0)
+        ));
         assert!(!segment_crosses_net(a, CourtPoint::new(3.0, 1.0)));
     }
 
@@ -349,20 +361,40 @@ mod tests {
         };
         assert!(p.validate().is_ok());
         let d = p.discs()[0];
-        assert!(d.radius_m < 0.6 && d.radius_m > 0.4, "shrunk to {}", d.radius_m);
-        let bad = Problem { start: CourtPoint::new(7.0, 2.0), ..p.clone() };
-        assert!(matches!(bad.validate(), Err(PlanError::StartInKeepOut { .. })));
-        let out = Problem { goal: CourtPoint::new(30.0, 0.0), ..p };
+        assert!(
+            d.radius_m < 0.6 && d.radius_m > 0.4,
+            "shrunk to {}",
+            d.radius_m
+        );
+        let bad = Problem {
+            start: CourtPoint::new(7.0, 2.0),
+            ..p.clone()
+        };
+        assert!(matches!(
+            bad.validate(),
+            Err(PlanError::StartInKeepOut { .. })
+        ));
+        let out = Problem {
+            goal: CourtPoint::new(30.0, 0.0),
+            ..p
+        };
         assert!(matches!(out.validate(), Err(PlanError::OutsideArea { .. })));
     }
 
     /// Segment checks catch a chord through a disc even when both ends are outside.
     #[test]
     fn chord_through_disc_is_unsafe() {
-        let discs = [Disc { centre: CourtPoint::new(5.0, 0.0), radius_m: 2.0 }];
+        let discs = [Disc {
+            centre: CourtPoint::new(5.0, 0.0),
+            radius_m: 2.0,
+        }];
         let path = vec![CourtPoint::new(3.0, -2.1), CourtPoint::new(7.0, -2.1)];
         assert!(check_path(&path, &discs).ok());
-        let path = vec![CourtPoint::new(3.0, -2.5), CourtPoint::new(5.0, 2.5), CourtPoint::new(7.0, -2.5)];
+        let path = vec![
+            CourtPoint::new(3.0, -2.5),
+            CourtPoint::new(5.0, 2.5),
+            CourtPoint::new(7.0, -2.5),
+        ];
         assert!(!check_path(&path, &discs).ok(), "chord crosses the disc");
     }
 }

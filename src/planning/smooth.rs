@@ -81,7 +81,10 @@ mod tests {
     /// Smoothing shortens a zig-zag and keeps the keep-out.
     #[test]
     fn smoothing_shortens_and_stays_clear() {
-        let discs = [Disc { centre: CourtPoint::new(6.0, 0.0), radius_m: 1.0 }];
+        let discs = [Disc {
+            centre: CourtPoint::new(6.0, 0.0),
+            radius_m: 1.0,
+        }];
         let zig: Path = (0..=10)
             .map(|i| CourtPoint::new(f64::from(i) + 1.0, if i % 2 == 0 { 1.5 } else { 2.5 }))
             .collect();
@@ -93,8 +96,13 @@ mod tests {
     /// Repair clears a path that cuts through a disc.
     #[test]
     fn repair_clears() {
-        let discs = [Disc { centre: CourtPoint::new(6.0, 0.0), radius_m: 2.0 }];
-        let bad: Path = (0..=10).map(|i| CourtPoint::new(f64::from(i) + 1.0, 0.5)).collect();
+        let discs = [Disc {
+            centre: CourtPoint::new(6.0, 0.0),
+            radius_m: 2.0,
+        }];
+        let bad: Path = (0..=10)
+            .map(|i| CourtPoint::new(f64::from(i) + 1.0, 0.5))
+            .collect();
         let opt = crate::planning::shortest_path(bad[0], bad[10], &discs).unwrap();
         let fixed = repair(&bad, &discs, &opt.path);
         assert!(check_path(&fixed, &discs).ok(), "repaired");

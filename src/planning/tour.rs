@@ -113,7 +113,11 @@ pub fn plan_tour(
         };
         let problem = leg(from, to, players, radius_m);
         // Later legs start at a ball, which may lie inside a (shrunk) keep-out.
-        let p = if k == 0 { plan(&problem, &cfg_k)? } else { plan_leg_unchecked(&problem, &cfg_k)? };
+        let p = if k == 0 {
+            plan(&problem, &cfg_k)?
+        } else {
+            plan_leg_unchecked(&problem, &cfg_k)?
+        };
         legs.push(p);
         from = to;
     }
@@ -147,7 +151,11 @@ mod tests {
     /// Three balls on a line are visited in order along it.
     #[test]
     fn order_along_a_line() {
-        let balls = [CourtPoint::new(9.0, 0.0), CourtPoint::new(3.0, 0.0), CourtPoint::new(6.0, 0.0)];
+        let balls = [
+            CourtPoint::new(9.0, 0.0),
+            CourtPoint::new(3.0, 0.0),
+            CourtPoint::new(6.0, 0.0),
+        ];
         let t = plan_tour(
             CourtPoint::new(1.0, 0.0),
             &balls,

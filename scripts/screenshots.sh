@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Regenerate screenshots/*.png from the real app under Xvfb.
+# Needs: apt-get install -y --no-install-recommends xvfb imagemagick xdotool
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release
+export DISPLAY=:97
+Xvfb "$DISPLAY" -screen 0 1600x1000x24 -nolisten tcp &
+XVFB=$!
+trap 'kill $APP $XVFB 2>/dev/null || true' EXIT
+sleep 1
+XDG_RUNTIME_DIR=$(mktemp -d) ./target/release/ballboy &
+APP=$!
+sleep 4
+import -window root screenshots/demo_court.png
+# "Plan path" sits below the planner controls in the left panel.
+xdotool mousemove 43 388 click 1
+sleep 1.5
+import -window root screenshots/ga_live.png
+sleep 4
+import -window root screenshots/plan_done.png
+echo "wrote screenshots/demo_court.png ga_live.png plan_done.png"

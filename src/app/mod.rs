@@ -1,0 +1,486 @@
+//! The desktop app (egui): the court image with its overlays, the court map, and the GA
+//! evolving live on the planner thread.
+//!
+//! Threads: the UI never blocks; the planner runs on its own named thread and talks through
+//! [`planner_worker::PlanCmd`] / [`planner_worker::PlanEvent`]; STOP sets the worker's cancel flag
+//! directly, bypassing the queue.
+
+pub mod planner_worker;
+mod view;
+
+use crate::camera::Camera;
+use crate::court::CourtPoint;
+use crate::planning::{GaConfig, GenerationReport, Mode, Plan, Problem};
+use crate::sim::Truth;
+use planner_worker::{PlanCmd, PlanEvent, PlannerWorker};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The bundled demo court (rendered by `ballboy render --seed 33 --width 1600 --height 900
+/// --viewpoint corner --surface hard_blue --net-and-player true --robot`).
+const DEMO_JPG: &[u8] = include_bytes!("../../assets/demo_court.jpg");
+const DEMO_JSON: &str = include_str!("../../assets/demo_court.json");
+
+/// Settings saved between runs.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    /// GA configuration.
+    pub ga: GaConfig,
+    /// Pause per generation so the GA can be watched, milliseconds.
+    pub pace_ms: u64,
+    /// Keep-out radius, metres.
+    pub radius_m: f64,
+    /// Robot parking spot (SP), metres.
+    pub start_m: [f64; 2],
+    /// Overlays.
+    pub show_court_model: bool,
+    /// Show the keypoints.
+    pub show_keypoints: bool,
+    /// Show every GA individual, not only the best.
+    pub show_population: bool,
+    /// Show the exact optimum.
+    pub show_optimum: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            ga: GaConfig::default(),
+            pace_ms: 15,
+            radius_m: 2.0,
+            start_m: [0.0, 7.0],
+            show_court_model: true,
+            show_keypoints: true,
+            show_population: true,
+            show_optimum: true,
+        }
+    }
+}
+
+/// What is loaded: an image and, when known, its camera and scene truth.
+pub struct Frame {
+    /// Where it came from (for the title and the status bar).
+    pub name: String,
+    /// Pixels.
+    pub rgb: image::RgbImage,
+    /// The camera, when known (truth JSON beside a rendered image).
+    pub camera: Option<Camera>,
+    /// Ground truth, when known.
+    pub truth: Option<Truth>,
+}
+
+impl Frame {
+    /// The bundled demo court.
+    ///
+    /// # Errors
+    /// When the bundled asset is corrupt (a build problem).
+    pub fn demo() -> Result<Self, String> {
+        let rgb = image::load_from_memory(DEMO_JPG)
+            .map_err(|e| format!("demo image: {e}"))?
+            .to_rgb8();
+        let truth: Truth =
+            serde_json::from_str(DEMO_JSON).map_err(|e| format!("demo truth: {e}"))?;
+        Ok(Self {
+            name: "demo court".into(),
+            rgb,
+            camera: Some(truth.camera),
+            truth: Some(truth),
+        })
+    }
+
+    /// An image file, with `NAME.json` ground truth beside it when there is one.
+    ///
+    /// # Errors
+    /// Unreadable or corrupt image, in one line.
+    pub fn open(path: &Path) -> Result<Self, String> {
+        let rgb = image::open(path)
+            .map_err(|e| format!("cannot open {}: {e}", path.display()))?
+            .to_rgb8();
+        let truth = std::fs::read_to_string(path.with_extension("json"))
+            .ok()
+            .and_then(|s| serde_json::from_str::<Truth>(&s).ok())
+            .filter(|t| t.width == rgb.width() && t.height == rgb.height());
+        Ok(Self {
+            name: path.display().to_string(),
+            rgb,
+            camera: truth.as_ref().map(|t| t.camera),
+            truth,
+        })
+    }
+
+    /// Ball positions on the court, metres.
+    pub fn balls(&self) -> Vec<CourtPoint> {
+        self.truth
+            .iter()
+            .flat_map(|t| {
+                t.balls
+                    .iter()
+                    .map(|b| CourtPoint::new(b.court_m[0], b.court_m[1]))
+            })
+            .collect()
+    }
+
+    /// Player positions on the court, metres.
+    pub fn players(&self) -> Vec<CourtPoint> {
+        self.truth
+            .iter()
+            .flat_map(|t| {
+                t.players
+                    .iter()
+                    .map(|p| CourtPoint::new(p.feet_court_m[0], p.feet_court_m[1]))
+            })
+            .collect()
+    }
+}
+
+/// Live state of the planner as the UI knows it.
+#[derive(Default)]
+pub struct PlanView {
+    /// Latest generation.
+    pub latest: Option<GenerationReport>,
+    /// Best and mean cost per generation, for the plot.
+    pub history: Vec<[f64; 2]>,
+    /// Final plan.
+    pub plan: Option<Plan>,
+    /// A run is in progress.
+    pub running: bool,
+}
+
+/// The app.
+pub struct BallboyApp {
+    /// Saved settings.
+    pub settings: Settings,
+    /// Loaded frame.
+    pub frame: Option<Frame>,
+    texture: Option<egui::TextureHandle>,
+    /// Planner state.
+    pub plan: PlanView,
+    /// Last message for the status bar (errors in words).
+    pub status: String,
+    planner: Option<PlannerWorker>,
+    view: view::ViewState,
+}
+
+const SETTINGS_KEY: &str = "ballboy-settings";
+
+impl BallboyApp {
+    /// Build the app, restoring settings and opening `path` (or the demo court).
+    pub fn new(cc: &eframe::CreationContext<'_>, path: Option<PathBuf>) -> Self {
+        let settings = cc
+            .storage
+            .and_then(|s| eframe::get_value(s, SETTINGS_KEY))
+            .unwrap_or_default();
+        let ctx = cc.egui_ctx.clone();
+        let planner = PlannerWorker::spawn(Arc::new(move || ctx.request_repaint()));
+        let mut app = Self {
+            settings,
+            frame: None,
+            texture: None,
+            plan: PlanView::default(),
+            status: String::new(),
+            planner: None,
+            view: view::ViewState::default(),
+        };
+        match planner {
+            Ok(p) => app.planner = Some(p),
+            Err(e) => app.status = format!("cannot start the planner thread: {e}"),
+        }
+        let loaded = match path {
+            Some(p) => Frame::open(&p),
+            None => Frame::demo(),
+        };
+        match loaded {
+            Ok(f) => app.set_frame(f),
+            Err(e) => app.status = e,
+        }
+        app
+    }
+
+    fn set_frame(&mut self, f: Frame) {
+        self.status = match (&f.truth, &f.camera) {
+            (Some(t), _) => format!(
+                "{}: {}×{}, camera known from its truth file ({} balls, {} players)",
+                f.name,
+                t.width,
+                t.height,
+                t.balls.len(),
+                t.players.len()
+            ),
+            (None, _) => format!(
+                "{}: {}×{}, no calibration for this image (automatic calibration is not built yet)",
+                f.name,
+                f.rgb.width(),
+                f.rgb.height()
+            ),
+        };
+        self.texture = None;
+        self.plan = PlanView::default();
+        self.frame = Some(f);
+    }
+
+    /// The planning problem for the current frame.
+    pub fn problem(&self) -> Option<Problem> {
+        let f = self.frame.as_ref()?;
+        let goal = *f.balls().first()?;
+        Some(Problem {
+            start: CourtPoint::new(self.settings.start_m[0], self.settings.start_m[1]),
+            goal,
+            players: f.players(),
+            radius_m: self.settings.radius_m,
+        })
+    }
+
+    /// Start planning (the "Plan path" button).
+    pub fn start_plan(&mut self) {
+        let Some(problem) = self.problem() else {
+            self.status = "nothing to plan: no ball on the court".into();
+            return;
+        };
+        if let Err(e) = problem.validate() {
+            self.status = format!("cannot plan: {e}");
+            return;
+        }
+        let Some(w) = &self.planner else {
+            self.status = "the planner thread is not running".into();
+            return;
+        };
+        self.plan = PlanView {
+            running: true,
+            ..PlanView::default()
+        };
+        w.send(PlanCmd::Start {
+            problem,
+            cfg: self.settings.ga,
+            pace_ms: self.settings.pace_ms,
+        });
+        self.status = "planning…".into();
+    }
+
+    /// STOP: cancel everything in progress, at once.
+    pub fn stop(&mut self) {
+        if let Some(w) = &self.planner {
+            w.cancel();
+        }
+        if self.plan.running {
+            self.status = "stopped".into();
+        }
+    }
+
+    fn drain_events(&mut self) {
+        let Some(w) = &self.planner else { return };
+        while let Ok(ev) = w.rx.try_recv() {
+            match ev {
+                PlanEvent::GenerationDone(r) => {
+                    self.plan.history.push([r.best_cost, r.mean_cost]);
+                    self.plan.latest = Some(r);
+                }
+                PlanEvent::PlanFinished(Ok(p)) => {
+                    self.status = format!(
+                        "plan: {:.2} m (GA best {:.2} m), optimum {:.2} m, ratio {:.4}, closest approach {:.2} m",
+                        p.length_m, p.ga_length_m, p.optimal_length_m, p.ratio, p.min_clearance_m
+                    );
+                    self.plan.plan = Some(p);
+                    self.plan.running = false;
+                }
+                PlanEvent::PlanFinished(Err(e)) => {
+                    self.status = format!("planning failed: {e}");
+                    self.plan.running = false;
+                }
+                PlanEvent::Cancelled => {
+                    self.status = "planning stopped".into();
+                    self.plan.running = false;
+                }
+            }
+        }
+    }
+
+    fn controls_ui(&mut self, ui: &mut egui::Ui) {
+        ui.heading("ballboy");
+        if ui.button("Open image…").clicked() {
+            if let Some(p) = rfd::FileDialog::new()
+                .add_filter("images", &["png", "jpg", "jpeg"])
+                .pick_file()
+            {
+                match Frame::open(&p) {
+                    Ok(f) => self.set_frame(f),
+                    Err(e) => self.status = e,
+                }
+            } else {
+                self.status = "no file chosen (or no file dialog on this desktop: pass a path on the command line or drop a file)".into();
+            }
+        }
+        if ui.button("Demo court").clicked() {
+            match Frame::demo() {
+                Ok(f) => self.set_frame(f),
+                Err(e) => self.status = e,
+            }
+        }
+        ui.separator();
+        ui.label("Overlays");
+        ui.checkbox(&mut self.settings.show_court_model, "Court model");
+        ui.checkbox(&mut self.settings.show_keypoints, "Keypoints");
+        ui.checkbox(&mut self.settings.show_population, "GA population");
+        ui.checkbox(&mut self.settings.show_optimum, "Exact optimum");
+        ui.separator();
+        ui.label("Planner (paper's GA)");
+        egui::ComboBox::from_label("Mode")
+            .selected_text(match self.settings.ga.mode {
+                Mode::Paper => "paper",
+                Mode::Improved => "improved",
+            })
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut self.settings.ga.mode, Mode::Paper, "paper");
+                ui.selectable_value(&mut self.settings.ga.mode, Mode::Improved, "improved");
+            });
+        ui.add(egui::Slider::new(&mut self.settings.ga.generations, 10..=1000).text("generations"));
+        ui.add(egui::Slider::new(&mut self.settings.ga.population, 4..=200).text("population"));
+        ui.add(egui::Slider::new(&mut self.settings.ga.seed, 1..=1000).text("seed"));
+        ui.add(egui::Slider::new(&mut self.settings.radius_m, 0.5..=4.0).text("keep-out m"));
+        ui.add(egui::Slider::new(&mut self.settings.pace_ms, 0..=100).text("ms per generation"));
+        ui.horizontal(|ui| {
+            ui.add(
+                egui::DragValue::new(&mut self.settings.start_m[0])
+                    .speed(0.1)
+                    .prefix("start x "),
+            );
+            ui.add(
+                egui::DragValue::new(&mut self.settings.start_m[1])
+                    .speed(0.1)
+                    .prefix("y "),
+            );
+        });
+        let enter = ui.input(|i| i.key_pressed(egui::Key::Enter));
+        if ui
+            .add_enabled(!self.plan.running, egui::Button::new("Plan path"))
+            .clicked()
+            || (enter && !self.plan.running)
+        {
+            self.start_plan();
+        }
+        let stop = egui::Button::new(
+            egui::RichText::new("STOP")
+                .size(28.0)
+                .strong()
+                .color(egui::Color32::WHITE),
+        )
+        .fill(egui::Color32::from_rgb(190, 30, 30))
+        .min_size(egui::vec2(ui.available_width(), 48.0));
+        if ui.add(stop).clicked() || ui.input(|i| i.key_pressed(egui::Key::Space)) {
+            self.stop();
+        }
+        ui.separator();
+        if let Some(r) = &self.plan.latest {
+            ui.label(format!("Generation {} / {}", r.generation, r.generations));
+            ui.label(format!(
+                "best cost {:.2}, best length {:.2} m",
+                r.best_cost, r.best_length_m
+            ));
+            if self.plan.running {
+                ui.add(egui::ProgressBar::new(
+                    r.generation as f32 / r.generations.max(1) as f32,
+                ));
+            }
+        } else {
+            ui.label("Generation 0");
+        }
+        if let Some(p) = &self.plan.plan {
+            ui.label(format!(
+                "Plan {:.2} m, optimum {:.2} m (ratio {:.4})",
+                p.length_m, p.optimal_length_m, p.ratio
+            ));
+        }
+        ui.separator();
+        view::fitness_plot_ui(ui, &self.plan.history);
+    }
+}
+
+impl eframe::App for BallboyApp {
+    fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        self.drain_events();
+        let dropped: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
+        if let Some(p) = dropped.first() {
+            match Frame::open(p) {
+                Ok(f) => self.set_frame(f),
+                Err(e) => self.status = e,
+            }
+        }
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        if self.texture.is_none() {
+            if let Some(f) = &self.frame {
+                let img = egui::ColorImage::from_rgb(
+                    [f.rgb.width() as usize, f.rgb.height() as usize],
+                    f.rgb.as_raw(),
+                );
+                self.texture = Some(ui.ctx().load_texture(
+                    "frame",
+                    img,
+                    egui::TextureOptions::LINEAR,
+                ));
+            }
+        }
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui.label(&self.status);
+        });
+        egui::Panel::left("controls")
+            .default_size(300.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
+            });
+        egui::Panel::right("map")
+            .default_size(360.0)
+            .show(ui, |ui| {
+                ui.label("Court map (metres, top-down)");
+                view::court_map_ui(ui, self.frame.as_ref(), &self.plan, &self.settings);
+            });
+        egui::CentralPanel::default().show(ui, |ui| {
+            view::image_view_ui(
+                ui,
+                &mut self.view,
+                self.frame.as_ref(),
+                self.texture.as_ref(),
+                &self.plan,
+                &self.settings,
+            );
+        });
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, SETTINGS_KEY, &self.settings);
+    }
+}
+
+/// Open the app window (glow renderer).
+///
+/// # Errors
+/// No display or no GL, in one line.
+pub fn run_app(path: Option<PathBuf>) -> Result<(), String> {
+    // A bad path is reported before any window opens.
+    if let Some(p) = &path {
+        Frame::open(p)?;
+    }
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Glow,
+        viewport: egui::ViewportBuilder::default()
+            .with_title("ballboy")
+            .with_inner_size([1560.0, 900.0])
+            .with_drag_and_drop(true),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "ballboy",
+        options,
+        Box::new(move |cc| Ok(Box::new(BallboyApp::new(cc, path)))),
+    )
+    .map_err(|e| format!("cannot open the window: {e}"))
+}

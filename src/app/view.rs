@@ -1,0 +1,291 @@
+//! Drawing: the image view with overlays, the top-down court map, the fitness plot.
+
+use super::{Frame, PlanView, Settings};
+use crate::camera::Camera;
+use crate::court::{self, Court, CourtPoint};
+use crate::planning::post_discs;
+use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
+
+/// Zoom and pan of the image view.
+pub struct ViewState {
+    zoom: f32,
+    pan: Vec2,
+}
+
+impl Default for ViewState {
+    fn default() -> Self {
+        Self {
+            zoom: 1.0,
+            pan: Vec2::ZERO,
+        }
+    }
+}
+
+const BEST: Color32 = Color32::from_rgb(255, 40, 40);
+const POP: Color32 = Color32::from_rgba_premultiplied(160, 60, 200, 120);
+const OPT: Color32 = Color32::from_rgb(40, 220, 90);
+const LINES: Color32 = Color32::from_rgb(255, 200, 0);
+
+/// Points of a court-frame polyline in the image (dense enough to follow lens distortion).
+fn project_polyline(
+    cam: &Camera,
+    pts: &[CourtPoint],
+    screen: &impl Fn(f64, f64) -> Pos2,
+) -> Vec<Pos2> {
+    let mut out = Vec::new();
+    for w in pts.windows(2) {
+        let n = 8;
+        for k in 0..n {
+            let t = f64::from(k) / f64::from(n);
+            let p = CourtPoint::new(
+                w[0].x + t * (w[1].x - w[0].x),
+                w[0].y + t * (w[1].y - w[0].y),
+            );
+            if let Some(q) = cam.project_ground(p) {
+                out.push(screen(q.u, q.v));
+            }
+        }
+    }
+    if let Some(last) = pts.last().and_then(|p| cam.project_ground(*p)) {
+        out.push(screen(last.u, last.v));
+    }
+    out
+}
+
+/// The frame with zoom (scroll) and pan (drag), and its overlays.
+pub fn image_view_ui(
+    ui: &mut egui::Ui,
+    view: &mut ViewState,
+    frame: Option<&Frame>,
+    texture: Option<&egui::TextureHandle>,
+    plan: &PlanView,
+    settings: &Settings,
+) {
+    let (Some(frame), Some(tex)) = (frame, texture) else {
+        ui.label("No image loaded.");
+        return;
+    };
+    let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+    let (w, h) = (frame.rgb.width() as f32, frame.rgb.height() as f32);
+    let fit = (rect.width() / w).min(rect.height() / h);
+    if resp.dragged() {
+        view.pan += resp.drag_delta();
+    }
+    if resp.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            let old = view.zoom;
+            view.zoom = (view.zoom * (scroll * 0.003).exp()).clamp(0.2, 20.0);
+            if let Some(p) = resp.hover_pos() {
+                // Keep the point under the pointer fixed.
+                let rel = p - rect.min - view.pan;
+                view.pan -= rel * (view.zoom / old - 1.0);
+            }
+        }
+    }
+    if resp.double_clicked() {
+        *view = ViewState::default();
+    }
+    let s = fit * view.zoom;
+    let origin = rect.min + view.pan;
+    let screen = |u: f64, v: f64| {
+        Pos2::new(
+            origin.x + (u as f32 + 0.5) * s,
+            origin.y + (v as f32 + 0.5) * s,
+        )
+    };
+    let painter = ui.painter_at(rect);
+    painter.image(
+        tex.id(),
+        Rect::from_min_size(origin, Vec2::new(w * s, h * s)),
+        Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+        Color32::WHITE,
+    );
+    let Some(cam) = &frame.camera else { return };
+    if settings.show_court_model {
+        for l in Court::default().lines() {
+            let (a, b) = l.centre_segment();
+            painter.line(
+                project_polyline(cam, &[a, b], &screen),
+                Stroke::new(1.5, LINES),
+            );
+        }
+    }
+    if settings.show_keypoints {
+        for k in Court::keypoints() {
+            if let Some(q) = cam.project_ground(k.court_m).filter(|q| cam.contains(*q)) {
+                painter.circle_stroke(
+                    screen(q.u, q.v),
+                    4.0,
+                    Stroke::new(1.5, Color32::from_rgb(0, 230, 255)),
+                );
+            }
+        }
+    }
+    if let Some(t) = &frame.truth {
+        for b in &t.balls {
+            let p = screen(b.pixel[0], b.pixel[1]);
+            painter.circle_stroke(
+                p,
+                (b.radius_px as f32 * s).max(6.0),
+                Stroke::new(2.0, Color32::YELLOW),
+            );
+            painter.text(
+                p + Vec2::new(10.0, -10.0),
+                egui::Align2::LEFT_BOTTOM,
+                format!("ball ({:.2}, {:.2}) m", b.court_m[0], b.court_m[1]),
+                egui::FontId::proportional(14.0),
+                Color32::YELLOW,
+            );
+        }
+        for p in &t.players {
+            let bb = p.bbox_px;
+            painter.rect_stroke(
+                Rect::from_min_max(screen(bb[0], bb[1]), screen(bb[0] + bb[2], bb[1] + bb[3])),
+                0.0,
+                Stroke::new(2.0, Color32::from_rgb(80, 160, 255)),
+                egui::StrokeKind::Outside,
+            );
+            painter.text(
+                screen(bb[0], bb[1]) - Vec2::new(0.0, 4.0),
+                egui::Align2::LEFT_BOTTOM,
+                format!(
+                    "player ({:.2}, {:.2}) m",
+                    p.feet_court_m[0], p.feet_court_m[1]
+                ),
+                egui::FontId::proportional(14.0),
+                Color32::from_rgb(80, 160, 255),
+            );
+            let c = CourtPoint::new(p.feet_court_m[0], p.feet_court_m[1]);
+            let disc: Vec<CourtPoint> = (0..=48)
+                .map(|k| {
+                    let a = f64::from(k) / 48.0 * std::f64::consts::TAU;
+                    CourtPoint::new(
+                        c.x + settings.radius_m * a.cos(),
+                        c.y + settings.radius_m * a.sin(),
+                    )
+                })
+                .collect();
+            painter.line(
+                project_polyline(cam, &disc, &screen),
+                Stroke::new(1.5, Color32::from_rgb(255, 120, 60)),
+            );
+        }
+    }
+    draw_plan(plan, settings, |pts, stroke| {
+        painter.line(project_polyline(cam, pts, &screen), stroke);
+    });
+}
+
+fn draw_plan(plan: &PlanView, settings: &Settings, mut line: impl FnMut(&[CourtPoint], Stroke)) {
+    if settings.show_optimum {
+        if let Some(p) = &plan.plan {
+            line(&p.optimal_path_m, Stroke::new(2.0, OPT));
+        }
+    }
+    if let Some(r) = &plan.latest {
+        if settings.show_population {
+            for ind in r.population.iter().skip(1) {
+                line(ind, Stroke::new(1.0, POP));
+            }
+        }
+        if plan.plan.is_none() {
+            line(&r.best_path, Stroke::new(3.0, BEST));
+        }
+    }
+    if let Some(p) = &plan.plan {
+        line(&p.path_m, Stroke::new(3.0, BEST));
+    }
+}
+
+/// Top-down map of the court in metres with the same objects.
+pub fn court_map_ui(
+    ui: &mut egui::Ui,
+    frame: Option<&Frame>,
+    plan: &PlanView,
+    settings: &Settings,
+) {
+    let size = Vec2::new(ui.available_width(), ui.available_width() * 1.9);
+    let (rect, _) = ui.allocate_exact_size(size, Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 4.0, Color32::from_rgb(46, 112, 78));
+    // x runs down the map (near baseline at the bottom), y to the right.
+    let xm = court::HALF_LENGTH_M + court::RUNOFF_BEHIND_M;
+    let ym = court::HALF_WIDTH_DOUBLES_M + court::RUNOFF_SIDE_M;
+    let s = (rect.width() / (2.0 * ym as f32)).min(rect.height() / (2.0 * xm as f32));
+    let c = rect.center();
+    let map = |p: CourtPoint| Pos2::new(c.x + p.y as f32 * s, c.y + p.x as f32 * s);
+    painter.rect_filled(
+        Rect::from_two_pos(
+            map(CourtPoint::new(
+                -court::HALF_LENGTH_M,
+                -court::HALF_WIDTH_DOUBLES_M,
+            )),
+            map(CourtPoint::new(
+                court::HALF_LENGTH_M,
+                court::HALF_WIDTH_DOUBLES_M,
+            )),
+        ),
+        0.0,
+        Color32::from_rgb(38, 88, 150),
+    );
+    for l in Court::default().lines() {
+        let (a, b) = l.centre_segment();
+        painter.line_segment([map(a), map(b)], Stroke::new(1.5, Color32::WHITE));
+    }
+    let [p0, p1] = post_discs();
+    painter.line_segment(
+        [map(p0.centre), map(p1.centre)],
+        Stroke::new(2.0, Color32::from_gray(30)),
+    );
+    if let Some(f) = frame {
+        for p in f.players() {
+            painter.circle_stroke(
+                map(p),
+                settings.radius_m as f32 * s,
+                Stroke::new(1.5, Color32::from_rgb(255, 120, 60)),
+            );
+            painter.circle_filled(map(p), 5.0, Color32::from_rgb(80, 160, 255));
+        }
+        for b in f.balls() {
+            painter.circle_filled(map(b), 4.0, Color32::YELLOW);
+        }
+        if let Some(cam) = &f.camera {
+            let cp = CourtPoint::new(cam.position_m[0], cam.position_m[1]);
+            if rect.contains(map(cp)) {
+                painter.circle_filled(map(cp), 5.0, Color32::from_rgb(255, 0, 255));
+            }
+        }
+    }
+    let start = CourtPoint::new(settings.start_m[0], settings.start_m[1]);
+    painter.rect_filled(
+        Rect::from_center_size(map(start), Vec2::splat(8.0)),
+        0.0,
+        Color32::WHITE,
+    );
+    draw_plan(plan, settings, |pts, stroke| {
+        painter.line(pts.iter().map(|p| map(*p)).collect(), stroke);
+    });
+}
+
+/// Best and mean cost per generation.
+pub fn fitness_plot_ui(ui: &mut egui::Ui, history: &[[f64; 2]]) {
+    use egui_plot::{Legend, Line, Plot, PlotPoints};
+    let best: PlotPoints = history
+        .iter()
+        .enumerate()
+        .map(|(i, c)| [i as f64 + 1.0, c[0]])
+        .collect();
+    let mean: PlotPoints = history
+        .iter()
+        .enumerate()
+        .map(|(i, c)| [i as f64 + 1.0, c[1]])
+        .collect();
+    Plot::new("fitness")
+        .height(180.0)
+        .legend(Legend::default())
+        .show(ui, |p| {
+            p.line(Line::new("best cost", best));
+            p.line(Line::new("mean cost", mean));
+        });
+}

@@ -1,0 +1,92 @@
+//! Headless UI tests of the real app (egui_kittest, no GPU, no display).
+#![cfg(feature = "gui")]
+
+use ballboy::app::BallboyApp;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use std::time::{Duration, Instant};
+
+fn harness() -> Harness<'static, BallboyApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1560.0, 900.0))
+        .with_max_steps(10_000)
+        .build_eframe(|cc| BallboyApp::new(cc, None))
+}
+
+/// Step the app until `done` holds or the time runs out.
+fn step_until(
+    h: &mut Harness<'static, BallboyApp>,
+    secs: u64,
+    done: impl Fn(&BallboyApp) -> bool,
+) -> bool {
+    let t0 = Instant::now();
+    while t0.elapsed() < Duration::from_secs(secs) {
+        h.step();
+        if done(h.state()) {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    false
+}
+
+/// The app opens on the demo court with its ball and player labelled.
+#[test]
+fn opens_on_demo_with_ball_and_player() {
+    let mut h = harness();
+    h.step();
+    assert!(h.state().frame.is_some(), "demo loaded");
+    h.get_by_label_contains("demo court: 1600×900");
+    h.get_by_label("Plan path");
+    h.get_by_label("STOP");
+    assert_eq!(
+        h.state().frame.as_ref().unwrap().balls().len(),
+        1,
+        "one ball"
+    );
+}
+
+/// Plan path starts the GA on its thread; the generation counter advances and the plan arrives.
+#[test]
+fn plan_advances_generations() {
+    let mut h = harness();
+    h.state_mut().settings.pace_ms = 0;
+    h.step();
+    h.get_by_label("Plan path").click();
+    h.step();
+    assert!(h.state().plan.running, "planning started");
+    assert!(
+        step_until(&mut h, 30, |a| a
+            .plan
+            .latest
+            .as_ref()
+            .is_some_and(|r| r.generation > 10)),
+        "generations advance"
+    );
+    assert!(
+        step_until(&mut h, 60, |a| a.plan.plan.is_some()),
+        "plan finished"
+    );
+    h.step();
+    h.get_by_label_contains("Generation 200 / 200");
+    let p = h.state().plan.plan.clone().unwrap();
+    assert!(p.ratio < 1.05, "ratio {}", p.ratio);
+}
+
+/// STOP cancels a running GA at once.
+#[test]
+fn stop_cancels_planning() {
+    let mut h = harness();
+    h.state_mut().settings.pace_ms = 30;
+    h.step();
+    h.get_by_label("Plan path").click();
+    assert!(
+        step_until(&mut h, 10, |a| a.plan.latest.is_some()),
+        "started"
+    );
+    h.get_by_label("STOP").click();
+    assert!(step_until(&mut h, 10, |a| !a.plan.running), "stopped");
+    let g = h.state().plan.latest.as_ref().unwrap().generation;
+    assert!(g < 100, "stopped at generation {g}");
+    assert!(h.state().plan.plan.is_none(), "no plan after STOP");
+}
