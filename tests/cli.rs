@@ -1,0 +1,169 @@
+//! The command line: outputs, and one-line errors with exit code 2 on bad input.
+
+use std::process::Command;
+
+fn ballboy(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_ballboy"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli");
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+/// `render` writes an image and a truth JSON that describes it.
+#[test]
+fn render_writes_image_and_truth() {
+    let (img, truth) = (tmp("s.png"), tmp("s.json"));
+    let (code, _, err) = ballboy(&[
+        "render",
+        "--seed",
+        "4",
+        "--width",
+        "320",
+        "--height",
+        "180",
+        "--surface",
+        "clay",
+        "--out",
+        img.to_str().unwrap(),
+        "--truth",
+        truth.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let im = image::open(&img).unwrap();
+    assert_eq!((im.width(), im.height()), (320, 180));
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&truth).unwrap()).unwrap();
+    assert_eq!(t["surface"], "clay");
+    assert_eq!(t["image_from_court"].as_array().unwrap().len(), 3);
+    assert!(
+        t["paper"]["d_px"].as_f64().is_some() || t["camera"]["roll_deg"].as_f64().unwrap() != 0.0
+    );
+}
+
+/// Bad render arguments: one line on stderr, exit 2.
+#[test]
+fn render_bad_input_exits_2() {
+    for args in [
+        vec!["render", "--surface", "lava", "--out", "/tmp/x.png"],
+        vec!["render", "--width", "10", "--out", "/tmp/x.png"],
+        vec!["render", "--seed", "abc", "--out", "/tmp/x.png"],
+        vec![
+            "render",
+            "--width",
+            "64",
+            "--height",
+            "64",
+            "--out",
+            "/nonexistent-dir/x.png",
+        ],
+        vec!["render", "--camera", "1,2", "--out", "/tmp/x.png"],
+    ] {
+        let (code, _, err) = ballboy(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert_eq!(
+            err.trim().lines().count(),
+            1,
+            "{args:?}: one line, got {err:?}"
+        );
+    }
+}
+
+/// `plan --json` on the paper's scene gives the documented fields.
+#[test]
+fn plan_json_paper_scene() {
+    let (code, out, err) = ballboy(&[
+        "plan",
+        "--start",
+        "0,7",
+        "--ball",
+        "10.38,1.85",
+        "--player",
+        "7.64,1.98",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in [
+        "path_m",
+        "length_m",
+        "optimal_length_m",
+        "ratio",
+        "min_clearance_m",
+        "generations",
+        "elapsed_ms",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert!((v["optimal_length_m"].as_f64().unwrap() - 11.80).abs() < 0.01);
+    assert!(v["min_clearance_m"].as_f64().unwrap() >= 2.0 - 1e-6);
+    assert_eq!(v["generations"], 200);
+}
+
+/// Bad plan input: outside the area, start in a keep-out, malformed number, unknown mode.
+#[test]
+fn plan_bad_input_exits_2() {
+    for args in [
+        vec!["plan", "--start", "0,7", "--ball", "40,1"],
+        vec![
+            "plan",
+            "--start",
+            "7.5,2",
+            "--ball",
+            "1,1",
+            "--player",
+            "7.64,1.98",
+        ],
+        vec!["plan", "--start", "0,7", "--ball", "1,x"],
+        vec!["plan", "--start", "0,7", "--ball", "1,1", "--mode", "fast"],
+        vec!["plan", "--start", "0,7", "--ball", "1,1", "--ball", "2,2"],
+    ] {
+        let (code, _, err) = ballboy(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert_eq!(
+            err.trim().lines().count(),
+            1,
+            "{args:?}: one line, got {err:?}"
+        );
+    }
+}
+
+/// Several balls with a drop point: a tour visiting every ball.
+#[test]
+fn plan_tour_json() {
+    let (code, out, err) = ballboy(&[
+        "plan", "--start", "0,7", "--ball", "10,1", "--ball", "-5,2", "--ball", "4,-3", "--drop",
+        "0,7", "--player", "7,0", "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let mut order: Vec<u64> = v["order"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap())
+        .collect();
+    order.sort_unstable();
+    assert_eq!(order, vec![0, 1, 2]);
+    assert!(v["ratio"].as_f64().unwrap() < 1.05);
+}
+
+/// An unreadable image for the app: one line, exit 2, before any window opens.
+#[test]
+fn app_bad_image_exits_2() {
+    let bad = tmp("corrupt.png");
+    std::fs::write(&bad, b"not a png").unwrap();
+    let (code, _, err) = ballboy(&[bad.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err:?}");
+}
