@@ -1,18 +1,8 @@
 //! The planner's acceptance figures: the paper's scene and 500 seeded random scenes.
 
-use ballboy::court::{self, CourtPoint};
 use ballboy::planning::{check_path, plan, GaConfig, Mode, Problem};
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-fn paper_problem() -> Problem {
-    Problem {
-        start: CourtPoint::new(0.0, 7.0),
-        goal: CourtPoint::new(10.38, 1.85),
-        players: vec![CourtPoint::new(7.64, 1.98)],
-        radius_m: 2.0,
-    }
-}
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -23,7 +13,7 @@ fn median(v: &mut [f64]) -> f64 {
 /// mode within 0.5 % of the optimum.
 #[test]
 fn paper_scene_seeds_1_to_20() {
-    let p = paper_problem();
+    let p = Problem::paper_example();
     let (mut ga, mut out, mut imp) = (Vec::new(), Vec::new(), Vec::new());
     for seed in 1..=20 {
         let r = plan(
@@ -64,31 +54,6 @@ fn paper_scene_seeds_1_to_20() {
     );
 }
 
-fn random_problem(rng: &mut ChaCha8Rng) -> Problem {
-    let xm = court::HALF_LENGTH_M;
-    let ym = court::HALF_WIDTH_DOUBLES_M;
-    loop {
-        let n = rng.random_range(1..=4);
-        let players: Vec<CourtPoint> = (0..n)
-            .map(|_| CourtPoint::new(rng.random_range(-xm..xm), rng.random_range(-ym..ym)))
-            .collect();
-        let start = CourtPoint::new(
-            rng.random_range(-1.0..3.0),
-            7.0 * if rng.random_bool(0.5) { 1.0 } else { -1.0 },
-        );
-        let goal = CourtPoint::new(rng.random_range(-xm..xm), rng.random_range(-ym..ym));
-        let p = Problem {
-            start,
-            goal,
-            players,
-            radius_m: 2.0,
-        };
-        if p.validate().is_ok() && goal.x.abs() > 0.1 {
-            return p;
-        }
-    }
-}
-
 /// 500 random scenes with 1–4 players: no keep-out violation, no net crossing; median ratios.
 #[test]
 fn random_scenes_500() {
@@ -96,7 +61,7 @@ fn random_scenes_500() {
     let (mut paper, mut improved) = (Vec::new(), Vec::new());
     let mut repaired = 0;
     for k in 0..500u64 {
-        let p = random_problem(&mut rng);
+        let p = Problem::random(&mut rng);
         for mode in [Mode::Paper, Mode::Improved] {
             let cfg = GaConfig {
                 seed: k + 1,

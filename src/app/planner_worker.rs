@@ -134,15 +134,9 @@ fn run(rx: &Receiver<PlanCmd>, tx: &Sender<PlanEvent>, cancel: &AtomicBool, wake
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::court::CourtPoint;
 
     fn problem() -> Problem {
-        Problem {
-            start: CourtPoint::new(0.0, 7.0),
-            goal: CourtPoint::new(10.38, 1.85),
-            players: vec![CourtPoint::new(7.64, 1.98)],
-            radius_m: 2.0,
-        }
+        Problem::paper_example()
     }
 
     /// The worker reports every generation, then the plan, and wakes the UI each time.

@@ -410,12 +410,7 @@ mod tests {
     use super::*;
 
     fn paper_problem() -> Problem {
-        Problem {
-            start: CourtPoint::new(0.0, 7.0),
-            goal: CourtPoint::new(10.38, 1.85),
-            players: vec![CourtPoint::new(7.64, 1.98)],
-            radius_m: 2.0,
-        }
+        Problem::paper_example()
     }
 
     /// With elitism the best cost never gets worse.

@@ -90,6 +90,43 @@ pub struct Problem {
 }
 
 impl Problem {
+    /// The paper's scene (section III): start (0, 7), ball (10.38, 1.85), player (7.64, 1.98),
+    /// 2 m keep-out. Straight line 11.59 m; the paper's GA reached 11.90 m.
+    pub fn paper_example() -> Self {
+        Self {
+            start: CourtPoint::new(0.0, 7.0),
+            goal: CourtPoint::new(10.38, 1.85),
+            players: vec![CourtPoint::new(7.64, 1.98)],
+            radius_m: DEFAULT_KEEP_OUT_M,
+        }
+    }
+
+    /// A seeded random valid problem: 1–4 players and the ball anywhere on the court, the start
+    /// beside the net on either side (where the paper parks the robot).
+    pub fn random(rng: &mut impl rand::Rng) -> Self {
+        use rand::RngExt;
+        let xm = court::HALF_LENGTH_M;
+        let ym = court::HALF_WIDTH_DOUBLES_M;
+        loop {
+            let n = rng.random_range(1..=4);
+            let players: Vec<CourtPoint> = (0..n)
+                .map(|_| CourtPoint::new(rng.random_range(-xm..xm), rng.random_range(-ym..ym)))
+                .collect();
+            let side = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+            let start = CourtPoint::new(rng.random_range(-1.0..3.0), 7.0 * side);
+            let goal = CourtPoint::new(rng.random_range(-xm..xm), rng.random_range(-ym..ym));
+            let p = Self {
+                start,
+                goal,
+                players,
+                radius_m: DEFAULT_KEEP_OUT_M,
+            };
+            if p.validate().is_ok() && goal.x.abs() > 0.1 {
+                return p;
+            }
+        }
+    }
+
     /// Check the problem. The start may not lie inside a full-size keep-out disc; the goal may
     /// (its disc shrinks).
     pub fn validate(&self) -> Result<(), PlanError> {
