@@ -24,3 +24,4 @@ pub mod cli;
 pub mod court;
 pub mod planning;
 pub mod sim;
+pub mod vision;

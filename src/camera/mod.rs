@@ -11,6 +11,7 @@
 //! Lens distortion: one radial coefficient `k1` on normalised coordinates,
 //! `x_d = x_u · (1 + k1 · r_u²)` with `r_u² = x_u² + y_u²`.
 
+pub mod calibrate;
 mod homography;
 pub mod paper;
 

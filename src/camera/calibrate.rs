@@ -1,0 +1,797 @@
+//! Camera calibration from the court lines in one image.
+//!
+//! The default route fits the court model to the detected lines (Farin et al. 2004): the lines
+//! are split into two families by vanishing-point consensus; every choice of two lines of each
+//! family matched to two court lines of each orientation (in order, either direction) gives a
+//! homography, scored by how many projected model-line samples land on line pixels; the best is
+//! refined by Gauss–Newton on the distances of every line centre point to its model line, the
+//! baseline width is measured and the fit repeated, and the camera (focal length, pose, position)
+//! is recovered from the homography. The court's 180° symmetry is resolved by the convention
+//! that the camera stands at x ≥ 0.
+//!
+//! The paper's route (vanishing points → levelled horizon → eqs 3–8) is computed from the same
+//! identified lines and reported beside it.
+
+use super::paper::{angles_from_vanishing_points, paper_from_pixel, position_from_lines, LineSlope, PaperParams};
+use super::{Camera, Homography};
+use crate::court::{Court, CourtPoint, LineId, HALF_LENGTH_M, HALF_WIDTH_DOUBLES_M, HALF_WIDTH_SINGLES_M, SERVICE_LINE_X_M};
+use crate::vision::lines::{centre_points, detect_lines, DetectedLine, LineOptions};
+use crate::vision::mask::{white_line_mask, Mask, WhiteMaskOptions};
+use image::RgbImage;
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Why no court was found.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CalibrationError {
+    /// Not enough lines in one of the two families.
+    #[error("found {found} court lines, need 4 (two in each direction)")]
+    TooFewLines {
+        /// Lines found in the two families together.
+        found: usize,
+    },
+    /// No model placement explained the lines.
+    #[error("no placement of the court model matches the lines ({0})")]
+    NoFit(String),
+}
+
+/// Knobs of [`analyze`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
+pub struct CalibrationOptions {
+    /// White-line mask.
+    pub mask: WhiteMaskOptions,
+    /// Line detection.
+    pub lines: LineOptions,
+}
+
+/// The paper's route, from the identified lines.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PaperRoute {
+    /// The six parameters.
+    pub params: PaperParams,
+    /// Roll that levelled the horizon, degrees (the paper rotates the image by this).
+    pub levelling_deg: f64,
+}
+
+/// A fitted calibration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Calibration {
+    /// Ground homography, `[u, v, 1] ∝ H [x, y, 1]`.
+    pub image_from_court: Homography,
+    /// The recovered camera.
+    pub camera: Camera,
+    /// RMS distance of the line centre points to their model lines, pixels.
+    pub reprojection_rms_px: f64,
+    /// Court lines that had points in the final fit.
+    pub lines_used: usize,
+    /// Baseline width measured in the image, metres.
+    pub baseline_width_m: f64,
+}
+
+/// Everything the analysis found, for output and overlays (also when no court was found).
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    /// The white-line mask.
+    pub mask: Mask,
+    /// Detected lines.
+    pub lines: Vec<DetectedLine>,
+    /// Family (0 or 1) of each detected line, or None.
+    pub families: Vec<Option<u8>>,
+    /// Which court line each detected line is, once fitted.
+    pub court_lines: Vec<Option<LineId>>,
+    /// Vanishing point of each family, pixels (None for a family at infinity or missing).
+    pub vanishing_points: [Option<[f64; 2]>; 2],
+    /// The paper's route, when it could be computed.
+    pub paper: Option<PaperRoute>,
+    /// The calibration, or why there is none.
+    pub calibration: Result<Calibration, CalibrationError>,
+}
+
+/// Homogeneous cross product.
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Angle (radians) between a line's direction and the direction from its midpoint to `vp`.
+fn vp_angle(l: &DetectedLine, vp: [f64; 3]) -> f64 {
+    let m = l.midpoint();
+    let d = l.direction();
+    let (vx, vy) = if vp[2].abs() < 1e-9 {
+        (vp[0], vp[1])
+    } else {
+        (vp[0] / vp[2] - m[0], vp[1] / vp[2] - m[1])
+    };
+    let n = vx.hypot(vy);
+    if n < 1e-9 {
+        return 0.0;
+    }
+    let c = ((d[0] * vx + d[1] * vy) / n).abs().min(1.0);
+    c.acos()
+}
+
+/// Split lines into two families by vanishing-point consensus (RANSAC over line pairs).
+pub fn line_families(lines: &[DetectedLine]) -> (Vec<Option<u8>>, [Option<[f64; 3]>; 2]) {
+    let mut fam = vec![None; lines.len()];
+    let mut vps = [None, None];
+    let tol = 1.5f64.to_radians();
+    for f in 0..2u8 {
+        let free: Vec<usize> = (0..lines.len()).filter(|&i| fam[i].is_none()).take(24).collect();
+        let mut best: (f64, Vec<usize>, [f64; 3]) = (0.0, Vec::new(), [0.0; 3]);
+        for a in 0..free.len() {
+            for b in a + 1..free.len() {
+                let vp = cross(lines[free[a]].homogeneous(), lines[free[b]].homogeneous());
+                let members: Vec<usize> = free
+                    .iter()
+                    .copied()
+                    .filter(|&i| vp_angle(&lines[i], vp) < tol)
+                    .collect();
+                let score: f64 = members.iter().map(|&i| lines[i].length()).sum();
+                if members.len() >= 2 && score > best.0 {
+                    best = (score, members, vp);
+                }
+            }
+        }
+        if best.1.len() < 2 {
+            break;
+        }
+        // Least-squares vanishing point of the family: smallest singular vector of the lines.
+        let vp = least_squares_vp(&best.1.iter().map(|&i| lines[i]).collect::<Vec<_>>()).unwrap_or(best.2);
+        for &i in &best.1 {
+            fam[i] = Some(f);
+        }
+        vps[f as usize] = Some(vp);
+    }
+    (fam, vps)
+}
+
+/// Least-squares intersection of lines (homogeneous), weighted by length.
+pub fn least_squares_vp(lines: &[DetectedLine]) -> Option<[f64; 3]> {
+    if lines.len() < 2 {
+        return None;
+    }
+    let mut m = Matrix3::<f64>::zeros();
+    for l in lines {
+        let h = Vector3::from(l.homogeneous());
+        m += h * h.transpose() * l.length();
+    }
+    let eig = nalgebra::SymmetricEigen::new(m);
+    let (i, _) = eig.eigenvalues.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1))?;
+    let v = eig.eigenvectors.column(i);
+    Some([v[0], v[1], v[2]])
+}
+
+/// A model line: constant x (`along_y` true) or constant y, at `value` metres (its centre).
+#[derive(Clone, Copy, Debug)]
+struct ModelLine {
+    id: LineId,
+    const_x: bool,
+    value: f64,
+}
+
+fn model_lines(court: &Court) -> (Vec<ModelLine>, Vec<ModelLine>) {
+    let wb = court.baseline_width_m;
+    let w = court.line_width_m;
+    let xs = vec![
+        ModelLine { id: LineId::FarBaseline, const_x: true, value: -HALF_LENGTH_M + wb / 2.0 },
+        ModelLine { id: LineId::FarServiceLine, const_x: true, value: -SERVICE_LINE_X_M + w / 2.0 },
+        ModelLine { id: LineId::NearServiceLine, const_x: true, value: SERVICE_LINE_X_M - w / 2.0 },
+        ModelLine { id: LineId::NearBaseline, const_x: true, value: HALF_LENGTH_M - wb / 2.0 },
+    ];
+    let ys = vec![
+        ModelLine { id: LineId::LeftDoublesSideline, const_x: false, value: -HALF_WIDTH_DOUBLES_M + w / 2.0 },
+        ModelLine { id: LineId::LeftSinglesSideline, const_x: false, value: -HALF_WIDTH_SINGLES_M + w / 2.0 },
+        ModelLine { id: LineId::CentreServiceLine, const_x: false, value: 0.0 },
+        ModelLine { id: LineId::RightSinglesSideline, const_x: false, value: HALF_WIDTH_SINGLES_M - w / 2.0 },
+        ModelLine { id: LineId::RightDoublesSideline, const_x: false, value: HALF_WIDTH_DOUBLES_M - w / 2.0 },
+    ];
+    (xs, ys)
+}
+
+/// Homography from exactly four correspondences `dst ∝ H src` (8×8 solve, h33 = 1).
+fn homography4(src: &[[f64; 2]; 4], dst: &[[f64; 2]; 4]) -> Option<Matrix3<f64>> {
+    let mut a = SMatrix::<f64, 8, 8>::zeros();
+    let mut b = SVector::<f64, 8>::zeros();
+    for k in 0..4 {
+        let (x, y) = (src[k][0], src[k][1]);
+        let (u, v) = (dst[k][0], dst[k][1]);
+        let r = 2 * k;
+        a.row_mut(r).copy_from_slice(&[x, y, 1.0, 0.0, 0.0, 0.0, -u * x, -u * y]);
+        a.row_mut(r + 1).copy_from_slice(&[0.0, 0.0, 0.0, x, y, 1.0, -v * x, -v * y]);
+        b[r] = u;
+        b[r + 1] = v;
+    }
+    let h = a.lu().solve(&b)?;
+    Some(Matrix3::new(h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], 1.0))
+}
+
+fn intersect(a: [f64; 3], b: [f64; 3]) -> Option<[f64; 2]> {
+    let p = cross(a, b);
+    (p[2].abs() > 1e-12).then(|| [p[0] / p[2], p[1] / p[2]])
+}
+
+/// Samples along every model line (centre lines of the painted rectangles), metres.
+fn model_samples(court: &Court, step_m: f64) -> Vec<(LineId, CourtPoint)> {
+    let mut out = Vec::new();
+    for l in court.lines() {
+        if matches!(l.id, LineId::NearCentreMark | LineId::FarCentreMark) {
+            continue;
+        }
+        let (a, b) = l.centre_segment();
+        let n = ((a.distance(b) / step_m).ceil() as usize).max(2);
+        for k in 0..=n {
+            let t = k as f64 / n as f64;
+            out.push((l.id, CourtPoint::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y))));
+        }
+    }
+    out
+}
+
+/// How well a homography explains the mask: the image length (pixels) of the projected model
+/// lines that lies on line pixels, minus half the length that does not. Pieces thinner than a
+/// pixel in the image (too far to be seen) and pieces outside the image do not count. `None`
+/// when the court would cross the horizon.
+fn score(h: &Matrix3<f64>, samples: &[(LineId, CourtPoint)], mask: &Mask) -> Option<f64> {
+    let (w, hh) = (f64::from(mask.width), f64::from(mask.height));
+    let mut s = 0.0;
+    let mut sign = 0.0;
+    let mut prev: Option<(LineId, f64, f64)> = None;
+    for (id, p) in samples {
+        let q = h * Vector3::new(p.x, p.y, 1.0);
+        if sign == 0.0 {
+            sign = q.z.signum();
+        } else if q.z * sign <= 0.0 {
+            return None;
+        }
+        let (u, v) = (q.x / q.z, q.y / q.z);
+        let seg = match prev {
+            Some((pid, pu, pv)) if pid == *id => (u - pu).hypot(v - pv),
+            _ => 0.0,
+        };
+        prev = Some((*id, u, v));
+        if seg <= 0.0 || u < 0.0 || v < 0.0 || u > w - 1.0 || v > hh - 1.0 {
+            continue;
+        }
+        // Apparent width of a 5 cm line here: skip pieces too thin to be in any mask.
+        let across = if id.along_x() { Vector3::new(p.x, p.y + 0.05, 1.0) } else { Vector3::new(p.x + 0.05, p.y, 1.0) };
+        let qa = h * across;
+        let width_px = (qa.x / qa.z - u).hypot(qa.y / qa.z - v);
+        if width_px < 1.0 {
+            continue;
+        }
+        if mask.get(u.round() as i64, v.round() as i64) != 0 {
+            s += seg;
+        } else {
+            s -= 0.5 * seg;
+        }
+    }
+    Some(s)
+}
+
+/// The placement score of a homography against a mask (as used to rank hypotheses; the mask
+/// is dilated as in the fit).
+pub fn placement_score(h: &Homography, mask: &Mask) -> Option<f64> {
+    let dil = mask.dilate(1 + (f64::from(mask.width) / 1000.0) as usize);
+    score(&h.matrix(), &model_samples(&Court::default(), 0.25), &dil)
+}
+
+/// Sort key of a line across its family: where it crosses the probe through the image centre
+/// perpendicular to the family's mean direction.
+fn probe_key(l: &DetectedLine, probe: [f64; 3], probe_dir: [f64; 2], centre: [f64; 2]) -> f64 {
+    match intersect(l.homogeneous(), probe) {
+        Some(p) => (p[0] - centre[0]) * probe_dir[0] + (p[1] - centre[1]) * probe_dir[1],
+        None => 0.0,
+    }
+}
+
+fn sorted_family(lines: &[DetectedLine], members: &[usize], centre: [f64; 2]) -> Vec<usize> {
+    // Mean direction (sign-aligned).
+    let d0 = lines[members[0]].direction();
+    let (mut dx, mut dy) = (0.0, 0.0);
+    for &i in members {
+        let d = lines[i].direction();
+        let s = if d[0] * d0[0] + d[1] * d0[1] < 0.0 { -1.0 } else { 1.0 };
+        dx += s * d[0] * lines[i].length();
+        dy += s * d[1] * lines[i].length();
+    }
+    let n = dx.hypot(dy).max(1e-12);
+    let probe_dir = [-dy / n, dx / n];
+    // Probe line through the centre along probe_dir: normal = (dx, dy)/n.
+    let probe = [dx / n, dy / n, -(dx / n * centre[0] + dy / n * centre[1])];
+    let mut v: Vec<(f64, usize)> = members
+        .iter()
+        .map(|&i| (probe_key(&lines[i], probe, probe_dir, centre), i))
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    v.into_iter().map(|x| x.1).collect()
+}
+
+/// Run the whole analysis on an image.
+pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
+    let mask = white_line_mask(img, &opts.mask);
+    let lines = detect_lines(&mask, &opts.lines);
+    let (families, vps) = line_families(&lines);
+    let vanishing_points = vps.map(|v| v.and_then(|p| (p[2].abs() > 1e-12).then(|| [p[0] / p[2], p[1] / p[2]])));
+    let mut a = Analysis {
+        court_lines: vec![None; lines.len()],
+        mask,
+        lines,
+        families,
+        vanishing_points,
+        paper: None,
+        calibration: Err(CalibrationError::TooFewLines { found: 0 }),
+    };
+    a.calibration = fit_court(&mut a, opts);
+    if let Ok(cal) = &a.calibration {
+        a.paper = paper_route(&a, cal);
+    }
+    a
+}
+
+fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration, CalibrationError> {
+    let fam: [Vec<usize>; 2] = [0u8, 1].map(|f| (0..a.lines.len()).filter(|&i| a.families[i] == Some(f)).collect());
+    let found = fam[0].len() + fam[1].len();
+    if fam[0].len() < 2 || fam[1].len() < 2 {
+        return Err(CalibrationError::TooFewLines { found });
+    }
+    let (w, h) = (f64::from(a.mask.width), f64::from(a.mask.height));
+    let centre = [w / 2.0, h / 2.0];
+    let cap = |v: Vec<usize>| -> Vec<usize> {
+        let mut v = v;
+        v.sort_by(|&x, &y| a.lines[y].length().total_cmp(&a.lines[x].length()));
+        v.truncate(7);
+        v
+    };
+    let sorted = [sorted_family(&a.lines, &cap(fam[0].clone()), centre), sorted_family(&a.lines, &cap(fam[1].clone()), centre)];
+    let mut court = Court::default();
+    let dil = a.mask.dilate(1 + (w / 1000.0) as usize);
+    let coarse = model_samples(&court, 0.5);
+    let (xs, ys) = model_lines(&court);
+    let mut best: Vec<(f64, Matrix3<f64>)> = Vec::new();
+    for swap in [false, true] {
+        let (fa, fb) = if swap { (&sorted[1], &sorted[0]) } else { (&sorted[0], &sorted[1]) };
+        // fa ↔ lines of constant x, fb ↔ lines of constant y.
+        let pairs = |n: usize| -> Vec<(usize, usize)> { (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).collect() };
+        for &(i, j) in &pairs(fa.len()) {
+            for &(p, q) in &pairs(xs.len()) {
+                for rev_a in [false, true] {
+                    let (ma, mb) = if rev_a { (xs[q], xs[p]) } else { (xs[p], xs[q]) };
+                    for &(k, l) in &pairs(fb.len()) {
+                        for &(r, s) in &pairs(ys.len()) {
+                            for rev_b in [false, true] {
+                                let (mc, md) = if rev_b { (ys[s], ys[r]) } else { (ys[r], ys[s]) };
+                                let li = [a.lines[fa[i]].homogeneous(), a.lines[fa[j]].homogeneous()];
+                                let lk = [a.lines[fb[k]].homogeneous(), a.lines[fb[l]].homogeneous()];
+                                let mut dst = [[0.0; 2]; 4];
+                                let mut src = [[0.0; 2]; 4];
+                                let mut ok = true;
+                                for (n, (x_line, mx)) in [(li[0], ma), (li[1], mb)].into_iter().enumerate() {
+                                    for (m, (y_line, my)) in [(lk[0], mc), (lk[1], md)].into_iter().enumerate() {
+                                        match intersect(x_line, y_line) {
+                                            Some(pt) => dst[2 * n + m] = pt,
+                                            None => ok = false,
+                                        }
+                                        src[2 * n + m] = [mx.value, my.value];
+                                    }
+                                }
+                                if !ok {
+                                    continue;
+                                }
+                                let Some(hm) = homography4(&src, &dst) else { continue };
+                                if let Some(sc) = score(&hm, &coarse, &dil) {
+                                    best.push((sc, hm));
+                                    if best.len() > 2000 {
+                                        best.sort_by(|x, y| y.0.total_cmp(&x.0));
+                                        best.truncate(200);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    best.sort_by(|x, y| y.0.total_cmp(&x.0));
+    best.truncate(200);
+    // The court is mirror-symmetric (y → −y): a mirrored placement scores the same but implies a
+    // camera below the ground. Keep plausible placements, un-mirroring them, and rescore finely.
+    let mirror = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
+    let plausible = |hm: &Matrix3<f64>| {
+        camera_from_homography(hm, a.mask.width, a.mask.height)
+            .is_some_and(|c| c.focal_px > 0.2 * w && c.focal_px < 20.0 * w && c.position_m[2] > 0.2)
+    };
+    let fine = model_samples(&court, 0.25);
+    let pick = best
+        .into_iter()
+        .filter_map(|(_, hm)| {
+            let hm = if plausible(&hm) {
+                hm
+            } else if plausible(&(hm * mirror)) {
+                hm * mirror
+            } else {
+                return None;
+            };
+            score(&hm, &fine, &dil).map(|s| (s, hm))
+        })
+        .max_by(|x, y| x.0.total_cmp(&y.0));
+    let Some((top_score, h0)) = pick else {
+        return Err(CalibrationError::NoFit("no placement gives a real camera above the court".into()));
+    };
+    if top_score <= 0.0 {
+        return Err(CalibrationError::NoFit(format!("best score {top_score:.0}")));
+    }
+    // Refine on centre points, then measure the baseline width and refine again.
+    let max_run = ((opts.lines.max_run_frac * w).ceil() as usize).max(3);
+    let pts = centre_points(&a.mask, max_run);
+    let mut hm = h0;
+    let mut rms = 0.0;
+    let mut used = 0;
+    for round in 0..2 {
+        for tol in [6.0, 3.0, 2.0] {
+            let (hn, r, u) = refine(&hm, &pts, &court, tol);
+            hm = hn;
+            rms = r;
+            used = u;
+        }
+        if round == 0 {
+            if let Some(wb) = measure_baseline_width(&hm, &a.mask) {
+                court.baseline_width_m = wb;
+            }
+        }
+    }
+    // The camera stands at x ≥ 0: rotate the court frame by 180° when it does not.
+    if camera_from_homography(&hm, a.mask.width, a.mask.height).is_none() {
+        hm *= mirror;
+    }
+    let mut camera = camera_from_homography(&hm, a.mask.width, a.mask.height)
+        .ok_or_else(|| CalibrationError::NoFit("the homography gives no real camera".into()))?;
+    if camera.position_m[0] < 0.0 {
+        hm *= Matrix3::new(-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
+        camera = camera_from_homography(&hm, a.mask.width, a.mask.height)
+            .ok_or_else(|| CalibrationError::NoFit("the homography gives no real camera".into()))?;
+    }
+    let hm = hm / hm[(2, 2)];
+    // Name the detected lines after the model lines they lie on.
+    let models = {
+        let (xs, ys) = model_lines(&court);
+        xs.into_iter().chain(ys).collect::<Vec<_>>()
+    };
+    for (i, l) in a.lines.iter().enumerate() {
+        let mut best_id = None;
+        let mut best_d = 4.0;
+        for m in &models {
+            let il = image_line(&hm, m);
+            let d = dist_line(il, l.p0).abs().max(dist_line(il, l.p1).abs());
+            if d < best_d {
+                best_d = d;
+                best_id = Some(m.id);
+            }
+        }
+        a.court_lines[i] = best_id;
+    }
+    Ok(Calibration {
+        image_from_court: Homography::new(hm),
+        camera,
+        reprojection_rms_px: rms,
+        lines_used: used,
+        baseline_width_m: court.baseline_width_m,
+    })
+}
+
+/// Image line of a model line under `h`.
+fn image_line(h: &Matrix3<f64>, m: &ModelLine) -> [f64; 3] {
+    let lc = if m.const_x { Vector3::new(1.0, 0.0, -m.value) } else { Vector3::new(0.0, 1.0, -m.value) };
+    let li = h.try_inverse().map(|inv| inv.transpose() * lc).unwrap_or_else(Vector3::zeros);
+    let n = li.x.hypot(li.y).max(1e-300);
+    [li.x / n, li.y / n, li.z / n]
+}
+
+fn dist_line(l: [f64; 3], p: [f64; 2]) -> f64 {
+    l[0] * p[0] + l[1] * p[1] + l[2]
+}
+
+/// Gauss–Newton on the 8 homography parameters minimising the distances of the centre points to
+/// the image lines of their model lines (points assigned to the nearest projected model segment
+/// within `tol` px). Returns the refined matrix, the RMS distance and how many model lines had
+/// points.
+fn refine(h0: &Matrix3<f64>, pts: &[[f64; 2]], court: &Court, tol: f64) -> (Matrix3<f64>, f64, usize) {
+    let (xs, ys) = model_lines(court);
+    let models: Vec<ModelLine> = xs.into_iter().chain(ys).collect();
+    // Extents of each model line in court metres along its length.
+    let extent = |m: &ModelLine| -> (f64, f64) {
+        match m.id {
+            LineId::NearServiceLine | LineId::FarServiceLine => (-HALF_WIDTH_SINGLES_M, HALF_WIDTH_SINGLES_M),
+            LineId::CentreServiceLine => (-SERVICE_LINE_X_M, SERVICE_LINE_X_M),
+            _ if m.const_x => (-HALF_WIDTH_DOUBLES_M, HALF_WIDTH_DOUBLES_M),
+            _ => (-HALF_LENGTH_M, HALF_LENGTH_M),
+        }
+    };
+    let h0 = h0 / h0[(2, 2)];
+    let inv = match h0.try_inverse() {
+        Some(i) => i,
+        None => return (h0, f64::INFINITY, 0),
+    };
+    // Assign points.
+    let mut assigned: Vec<(usize, [f64; 2])> = Vec::new();
+    let lines0: Vec<[f64; 3]> = models.iter().map(|m| image_line(&h0, m)).collect();
+    for p in pts {
+        let g = inv * Vector3::new(p[0], p[1], 1.0);
+        if g.z.abs() < 1e-12 {
+            continue;
+        }
+        let (gx, gy) = (g.x / g.z, g.y / g.z);
+        let mut best = (tol, usize::MAX);
+        for (k, m) in models.iter().enumerate() {
+            let along = if m.const_x { gy } else { gx };
+            let (lo, hi) = extent(m);
+            if along < lo - 0.3 || along > hi + 0.3 {
+                continue;
+            }
+            let d = dist_line(lines0[k], *p).abs();
+            if d < best.0 {
+                best = (d, k);
+            }
+        }
+        if best.1 != usize::MAX {
+            assigned.push((best.1, *p));
+        }
+    }
+    let mut used_lines = vec![false; models.len()];
+    for (k, _) in &assigned {
+        used_lines[*k] = true;
+    }
+    let used = used_lines.iter().filter(|&&u| u).count();
+    if assigned.len() < 12 || used < 4 {
+        return (h0, f64::INFINITY, used);
+    }
+    let params = |m: &Matrix3<f64>| SVector::<f64, 8>::from_iterator((0..8).map(|i| m[(i / 3, i % 3)]));
+    let unpack = |p: &SVector<f64, 8>| Matrix3::new(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], 1.0);
+    let residuals = |m: &Matrix3<f64>| -> Vec<f64> {
+        let ls: Vec<[f64; 3]> = models.iter().map(|md| image_line(m, md)).collect();
+        assigned.iter().map(|(k, p)| dist_line(ls[*k], *p)).collect()
+    };
+    let mut p = params(&h0);
+    let mut r = residuals(&unpack(&p));
+    let mut cost: f64 = r.iter().map(|x| x * x).sum();
+    let mut lambda = 1e-3;
+    for _ in 0..20 {
+        // Numeric Jacobian with relative steps.
+        let mut jtj = SMatrix::<f64, 8, 8>::zeros();
+        let mut jtr = SVector::<f64, 8>::zeros();
+        let mut cols: Vec<Vec<f64>> = Vec::with_capacity(8);
+        for i in 0..8 {
+            let step = 1e-6 * p[i].abs().max(1e-6);
+            let mut pp = p;
+            pp[i] += step;
+            let ri = residuals(&unpack(&pp));
+            cols.push(ri.iter().zip(&r).map(|(a, b)| (a - b) / step).collect());
+        }
+        for i in 0..8 {
+            for j in i..8 {
+                let v: f64 = cols[i].iter().zip(&cols[j]).map(|(a, b)| a * b).sum();
+                jtj[(i, j)] = v;
+                jtj[(j, i)] = v;
+            }
+            jtr[i] = cols[i].iter().zip(&r).map(|(a, b)| a * b).sum();
+        }
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut a = jtj;
+            for d in 0..8 {
+                a[(d, d)] *= 1.0 + lambda;
+            }
+            let Some(delta) = a.lu().solve(&(-jtr)) else { break };
+            let pn = p + delta;
+            let rn = residuals(&unpack(&pn));
+            let cn: f64 = rn.iter().map(|x| x * x).sum();
+            if cn < cost {
+                p = pn;
+                r = rn;
+                let rel = (cost - cn) / cost.max(1e-300);
+                cost = cn;
+                lambda = (lambda / 3.0).max(1e-9);
+                improved = rel > 1e-10;
+                break;
+            }
+            lambda *= 5.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    let rms = (cost / r.len() as f64).sqrt();
+    (unpack(&p), rms, used)
+}
+
+/// Measure the painted width of the baselines in the mask, metres (None when not measurable).
+fn measure_baseline_width(h: &Matrix3<f64>, mask: &Mask) -> Option<f64> {
+    let inv = h.try_inverse()?;
+    let mut widths = Vec::new();
+    for sign in [-1.0, 1.0] {
+        let x0 = sign * HALF_LENGTH_M;
+        for k in 0..=40 {
+            let y = -HALF_WIDTH_SINGLES_M + 2.0 * HALF_WIDTH_SINGLES_M * f64::from(k) / 40.0;
+            // Walk across the line in court metres, 0 to 20 cm inside the outer edge.
+            let project = |x: f64| -> Option<(f64, f64)> {
+                let q = h * Vector3::new(x, y, 1.0);
+                (q.z.abs() > 1e-12).then(|| (q.x / q.z, q.y / q.z))
+            };
+            let (Some(a), Some(b)) = (project(x0 + sign * 0.05), project(x0 - sign * 0.25)) else { continue };
+            let n = ((a.0 - b.0).hypot(a.1 - b.1).ceil() as usize * 2).max(2);
+            if n < 16 {
+                continue; // too few pixels across the line to measure
+            }
+            let mut on: Vec<f64> = Vec::new();
+            for s in 0..=n {
+                let t = s as f64 / n as f64;
+                let (u, v) = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+                if mask.get(u.round() as i64, v.round() as i64) != 0 {
+                    let g = inv * Vector3::new(u, v, 1.0);
+                    on.push(g.x / g.z);
+                }
+            }
+            if on.len() >= 3 {
+                let (lo, hi) = on.iter().fold((f64::MAX, f64::MIN), |acc, &x| (acc.0.min(x), acc.1.max(x)));
+                widths.push(hi - lo);
+            }
+        }
+    }
+    if widths.len() < 5 {
+        return None;
+    }
+    widths.sort_by(f64::total_cmp);
+    Some(widths[widths.len() / 2].clamp(0.04, 0.11))
+}
+
+/// Recover a camera from a ground homography with the principal point at the image centre and
+/// square pixels (Zhang's constraints on `K⁻¹ H`).
+pub fn camera_from_homography(h: &Matrix3<f64>, width: u32, height: u32) -> Option<Camera> {
+    let cx = (f64::from(width) - 1.0) / 2.0;
+    let cy = (f64::from(height) - 1.0) / 2.0;
+    let t = Matrix3::new(1.0, 0.0, -cx, 0.0, 1.0, -cy, 0.0, 0.0, 1.0);
+    let m = t * h;
+    let (h1, h2) = (m.column(0), m.column(1));
+    // r1·r2 = 0 and |r1| = |r2| with K = diag(f, f, 1).
+    let a1 = h1[0] * h2[0] + h1[1] * h2[1];
+    let b1 = h1[2] * h2[2];
+    let a2 = h1[0] * h1[0] + h1[1] * h1[1] - h2[0] * h2[0] - h2[1] * h2[1];
+    let b2 = h1[2] * h1[2] - h2[2] * h2[2];
+    // Least squares for s = 1/f²: a1 s + b1 = 0, a2 s + b2 = 0.
+    let s = -(a1 * b1 + a2 * b2) / (a1 * a1 + a2 * a2).max(1e-300);
+    if !(s > 0.0) {
+        return None;
+    }
+    let f = 1.0 / s.sqrt();
+    let kinv = Matrix3::new(1.0 / f, 0.0, 0.0, 0.0, 1.0 / f, 0.0, 0.0, 0.0, 1.0);
+    let b = kinv * m;
+    let lam = 2.0 / (b.column(0).norm() + b.column(1).norm());
+    let mut r1 = b.column(0) * lam;
+    let mut r2 = b.column(1) * lam;
+    let mut tv = b.column(2) * lam;
+    // Choose the sign that puts the ground seen at the bottom centre of the image (ground in every
+    // view of a court) in front of the camera; the camera must then be above the ground, which
+    // rejects mirrored placements.
+    let g = h.try_inverse()? * Vector3::new(cx, f64::from(height) - 1.0, 1.0);
+    if g.z.abs() < 1e-12 {
+        return None;
+    }
+    let (gx, gy) = (g.x / g.z, g.y / g.z);
+    if r1[2] * gx + r2[2] * gy + tv[2] < 0.0 {
+        r1 = -r1;
+        r2 = -r2;
+        tv = -tv;
+    }
+    let r3 = r1.cross(&r2);
+    let svd = Matrix3::from_columns(&[r1.into(), r2.into(), r3]).svd(true, true);
+    let r = svd.u? * svd.v_t?;
+    let c = -(r.transpose() * Vector3::from(tv));
+    if c.z <= 0.0 {
+        return None;
+    }
+    // world_from_camera = Rᵀ; its columns are the camera axes.
+    let w = r.transpose();
+    let fwd = w.column(2);
+    let right = w.column(0);
+    let pan = fwd.y.atan2(fwd.x).to_degrees();
+    let tilt = (-fwd.z).atan2(fwd.x.hypot(fwd.y)).to_degrees();
+    let mut cam = Camera::new(width, height, [c.x, c.y, c.z], pan, tilt, f);
+    // Roll: angle of the true right axis from the unrolled right axis about the forward axis.
+    let r0 = cam.world_from_camera().column(0).into_owned();
+    let d0 = cam.world_from_camera().column(1).into_owned();
+    cam.roll_deg = (-(right.dot(&d0))).atan2(right.dot(&r0)).to_degrees();
+    Some(cam)
+}
+
+/// The paper's route from the fitted lines: vanishing points of the sideline and baseline
+/// families, levelled, then eqs 3–8.
+fn paper_route(a: &Analysis, cal: &Calibration) -> Option<PaperRoute> {
+    let hm = cal.image_from_court.matrix();
+    let pp = cal.camera.principal_px;
+    // Families by court line identity.
+    let mut along_x = Vec::new();
+    let mut along_y = Vec::new();
+    for (i, id) in a.court_lines.iter().enumerate() {
+        match id {
+            Some(id) if id.along_x() => along_x.push(a.lines[i]),
+            Some(_) => along_y.push(a.lines[i]),
+            None => {}
+        }
+    }
+    let vx = least_squares_vp(&along_x)?;
+    let vy = least_squares_vp(&along_y)?;
+    if vx[2].abs() < 1e-12 || vy[2].abs() < 1e-12 {
+        return None;
+    }
+    let px = paper_from_pixel(pp, crate::camera::ImagePoint::new(vx[0] / vx[2], vx[1] / vx[2]));
+    let py = paper_from_pixel(pp, crate::camera::ImagePoint::new(vy[0] / vy[2], vy[1] / vy[2]));
+    // Level: rotate by minus the tilt of the line through the two vanishing points.
+    let phi = (py[1] - px[1]).atan2(py[0] - px[0]);
+    let phi = if phi > std::f64::consts::FRAC_PI_2 {
+        phi - std::f64::consts::PI
+    } else if phi < -std::f64::consts::FRAC_PI_2 {
+        phi + std::f64::consts::PI
+    } else {
+        phi
+    };
+    let rot = |p: [f64; 2]| {
+        let (s, c) = (-phi).sin_cos();
+        [c * p[0] - s * p[1], s * p[0] + c * p[1]]
+    };
+    let (lx, ly) = (rot(px), rot(py));
+    let (d, alpha, theta) = angles_from_vanishing_points(lx, ly)?;
+    // Slopes of the doubles sidelines and the near baseline in the levelled paper frame, from
+    // the fitted homography (they are the detected lines, refined).
+    let slope = |p0: CourtPoint, p1: CourtPoint| -> Option<f64> {
+        let q0 = hm * Vector3::new(p0.x, p0.y, 1.0);
+        let q1 = hm * Vector3::new(p1.x, p1.y, 1.0);
+        let a = rot(paper_from_pixel(pp, crate::camera::ImagePoint::new(q0.x / q0.z, q0.y / q0.z)));
+        let b = rot(paper_from_pixel(pp, crate::camera::ImagePoint::new(q1.x / q1.z, q1.y / q1.z)));
+        let m = (b[1] - a[1]) / (b[0] - a[0]);
+        m.is_finite().then_some(m)
+    };
+    let yd = HALF_WIDTH_DOUBLES_M;
+    let s1 = LineSlope { m: slope(CourtPoint::new(11.0, yd), CourtPoint::new(3.0, yd))?, court_m: yd };
+    let s3 = LineSlope { m: slope(CourtPoint::new(11.0, -yd), CourtPoint::new(3.0, -yd))?, court_m: -yd };
+    let b2 = LineSlope {
+        m: slope(CourtPoint::new(HALF_LENGTH_M, -4.0), CourtPoint::new(HALF_LENGTH_M, 4.0))?,
+        court_m: HALF_LENGTH_M,
+    };
+    let (pa, pb, ph) = position_from_lines(d, alpha, theta, s1, s3, b2)?;
+    Some(PaperRoute {
+        params: PaperParams { d_px: d, alpha_deg: alpha, theta_deg: theta, a_m: pa, b_m: pb, h_m: ph },
+        levelling_deg: phi.to_degrees(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{RandomSceneOptions, Scene};
+
+    /// The camera recovered from a truth homography is the truth camera.
+    #[test]
+    fn camera_from_truth_homography() {
+        for seed in 1..=30 {
+            let scene = Scene::random(seed, 1280, 720, RandomSceneOptions::default());
+            let truth = scene.camera;
+            let h = truth.image_from_court().matrix();
+            let c = camera_from_homography(&h, 1280, 720).expect("a camera");
+            for k in 0..3 {
+                assert!((c.position_m[k] - truth.position_m[k]).abs() < 1e-6, "seed {seed}: {:?} vs {:?}", c.position_m, truth.position_m);
+            }
+            assert!((c.focal_px - truth.focal_px).abs() < 1e-6, "seed {seed}: focal");
+            assert!((c.roll_deg - truth.roll_deg).abs() < 1e-6, "seed {seed}: roll {} vs {}", c.roll_deg, truth.roll_deg);
+            let dpan = (c.pan_deg - truth.pan_deg).rem_euclid(360.0);
+            assert!(dpan < 1e-6 || dpan > 360.0 - 1e-6, "seed {seed}: pan");
+            // The mirrored homography implies a camera below the ground: rejected.
+            let m = h * Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
+            assert!(camera_from_homography(&m, 1280, 720).is_none(), "seed {seed}: mirror rejected");
+        }
+    }
+}

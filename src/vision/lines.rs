@@ -1,0 +1,343 @@
+//! Straight court lines from the white mask.
+//!
+//! 1. Centre points: the midpoint of every horizontal run of mask pixels and of every vertical
+//!    run, when the run is no longer than the widest expected line. The midpoint of a chord of a
+//!    painted strip lies on the strip's centre line, so both edges of a line give one centre line.
+//! 2. Hough transform of those points (θ in `theta_step_deg` steps, ρ in 1 px bins), peaks taken
+//!    one at a time with their points' votes removed (each point belongs to one line).
+//! 3. Each line refined by total least squares on its own points (sub-pixel), rejected when its
+//!    points do not lie on a straight line or are too few, and near-duplicates merged.
+
+use super::mask::Mask;
+use serde::{Deserialize, Serialize};
+
+/// Knobs of [`detect_lines`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LineOptions {
+    /// Widest run kept as a line cross-section, as a fraction of the image width.
+    pub max_run_frac: f64,
+    /// Angular resolution of the accumulator, degrees.
+    pub theta_step_deg: f64,
+    /// Fewest points on a line, as a fraction of the image diagonal.
+    pub min_points_frac: f64,
+    /// Largest distance of a point from its line, pixels.
+    pub inlier_px: f64,
+    /// Largest RMS distance of a line's points after refinement, pixels.
+    pub max_rms_px: f64,
+    /// Most lines returned.
+    pub max_lines: usize,
+}
+
+impl Default for LineOptions {
+    fn default() -> Self {
+        Self {
+            max_run_frac: 0.04,
+            theta_step_deg: 0.5,
+            min_points_frac: 0.02,
+            inlier_px: 2.5,
+            max_rms_px: 1.2,
+            max_lines: 30,
+        }
+    }
+}
+
+/// A detected straight line: `normal · p = offset`, with its visible extent.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DetectedLine {
+    /// Unit normal.
+    pub normal: [f64; 2],
+    /// Signed offset, pixels.
+    pub offset: f64,
+    /// One end of the visible segment, pixels.
+    pub p0: [f64; 2],
+    /// The other end, pixels.
+    pub p1: [f64; 2],
+    /// Number of centre points on it.
+    pub support: usize,
+    /// RMS distance of its points, pixels.
+    pub rms_px: f64,
+}
+
+impl DetectedLine {
+    /// Homogeneous form `(a, b, c)` with `a u + b v + c = 0`.
+    pub fn homogeneous(&self) -> [f64; 3] {
+        [self.normal[0], self.normal[1], -self.offset]
+    }
+
+    /// Signed distance of `p` from the line, pixels.
+    pub fn distance(&self, p: [f64; 2]) -> f64 {
+        self.normal[0] * p[0] + self.normal[1] * p[1] - self.offset
+    }
+
+    /// Unit direction along the line.
+    pub fn direction(&self) -> [f64; 2] {
+        [-self.normal[1], self.normal[0]]
+    }
+
+    /// Midpoint of the visible segment.
+    pub fn midpoint(&self) -> [f64; 2] {
+        [0.5 * (self.p0[0] + self.p1[0]), 0.5 * (self.p0[1] + self.p1[1])]
+    }
+
+    /// Length of the visible segment, pixels.
+    pub fn length(&self) -> f64 {
+        (self.p1[0] - self.p0[0]).hypot(self.p1[1] - self.p0[1])
+    }
+}
+
+/// Centre points of the mask's runs (see the module doc).
+pub fn centre_points(mask: &Mask, max_run: usize) -> Vec<[f64; 2]> {
+    let (w, h) = (mask.width as usize, mask.height as usize);
+    let mut pts = Vec::new();
+    let d = &mask.data;
+    for y in 0..h {
+        let mut x = 0;
+        while x < w {
+            if d[y * w + x] == 0 {
+                x += 1;
+                continue;
+            }
+            let s = x;
+            while x < w && d[y * w + x] != 0 {
+                x += 1;
+            }
+            let len = x - s;
+            if len <= max_run && s > 0 && x < w {
+                pts.push([(s + x - 1) as f64 / 2.0, y as f64]);
+            }
+        }
+    }
+    for x in 0..w {
+        let mut y = 0;
+        while y < h {
+            if d[y * w + x] == 0 {
+                y += 1;
+                continue;
+            }
+            let s = y;
+            while y < h && d[y * w + x] != 0 {
+                y += 1;
+            }
+            let len = y - s;
+            if len <= max_run && s > 0 && y < h {
+                pts.push([x as f64, (s + y - 1) as f64 / 2.0]);
+            }
+        }
+    }
+    pts
+}
+
+/// Total-least-squares line through points: `(normal, offset, rms)`.
+pub fn fit_line(pts: &[[f64; 2]]) -> Option<([f64; 2], f64, f64)> {
+    if pts.len() < 2 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = pts
+        .iter()
+        .fold((0.0, 0.0), |a, p| (a.0 + p[0] / n, a.1 + p[1] / n));
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for p in pts {
+        let (dx, dy) = (p[0] - mx, p[1] - my);
+        sxx += dx * dx;
+        sxy += dx * dy;
+        syy += dy * dy;
+    }
+    // Direction = eigenvector of the largest eigenvalue of the scatter matrix.
+    let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let dir = [theta.cos(), theta.sin()];
+    let normal = [-dir[1], dir[0]];
+    let offset = normal[0] * mx + normal[1] * my;
+    let ss: f64 = pts
+        .iter()
+        .map(|p| (normal[0] * p[0] + normal[1] * p[1] - offset).powi(2))
+        .sum();
+    Some((normal, offset, (ss / n).sqrt()))
+}
+
+fn make_line(pts: &[[f64; 2]]) -> Option<DetectedLine> {
+    let (normal, offset, rms) = fit_line(pts)?;
+    let dir = [-normal[1], normal[0]];
+    let mut ts: Vec<f64> = pts.iter().map(|p| p[0] * dir[0] + p[1] * dir[1]).collect();
+    ts.sort_by(f64::total_cmp);
+    let lo = ts[ts.len() / 100];
+    let hi = ts[ts.len() - 1 - ts.len() / 100];
+    let at = |t: f64| [normal[0] * offset + dir[0] * t, normal[1] * offset + dir[1] * t];
+    Some(DetectedLine {
+        normal,
+        offset,
+        p0: at(lo),
+        p1: at(hi),
+        support: pts.len(),
+        rms_px: rms,
+    })
+}
+
+/// Detect straight lines in the mask.
+pub fn detect_lines(mask: &Mask, opts: &LineOptions) -> Vec<DetectedLine> {
+    let (w, h) = (f64::from(mask.width), f64::from(mask.height));
+    let max_run = ((opts.max_run_frac * w).ceil() as usize).max(3);
+    let pts = centre_points(mask, max_run);
+    detect_lines_in_points(&pts, w, h, opts)
+}
+
+/// Detect straight lines among centre points of an image `w × h`.
+pub fn detect_lines_in_points(pts: &[[f64; 2]], w: f64, h: f64, opts: &LineOptions) -> Vec<DetectedLine> {
+    let diag = w.hypot(h);
+    let n_theta = (180.0 / opts.theta_step_deg).round() as usize;
+    let n_rho = (2.0 * diag).ceil() as usize + 1;
+    let (cx, cy) = (w / 2.0, h / 2.0);
+    let trig: Vec<(f64, f64)> = (0..n_theta)
+        .map(|k| {
+            let t = (k as f64 * opts.theta_step_deg).to_radians();
+            (t.cos(), t.sin())
+        })
+        .collect();
+    let mut acc = vec![0i32; n_theta * n_rho];
+    let bin = |p: &[f64; 2], k: usize| -> usize {
+        let (c, s) = trig[k];
+        let rho = (p[0] - cx) * c + (p[1] - cy) * s;
+        ((rho + diag).round() as usize).min(n_rho - 1)
+    };
+    for p in pts {
+        for k in 0..n_theta {
+            acc[k * n_rho + bin(p, k)] += 1;
+        }
+    }
+    let min_points = ((opts.min_points_frac * diag).round() as i32).max(15);
+    let mut used = vec![false; pts.len()];
+    let mut lines: Vec<DetectedLine> = Vec::new();
+    for _ in 0..opts.max_lines * 3 {
+        // Strongest remaining peak (summing the ±1 ρ neighbours to tolerate binning).
+        let (mut best, mut bi) = (0i32, 0usize);
+        for (i, &a) in acc.iter().enumerate() {
+            if a > best {
+                best = a;
+                bi = i;
+            }
+        }
+        if best < min_points {
+            break;
+        }
+        let (k, r) = (bi / n_rho, bi % n_rho);
+        let (c, s) = trig[k];
+        let rho = r as f64 - diag;
+        let normal = [c, s];
+        let offset = rho + c * cx + s * cy;
+        // Gather, refine, gather again.
+        let mut line = DetectedLine {
+            normal,
+            offset,
+            p0: [0.0; 2],
+            p1: [0.0; 2],
+            support: 0,
+            rms_px: 0.0,
+        };
+        let mut members: Vec<usize> = Vec::new();
+        for pass in 0..3 {
+            let tol = if pass == 0 { opts.inlier_px + 1.0 } else { opts.inlier_px };
+            members = (0..pts.len())
+                .filter(|&i| !used[i] && line.distance(pts[i]).abs() <= tol)
+                .collect();
+            let sel: Vec<[f64; 2]> = members.iter().map(|&i| pts[i]).collect();
+            match make_line(&sel) {
+                Some(l) => line = l,
+                None => break,
+            }
+        }
+        // Remove these points' votes whatever happens, so the next peak is a different line.
+        let take: Vec<usize> = if members.is_empty() {
+            (0..pts.len())
+                .filter(|&i| !used[i] && {
+                    let p = pts[i];
+                    ((p[0] - cx) * c + (p[1] - cy) * s - rho).abs() <= 1.0
+                })
+                .collect()
+        } else {
+            members.clone()
+        };
+        for &i in &take {
+            used[i] = true;
+            for kk in 0..n_theta {
+                acc[kk * n_rho + bin(&pts[i], kk)] -= 1;
+            }
+        }
+        if take.is_empty() {
+            acc[bi] = 0;
+        }
+        if line.support as i32 >= min_points && line.rms_px <= opts.max_rms_px {
+            lines.push(line);
+            if lines.len() >= opts.max_lines {
+                break;
+            }
+        }
+    }
+    merge_lines(lines, pts)
+}
+
+/// Merge lines that are the same line (nearly parallel and within a few pixels along their
+/// common extent).
+fn merge_lines(mut lines: Vec<DetectedLine>, _pts: &[[f64; 2]]) -> Vec<DetectedLine> {
+    lines.sort_by(|a, b| b.support.cmp(&a.support));
+    let mut out: Vec<DetectedLine> = Vec::new();
+    for l in lines {
+        let dup = out.iter().any(|o| {
+            let cos = (o.normal[0] * l.normal[0] + o.normal[1] * l.normal[1]).abs();
+            cos > 0.9995 && o.distance(l.p0).abs() < 4.0 && o.distance(l.p1).abs() < 4.0
+        });
+        if !dup {
+            out.push(l);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mask_with(f: impl Fn(f64, f64) -> bool, w: u32, h: u32) -> Mask {
+        let mut data = vec![0u8; (w * h) as usize];
+        for y in 0..h {
+            for x in 0..w {
+                data[(y * w + x) as usize] = u8::from(f(f64::from(x), f64::from(y)));
+            }
+        }
+        Mask { width: w, height: h, data }
+    }
+
+    /// A thick slanted stripe gives one centre line, to sub-pixel accuracy.
+    #[test]
+    fn thick_stripe_one_centre_line() {
+        // Centre line: v = 0.3 u + 40, 9 px wide vertically.
+        let m = mask_with(|u, v| (v - (0.3 * u + 40.0)).abs() <= 4.5, 400, 300);
+        let lines = detect_lines(&m, &LineOptions::default());
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        let l = lines[0];
+        for u in [50.0, 200.0, 350.0] {
+            let v = 0.3 * u + 40.0;
+            assert!(l.distance([u, v]).abs() < 0.3, "off by {}", l.distance([u, v]));
+        }
+    }
+
+    /// Two crossing lines are both found.
+    #[test]
+    fn two_crossing_lines() {
+        let m = mask_with(
+            |u, v| (v - (0.2 * u + 50.0)).abs() <= 2.0 || (u - (-0.5 * v + 300.0)).abs() <= 2.0,
+            400,
+            300,
+        );
+        let lines = detect_lines(&m, &LineOptions::default());
+        assert_eq!(lines.len(), 2, "{lines:?}");
+    }
+
+    /// A circle is not a line.
+    #[test]
+    fn circle_rejected() {
+        let m = mask_with(|u, v| ((u - 200.0).hypot(v - 150.0) - 100.0).abs() <= 2.0, 400, 300);
+        let lines = detect_lines(&m, &LineOptions::default());
+        assert!(lines.iter().all(|l| l.length() < 60.0), "{lines:?}");
+    }
+}

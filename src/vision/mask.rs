@@ -1,0 +1,200 @@
+//! The white-line mask: the paper's HSV thresholds plus a local-contrast test.
+
+use image::RgbImage;
+use serde::{Deserialize, Serialize};
+
+/// Knobs of [`white_line_mask`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct WhiteMaskOptions {
+    /// Largest saturation of a line pixel (paper: 0.55).
+    pub s_max: f32,
+    /// Smallest value (brightness) of a line pixel (paper: 0.78).
+    pub v_min: f32,
+    /// How much brighter (in V, 0–1) than the surface on both sides a line pixel must be.
+    pub contrast_min: f32,
+    /// Widest painted line expected, as a fraction of the image width (sets the contrast radii).
+    pub max_line_width_frac: f32,
+    /// Thin far lines are blurred below `v_min`: a pixel with `S < s_max` and `V > ridge_v_min`
+    /// is also a line pixel when it is brighter than both sides by `ridge_contrast_min`.
+    pub ridge_v_min: f32,
+    /// Contrast needed by the thin-line rule.
+    pub ridge_contrast_min: f32,
+}
+
+impl Default for WhiteMaskOptions {
+    fn default() -> Self {
+        Self {
+            s_max: 0.55,
+            v_min: 0.78,
+            contrast_min: 0.06,
+            max_line_width_frac: 0.03,
+            ridge_v_min: 0.5,
+            ridge_contrast_min: 0.12,
+        }
+    }
+}
+
+/// A binary image: 1 = line pixel.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Mask {
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+    /// Row-major 0/1 values.
+    pub data: Vec<u8>,
+}
+
+impl Mask {
+    /// The value at `(u, v)`, 0 outside.
+    pub fn get(&self, u: i64, v: i64) -> u8 {
+        if u < 0 || v < 0 || u >= i64::from(self.width) || v >= i64::from(self.height) {
+            return 0;
+        }
+        self.data[(v as usize) * self.width as usize + u as usize]
+    }
+
+    /// Number of set pixels.
+    pub fn count(&self) -> usize {
+        self.data.iter().filter(|&&d| d != 0).count()
+    }
+
+    /// A copy grown by `r` pixels (square structuring element), for tolerant scoring.
+    pub fn dilate(&self, r: usize) -> Mask {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let mut tmp = vec![0u8; w * h];
+        for y in 0..h {
+            let row = &self.data[y * w..(y + 1) * w];
+            // Running count over a window of 2r+1.
+            let mut count = 0usize;
+            for x in 0..(w + r) {
+                if x < w {
+                    count += row[x] as usize;
+                }
+                if x >= 2 * r + 1 {
+                    count -= row[x - 2 * r - 1] as usize;
+                }
+                if x >= r && x - r < w {
+                    tmp[y * w + x - r] = u8::from(count > 0);
+                }
+            }
+        }
+        let mut out = vec![0u8; w * h];
+        for x in 0..w {
+            let mut count = 0usize;
+            for y in 0..(h + r) {
+                if y < h {
+                    count += tmp[y * w + x] as usize;
+                }
+                if y >= 2 * r + 1 {
+                    count -= tmp[(y - 2 * r - 1) * w + x] as usize;
+                }
+                if y >= r && y - r < h {
+                    out[(y - r) * w + x] = u8::from(count > 0);
+                }
+            }
+        }
+        Mask {
+            width: self.width,
+            height: self.height,
+            data: out,
+        }
+    }
+}
+
+/// HSV saturation and value (0–1) of an sRGB pixel.
+pub fn sat_val(p: [u8; 3]) -> (f32, f32) {
+    let mx = p[0].max(p[1]).max(p[2]);
+    let mn = p[0].min(p[1]).min(p[2]);
+    let v = f32::from(mx) / 255.0;
+    let s = if mx == 0 { 0.0 } else { f32::from(mx - mn) / f32::from(mx) };
+    (s, v)
+}
+
+/// White-line mask: HSV `S < s_max`, `V > v_min` (the paper's 0.55 and 0.78), and brighter by
+/// `contrast_min` than the pixels `r` away on both sides horizontally or vertically, for some `r`
+/// up to the widest line; or, for thin far lines that blur below `v_min`, `V > ridge_v_min` with
+/// the stronger contrast `ridge_contrast_min`.
+/// The contrast test rejects sky, walls and the inside of white clothing, which pass the colour
+/// test but have no darker surface on both sides.
+pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let raw = img.as_raw();
+    let mut val = vec![0f32; w * h];
+    let mut white = vec![false; w * h];
+    for i in 0..w * h {
+        let p = [raw[3 * i], raw[3 * i + 1], raw[3 * i + 2]];
+        let (s, v) = sat_val(p);
+        val[i] = v;
+        white[i] = s < opts.s_max && v > opts.ridge_v_min.min(opts.v_min);
+    }
+    let max_r = ((opts.max_line_width_frac * w as f32).ceil() as usize).max(3);
+    let mut radii = Vec::new();
+    let mut r = 2usize;
+    while r < max_r {
+        radii.push(r);
+        r = (r * 3).div_ceil(2);
+    }
+    radii.push(max_r);
+    let c = opts.contrast_min;
+    let mut data = vec![0u8; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            if !white[i] {
+                continue;
+            }
+            let v = val[i];
+            let c = if v > opts.v_min { c } else { opts.ridge_contrast_min.max(c) };
+            let ok = radii.iter().any(|&r| {
+                let horiz = x >= r && x + r < w && v - val[i - r] > c && v - val[i + r] > c;
+                let vert = y >= r && y + r < h && v - val[i - r * w] > c && v - val[i + r * w] > c;
+                horiz || vert
+            });
+            data[i] = u8::from(ok);
+        }
+    }
+    Mask {
+        width: w as u32,
+        height: h as u32,
+        data,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use image::Rgb;
+
+    /// A white stripe on a blue surface is in the mask; a white sky region is not.
+    #[test]
+    fn stripe_in_sky_out() {
+        let mut img = RgbImage::from_pixel(100, 60, Rgb([40, 90, 160]));
+        for y in 0..20 {
+            for x in 0..100 {
+                img.put_pixel(x, y, Rgb([210, 225, 240]));
+            }
+        }
+        for y in 20..60 {
+            for x in 48..52 {
+                img.put_pixel(x, y, Rgb([240, 240, 240]));
+            }
+        }
+        let m = white_line_mask(&img, &WhiteMaskOptions::default());
+        assert_eq!(m.get(50, 40), 1, "stripe");
+        assert_eq!(m.get(10, 5), 0, "sky");
+        assert_eq!(m.get(10, 40), 0, "surface");
+    }
+
+    /// Dilation grows a single pixel into a square.
+    #[test]
+    fn dilate_square() {
+        let mut m = Mask { width: 9, height: 9, data: vec![0; 81] };
+        m.data[4 * 9 + 4] = 1;
+        let d = m.dilate(2);
+        assert_eq!(d.count(), 25);
+        assert_eq!(d.get(2, 2), 1);
+        assert_eq!(d.get(1, 4), 0);
+    }
+}

@@ -1,0 +1,4 @@
+//! Image analysis: colour masks and court lines (ball, player and robot detection come later).
+
+pub mod lines;
+pub mod mask;
