@@ -131,7 +131,7 @@ pub fn line_families(lines: &[DetectedLine]) -> (Vec<Option<u8>>, [Option<[f64; 
                     .copied()
                     .filter(|&i| vp_angle(&lines[i], vp) < tol)
                     .collect();
-                let score: f64 = members.iter().map(|&i| lines[i].length()).sum();
+                let score: f64 = members.iter().map(|&i| lines[i].support as f64).sum();
                 if members.len() >= 2 && score > best.0 {
                     best = (score, members, vp);
                 }
@@ -234,19 +234,18 @@ fn model_samples(court: &Court, step_m: f64) -> Vec<(LineId, CourtPoint)> {
 
 /// How well a homography explains the mask: the image length (pixels) of the projected model
 /// lines that lies on line pixels, minus half the length that does not. Pieces thinner than a
-/// pixel in the image (too far to be seen) and pieces outside the image do not count. `None`
-/// when the court would cross the horizon.
-fn score(h: &Matrix3<f64>, samples: &[(LineId, CourtPoint)], mask: &Mask) -> Option<f64> {
+/// pixel in the image (too far to be seen), pieces outside the image and pieces behind the camera
+/// (homogeneous scale of the other sign than `front`, the sign of a point known to be in view) do
+/// not count.
+fn score(h: &Matrix3<f64>, samples: &[(LineId, CourtPoint)], mask: &Mask, front: f64) -> Option<f64> {
     let (w, hh) = (f64::from(mask.width), f64::from(mask.height));
     let mut s = 0.0;
-    let mut sign = 0.0;
     let mut prev: Option<(LineId, f64, f64)> = None;
     for (id, p) in samples {
         let q = h * Vector3::new(p.x, p.y, 1.0);
-        if sign == 0.0 {
-            sign = q.z.signum();
-        } else if q.z * sign <= 0.0 {
-            return None;
+        if q.z * front <= 0.0 {
+            prev = None;
+            continue;
         }
         let (u, v) = (q.x / q.z, q.y / q.z);
         let seg = match prev {
@@ -277,7 +276,16 @@ fn score(h: &Matrix3<f64>, samples: &[(LineId, CourtPoint)], mask: &Mask) -> Opt
 /// is dilated as in the fit).
 pub fn placement_score(h: &Homography, mask: &Mask) -> Option<f64> {
     let dil = mask.dilate(1 + (f64::from(mask.width) / 1000.0) as usize);
-    score(&h.matrix(), &model_samples(&Court::default(), 0.25), &dil)
+    let m = h.matrix();
+    let front = front_sign(&m, mask.width, mask.height)?;
+    score(&m, &model_samples(&Court::default(), 0.25), &dil, front)
+}
+
+/// Sign of the homogeneous scale of court points in front of the camera, from the ground point
+/// seen at the bottom centre of the image.
+fn front_sign(h: &Matrix3<f64>, width: u32, height: u32) -> Option<f64> {
+    let g = h.try_inverse()? * Vector3::new(f64::from(width) / 2.0, f64::from(height) - 1.0, 1.0);
+    (g.z.abs() > 1e-15).then(|| g.z.signum())
 }
 
 /// Sort key of a line across its family: where it crosses the probe through the image centre
@@ -383,7 +391,9 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
                                     continue;
                                 }
                                 let Some(hm) = homography4(&src, &dst) else { continue };
-                                if let Some(sc) = score(&hm, &coarse, &dil) {
+                                // The correspondences are in view: their scale sign is "front".
+                                let front = (hm * Vector3::new(src[0][0], src[0][1], 1.0)).z.signum();
+                                if let Some(sc) = score(&hm, &coarse, &dil, front) {
                                     best.push((sc, hm));
                                     if best.len() > 2000 {
                                         best.sort_by(|x, y| y.0.total_cmp(&x.0));
@@ -417,7 +427,8 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
             } else {
                 return None;
             };
-            score(&hm, &fine, &dil).map(|s| (s, hm))
+            let front = front_sign(&hm, a.mask.width, a.mask.height)?;
+            score(&hm, &fine, &dil, front).map(|s| (s, hm))
         })
         .max_by(|x, y| x.0.total_cmp(&y.0));
     let Some((top_score, h0)) = pick else {

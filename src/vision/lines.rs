@@ -27,6 +27,9 @@ pub struct LineOptions {
     pub max_rms_px: f64,
     /// Most lines returned.
     pub max_lines: usize,
+    /// Fewest centre points per pixel of length: a painted line gives about one per pixel,
+    /// scattered points that happen to line up give far fewer.
+    pub min_density: f64,
 }
 
 impl Default for LineOptions {
@@ -38,6 +41,7 @@ impl Default for LineOptions {
             inlier_px: 2.5,
             max_rms_px: 1.2,
             max_lines: 30,
+            min_density: 0.35,
         }
     }
 }
@@ -266,7 +270,10 @@ pub fn detect_lines_in_points(pts: &[[f64; 2]], w: f64, h: f64, opts: &LineOptio
         if take.is_empty() {
             acc[bi] = 0;
         }
-        if line.support as i32 >= min_points && line.rms_px <= opts.max_rms_px {
+        if line.support as i32 >= min_points
+            && line.rms_px <= opts.max_rms_px
+            && line.support as f64 >= opts.min_density * line.length()
+        {
             lines.push(line);
             if lines.len() >= opts.max_lines {
                 break;
