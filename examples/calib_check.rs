@@ -47,13 +47,22 @@ fn main() {
             }
             Err(e) => {
                 fails += 1;
-                println!("seed {seed:3}: FAIL {e} ({} lines, families {:?}), {ms:.0} ms", a.lines.len(), a.families);
+                println!(
+                    "seed {seed:3}: FAIL {e} ({} lines, families {:?}), {ms:.0} ms",
+                    a.lines.len(),
+                    a.families
+                );
             }
         }
     }
     errs.sort_by(f64::total_cmp);
     if !errs.is_empty() {
-        println!("found {}/{}, median of medians {:.2} px", errs.len(), n, errs[errs.len() / 2]);
+        println!(
+            "found {}/{}, median of medians {:.2} px",
+            errs.len(),
+            n,
+            errs[errs.len() / 2]
+        );
     }
     println!("failures {fails}");
 }

@@ -167,3 +167,115 @@ fn app_bad_image_exits_2() {
     assert_eq!(code, 2, "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err:?}");
 }
+
+/// `analyze --json` on a rendered scene: calibration fields, lines with families, an overlay.
+#[test]
+fn analyze_json_and_overlay() {
+    let (img, truth, ov) = (tmp("a.png"), tmp("a.json"), tmp("a_overlay.png"));
+    let (code, _, err) = ballboy(&[
+        "render",
+        "--seed",
+        "5",
+        "--width",
+        "1280",
+        "--height",
+        "720",
+        "--out",
+        img.to_str().unwrap(),
+        "--truth",
+        truth.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = ballboy(&[
+        "analyze",
+        img.to_str().unwrap(),
+        "--json",
+        "--overlay",
+        ov.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in [
+        "image",
+        "lines",
+        "vanishing_points_px",
+        "paper",
+        "calibration",
+        "ball",
+        "player",
+        "timings_ms",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    let c = &v["calibration"];
+    for k in [
+        "image_from_court",
+        "focal_px",
+        "principal_px",
+        "distortion_k1",
+        "position_m",
+        "pan_deg",
+        "tilt_deg",
+        "roll_deg",
+        "reprojection_rms_px",
+        "lines_used",
+    ] {
+        assert!(c.get(k).is_some(), "calibration missing {k}");
+    }
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&truth).unwrap()).unwrap();
+    for k in 0..3 {
+        let e =
+            c["position_m"][k].as_f64().unwrap() - t["camera"]["position_m"][k].as_f64().unwrap();
+        assert!(e.abs() < 0.1, "camera position axis {k} off by {e}");
+    }
+    assert!(
+        v["lines"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|l| l["court_line"] == "near_baseline"),
+        "baseline named"
+    );
+    assert!(image::open(&ov).is_ok(), "overlay written");
+    // map: the near right doubles corner lands where the truth camera puts it.
+    let analysis = tmp("a_analysis.json");
+    std::fs::write(&analysis, &out).unwrap();
+    let (code, out, err) = ballboy(&[
+        "map",
+        "--calibration",
+        analysis.to_str().unwrap(),
+        "--to-image",
+        "11.885,5.485",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let m: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let kp = t["keypoints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|k| k["name"] == "near_baseline_right_doubles");
+    if let Some(kp) = kp {
+        let du = m["to_image"][0]["pixel"][0].as_f64().unwrap() - kp["pixel"][0].as_f64().unwrap();
+        let dv = m["to_image"][0]["pixel"][1].as_f64().unwrap() - kp["pixel"][1].as_f64().unwrap();
+        assert!(du.hypot(dv) < 3.0, "map off by {du},{dv}");
+    }
+}
+
+/// `analyze`: a corrupt image exits 2; an image with no court exits 3 with the reason.
+#[test]
+fn analyze_exit_codes() {
+    let bad = tmp("bad.jpg");
+    std::fs::write(&bad, b"\xff\xd8 nope").unwrap();
+    let (code, _, err) = ballboy(&["analyze", bad.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(err.trim().lines().count(), 1);
+    let blank = tmp("blank.png");
+    image::RgbImage::from_pixel(320, 200, image::Rgb([40, 90, 160]))
+        .save(&blank)
+        .unwrap();
+    let (code, _, err) = ballboy(&["analyze", blank.to_str().unwrap()]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("need 4"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1);
+}

@@ -12,9 +12,14 @@
 //! The paper's route (vanishing points → levelled horizon → eqs 3–8) is computed from the same
 //! identified lines and reported beside it.
 
-use super::paper::{angles_from_vanishing_points, paper_from_pixel, position_from_lines, LineSlope, PaperParams};
+use super::paper::{
+    angles_from_vanishing_points, paper_from_pixel, position_from_lines, LineSlope, PaperParams,
+};
 use super::{Camera, Homography};
-use crate::court::{Court, CourtPoint, LineId, HALF_LENGTH_M, HALF_WIDTH_DOUBLES_M, HALF_WIDTH_SINGLES_M, SERVICE_LINE_X_M};
+use crate::court::{
+    Court, CourtPoint, LineId, HALF_LENGTH_M, HALF_WIDTH_DOUBLES_M, HALF_WIDTH_SINGLES_M,
+    SERVICE_LINE_X_M,
+};
 use crate::vision::lines::{centre_points, detect_lines, DetectedLine, LineOptions};
 use crate::vision::mask::{white_line_mask, Mask, WhiteMaskOptions};
 use image::RgbImage;
@@ -121,7 +126,10 @@ pub fn line_families(lines: &[DetectedLine]) -> (Vec<Option<u8>>, [Option<[f64; 
     let mut vps = [None, None];
     let tol = 1.5f64.to_radians();
     for f in 0..2u8 {
-        let free: Vec<usize> = (0..lines.len()).filter(|&i| fam[i].is_none()).take(24).collect();
+        let free: Vec<usize> = (0..lines.len())
+            .filter(|&i| fam[i].is_none())
+            .take(24)
+            .collect();
         let mut best: (f64, Vec<usize>, [f64; 3]) = (0.0, Vec::new(), [0.0; 3]);
         for a in 0..free.len() {
             for b in a + 1..free.len() {
@@ -141,7 +149,8 @@ pub fn line_families(lines: &[DetectedLine]) -> (Vec<Option<u8>>, [Option<[f64; 
             break;
         }
         // Least-squares vanishing point of the family: smallest singular vector of the lines.
-        let vp = least_squares_vp(&best.1.iter().map(|&i| lines[i]).collect::<Vec<_>>()).unwrap_or(best.2);
+        let vp = least_squares_vp(&best.1.iter().map(|&i| lines[i]).collect::<Vec<_>>())
+            .unwrap_or(best.2);
         for &i in &best.1 {
             fam[i] = Some(f);
         }
@@ -161,7 +170,11 @@ pub fn least_squares_vp(lines: &[DetectedLine]) -> Option<[f64; 3]> {
         m += h * h.transpose() * l.length();
     }
     let eig = nalgebra::SymmetricEigen::new(m);
-    let (i, _) = eig.eigenvalues.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1))?;
+    let (i, _) = eig
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))?;
     let v = eig.eigenvectors.column(i);
     Some([v[0], v[1], v[2]])
 }
@@ -178,17 +191,53 @@ fn model_lines(court: &Court) -> (Vec<ModelLine>, Vec<ModelLine>) {
     let wb = court.baseline_width_m;
     let w = court.line_width_m;
     let xs = vec![
-        ModelLine { id: LineId::FarBaseline, const_x: true, value: -HALF_LENGTH_M + wb / 2.0 },
-        ModelLine { id: LineId::FarServiceLine, const_x: true, value: -SERVICE_LINE_X_M + w / 2.0 },
-        ModelLine { id: LineId::NearServiceLine, const_x: true, value: SERVICE_LINE_X_M - w / 2.0 },
-        ModelLine { id: LineId::NearBaseline, const_x: true, value: HALF_LENGTH_M - wb / 2.0 },
+        ModelLine {
+            id: LineId::FarBaseline,
+            const_x: true,
+            value: -HALF_LENGTH_M + wb / 2.0,
+        },
+        ModelLine {
+            id: LineId::FarServiceLine,
+            const_x: true,
+            value: -SERVICE_LINE_X_M + w / 2.0,
+        },
+        ModelLine {
+            id: LineId::NearServiceLine,
+            const_x: true,
+            value: SERVICE_LINE_X_M - w / 2.0,
+        },
+        ModelLine {
+            id: LineId::NearBaseline,
+            const_x: true,
+            value: HALF_LENGTH_M - wb / 2.0,
+        },
     ];
     let ys = vec![
-        ModelLine { id: LineId::LeftDoublesSideline, const_x: false, value: -HALF_WIDTH_DOUBLES_M + w / 2.0 },
-        ModelLine { id: LineId::LeftSinglesSideline, const_x: false, value: -HALF_WIDTH_SINGLES_M + w / 2.0 },
-        ModelLine { id: LineId::CentreServiceLine, const_x: false, value: 0.0 },
-        ModelLine { id: LineId::RightSinglesSideline, const_x: false, value: HALF_WIDTH_SINGLES_M - w / 2.0 },
-        ModelLine { id: LineId::RightDoublesSideline, const_x: false, value: HALF_WIDTH_DOUBLES_M - w / 2.0 },
+        ModelLine {
+            id: LineId::LeftDoublesSideline,
+            const_x: false,
+            value: -HALF_WIDTH_DOUBLES_M + w / 2.0,
+        },
+        ModelLine {
+            id: LineId::LeftSinglesSideline,
+            const_x: false,
+            value: -HALF_WIDTH_SINGLES_M + w / 2.0,
+        },
+        ModelLine {
+            id: LineId::CentreServiceLine,
+            const_x: false,
+            value: 0.0,
+        },
+        ModelLine {
+            id: LineId::RightSinglesSideline,
+            const_x: false,
+            value: HALF_WIDTH_SINGLES_M - w / 2.0,
+        },
+        ModelLine {
+            id: LineId::RightDoublesSideline,
+            const_x: false,
+            value: HALF_WIDTH_DOUBLES_M - w / 2.0,
+        },
     ];
     (xs, ys)
 }
@@ -201,13 +250,17 @@ fn homography4(src: &[[f64; 2]; 4], dst: &[[f64; 2]; 4]) -> Option<Matrix3<f64>>
         let (x, y) = (src[k][0], src[k][1]);
         let (u, v) = (dst[k][0], dst[k][1]);
         let r = 2 * k;
-        a.row_mut(r).copy_from_slice(&[x, y, 1.0, 0.0, 0.0, 0.0, -u * x, -u * y]);
-        a.row_mut(r + 1).copy_from_slice(&[0.0, 0.0, 0.0, x, y, 1.0, -v * x, -v * y]);
+        a.row_mut(r)
+            .copy_from_slice(&[x, y, 1.0, 0.0, 0.0, 0.0, -u * x, -u * y]);
+        a.row_mut(r + 1)
+            .copy_from_slice(&[0.0, 0.0, 0.0, x, y, 1.0, -v * x, -v * y]);
         b[r] = u;
         b[r + 1] = v;
     }
     let h = a.lu().solve(&b)?;
-    Some(Matrix3::new(h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], 1.0))
+    Some(Matrix3::new(
+        h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], 1.0,
+    ))
 }
 
 fn intersect(a: [f64; 3], b: [f64; 3]) -> Option<[f64; 2]> {
@@ -226,7 +279,10 @@ fn model_samples(court: &Court, step_m: f64) -> Vec<(LineId, CourtPoint)> {
         let n = ((a.distance(b) / step_m).ceil() as usize).max(2);
         for k in 0..=n {
             let t = k as f64 / n as f64;
-            out.push((l.id, CourtPoint::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y))));
+            out.push((
+                l.id,
+                CourtPoint::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)),
+            ));
         }
     }
     out
@@ -237,7 +293,12 @@ fn model_samples(court: &Court, step_m: f64) -> Vec<(LineId, CourtPoint)> {
 /// pixel in the image (too far to be seen), pieces outside the image and pieces behind the camera
 /// (homogeneous scale of the other sign than `front`, the sign of a point known to be in view) do
 /// not count.
-fn score(h: &Matrix3<f64>, samples: &[(LineId, CourtPoint)], mask: &Mask, front: f64) -> Option<f64> {
+fn score(
+    h: &Matrix3<f64>,
+    samples: &[(LineId, CourtPoint)],
+    mask: &Mask,
+    front: f64,
+) -> Option<f64> {
     let (w, hh) = (f64::from(mask.width), f64::from(mask.height));
     let mut s = 0.0;
     let mut prev: Option<(LineId, f64, f64)> = None;
@@ -257,7 +318,11 @@ fn score(h: &Matrix3<f64>, samples: &[(LineId, CourtPoint)], mask: &Mask, front:
             continue;
         }
         // Apparent width of a 5 cm line here: skip pieces too thin to be in any mask.
-        let across = if id.along_x() { Vector3::new(p.x, p.y + 0.05, 1.0) } else { Vector3::new(p.x + 0.05, p.y, 1.0) };
+        let across = if id.along_x() {
+            Vector3::new(p.x, p.y + 0.05, 1.0)
+        } else {
+            Vector3::new(p.x + 0.05, p.y, 1.0)
+        };
         let qa = h * across;
         let width_px = (qa.x / qa.z - u).hypot(qa.y / qa.z - v);
         if width_px < 1.0 {
@@ -303,7 +368,11 @@ fn sorted_family(lines: &[DetectedLine], members: &[usize], centre: [f64; 2]) ->
     let (mut dx, mut dy) = (0.0, 0.0);
     for &i in members {
         let d = lines[i].direction();
-        let s = if d[0] * d0[0] + d[1] * d0[1] < 0.0 { -1.0 } else { 1.0 };
+        let s = if d[0] * d0[0] + d[1] * d0[1] < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
         dx += s * d[0] * lines[i].length();
         dy += s * d[1] * lines[i].length();
     }
@@ -324,7 +393,8 @@ pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
     let mask = white_line_mask(img, &opts.mask);
     let lines = detect_lines(&mask, &opts.lines);
     let (families, vps) = line_families(&lines);
-    let vanishing_points = vps.map(|v| v.and_then(|p| (p[2].abs() > 1e-12).then(|| [p[0] / p[2], p[1] / p[2]])));
+    let vanishing_points =
+        vps.map(|v| v.and_then(|p| (p[2].abs() > 1e-12).then(|| [p[0] / p[2], p[1] / p[2]])));
     let mut a = Analysis {
         court_lines: vec![None; lines.len()],
         mask,
@@ -342,7 +412,11 @@ pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
 }
 
 fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration, CalibrationError> {
-    let fam: [Vec<usize>; 2] = [0u8, 1].map(|f| (0..a.lines.len()).filter(|&i| a.families[i] == Some(f)).collect());
+    let fam: [Vec<usize>; 2] = [0u8, 1].map(|f| {
+        (0..a.lines.len())
+            .filter(|&i| a.families[i] == Some(f))
+            .collect()
+    });
     let found = fam[0].len() + fam[1].len();
     if fam[0].len() < 2 || fam[1].len() < 2 {
         return Err(CalibrationError::TooFewLines { found });
@@ -355,31 +429,56 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
         v.truncate(7);
         v
     };
-    let sorted = [sorted_family(&a.lines, &cap(fam[0].clone()), centre), sorted_family(&a.lines, &cap(fam[1].clone()), centre)];
+    let sorted = [
+        sorted_family(&a.lines, &cap(fam[0].clone()), centre),
+        sorted_family(&a.lines, &cap(fam[1].clone()), centre),
+    ];
     let mut court = Court::default();
     let dil = a.mask.dilate(1 + (w / 1000.0) as usize);
     let coarse = model_samples(&court, 0.5);
     let (xs, ys) = model_lines(&court);
     let mut best: Vec<(f64, Matrix3<f64>)> = Vec::new();
     for swap in [false, true] {
-        let (fa, fb) = if swap { (&sorted[1], &sorted[0]) } else { (&sorted[0], &sorted[1]) };
+        let (fa, fb) = if swap {
+            (&sorted[1], &sorted[0])
+        } else {
+            (&sorted[0], &sorted[1])
+        };
         // fa ↔ lines of constant x, fb ↔ lines of constant y.
-        let pairs = |n: usize| -> Vec<(usize, usize)> { (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).collect() };
+        let pairs = |n: usize| -> Vec<(usize, usize)> {
+            (0..n)
+                .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+                .collect()
+        };
         for &(i, j) in &pairs(fa.len()) {
             for &(p, q) in &pairs(xs.len()) {
                 for rev_a in [false, true] {
-                    let (ma, mb) = if rev_a { (xs[q], xs[p]) } else { (xs[p], xs[q]) };
+                    let (ma, mb) = if rev_a {
+                        (xs[q], xs[p])
+                    } else {
+                        (xs[p], xs[q])
+                    };
                     for &(k, l) in &pairs(fb.len()) {
                         for &(r, s) in &pairs(ys.len()) {
                             for rev_b in [false, true] {
-                                let (mc, md) = if rev_b { (ys[s], ys[r]) } else { (ys[r], ys[s]) };
-                                let li = [a.lines[fa[i]].homogeneous(), a.lines[fa[j]].homogeneous()];
-                                let lk = [a.lines[fb[k]].homogeneous(), a.lines[fb[l]].homogeneous()];
+                                let (mc, md) = if rev_b {
+                                    (ys[s], ys[r])
+                                } else {
+                                    (ys[r], ys[s])
+                                };
+                                let li =
+                                    [a.lines[fa[i]].homogeneous(), a.lines[fa[j]].homogeneous()];
+                                let lk =
+                                    [a.lines[fb[k]].homogeneous(), a.lines[fb[l]].homogeneous()];
                                 let mut dst = [[0.0; 2]; 4];
                                 let mut src = [[0.0; 2]; 4];
                                 let mut ok = true;
-                                for (n, (x_line, mx)) in [(li[0], ma), (li[1], mb)].into_iter().enumerate() {
-                                    for (m, (y_line, my)) in [(lk[0], mc), (lk[1], md)].into_iter().enumerate() {
+                                for (n, (x_line, mx)) in
+                                    [(li[0], ma), (li[1], mb)].into_iter().enumerate()
+                                {
+                                    for (m, (y_line, my)) in
+                                        [(lk[0], mc), (lk[1], md)].into_iter().enumerate()
+                                    {
                                         match intersect(x_line, y_line) {
                                             Some(pt) => dst[2 * n + m] = pt,
                                             None => ok = false,
@@ -390,9 +489,12 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
                                 if !ok {
                                     continue;
                                 }
-                                let Some(hm) = homography4(&src, &dst) else { continue };
+                                let Some(hm) = homography4(&src, &dst) else {
+                                    continue;
+                                };
                                 // The correspondences are in view: their scale sign is "front".
-                                let front = (hm * Vector3::new(src[0][0], src[0][1], 1.0)).z.signum();
+                                let front =
+                                    (hm * Vector3::new(src[0][0], src[0][1], 1.0)).z.signum();
                                 if let Some(sc) = score(&hm, &coarse, &dil, front) {
                                     best.push((sc, hm));
                                     if best.len() > 2000 {
@@ -432,10 +534,14 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
         })
         .max_by(|x, y| x.0.total_cmp(&y.0));
     let Some((top_score, h0)) = pick else {
-        return Err(CalibrationError::NoFit("no placement gives a real camera above the court".into()));
+        return Err(CalibrationError::NoFit(
+            "no placement gives a real camera above the court".into(),
+        ));
     };
     if top_score <= 0.0 {
-        return Err(CalibrationError::NoFit(format!("best score {top_score:.0}")));
+        return Err(CalibrationError::NoFit(format!(
+            "best score {top_score:.0}"
+        )));
     }
     // Refine on centre points, then measure the baseline width and refine again.
     let max_run = ((opts.lines.max_run_frac * w).ceil() as usize).max(3);
@@ -497,8 +603,15 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
 
 /// Image line of a model line under `h`.
 fn image_line(h: &Matrix3<f64>, m: &ModelLine) -> [f64; 3] {
-    let lc = if m.const_x { Vector3::new(1.0, 0.0, -m.value) } else { Vector3::new(0.0, 1.0, -m.value) };
-    let li = h.try_inverse().map(|inv| inv.transpose() * lc).unwrap_or_else(Vector3::zeros);
+    let lc = if m.const_x {
+        Vector3::new(1.0, 0.0, -m.value)
+    } else {
+        Vector3::new(0.0, 1.0, -m.value)
+    };
+    let li = h
+        .try_inverse()
+        .map(|inv| inv.transpose() * lc)
+        .unwrap_or_else(Vector3::zeros);
     let n = li.x.hypot(li.y).max(1e-300);
     [li.x / n, li.y / n, li.z / n]
 }
@@ -511,13 +624,20 @@ fn dist_line(l: [f64; 3], p: [f64; 2]) -> f64 {
 /// the image lines of their model lines (points assigned to the nearest projected model segment
 /// within `tol` px). Returns the refined matrix, the RMS distance and how many model lines had
 /// points.
-fn refine(h0: &Matrix3<f64>, pts: &[[f64; 2]], court: &Court, tol: f64) -> (Matrix3<f64>, f64, usize) {
+fn refine(
+    h0: &Matrix3<f64>,
+    pts: &[[f64; 2]],
+    court: &Court,
+    tol: f64,
+) -> (Matrix3<f64>, f64, usize) {
     let (xs, ys) = model_lines(court);
     let models: Vec<ModelLine> = xs.into_iter().chain(ys).collect();
     // Extents of each model line in court metres along its length.
     let extent = |m: &ModelLine| -> (f64, f64) {
         match m.id {
-            LineId::NearServiceLine | LineId::FarServiceLine => (-HALF_WIDTH_SINGLES_M, HALF_WIDTH_SINGLES_M),
+            LineId::NearServiceLine | LineId::FarServiceLine => {
+                (-HALF_WIDTH_SINGLES_M, HALF_WIDTH_SINGLES_M)
+            }
             LineId::CentreServiceLine => (-SERVICE_LINE_X_M, SERVICE_LINE_X_M),
             _ if m.const_x => (-HALF_WIDTH_DOUBLES_M, HALF_WIDTH_DOUBLES_M),
             _ => (-HALF_LENGTH_M, HALF_LENGTH_M),
@@ -561,11 +681,16 @@ fn refine(h0: &Matrix3<f64>, pts: &[[f64; 2]], court: &Court, tol: f64) -> (Matr
     if assigned.len() < 12 || used < 4 {
         return (h0, f64::INFINITY, used);
     }
-    let params = |m: &Matrix3<f64>| SVector::<f64, 8>::from_iterator((0..8).map(|i| m[(i / 3, i % 3)]));
-    let unpack = |p: &SVector<f64, 8>| Matrix3::new(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], 1.0);
+    let params =
+        |m: &Matrix3<f64>| SVector::<f64, 8>::from_iterator((0..8).map(|i| m[(i / 3, i % 3)]));
+    let unpack =
+        |p: &SVector<f64, 8>| Matrix3::new(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], 1.0);
     let residuals = |m: &Matrix3<f64>| -> Vec<f64> {
         let ls: Vec<[f64; 3]> = models.iter().map(|md| image_line(m, md)).collect();
-        assigned.iter().map(|(k, p)| dist_line(ls[*k], *p)).collect()
+        assigned
+            .iter()
+            .map(|(k, p)| dist_line(ls[*k], *p))
+            .collect()
     };
     let mut p = params(&h0);
     let mut r = residuals(&unpack(&p));
@@ -597,7 +722,9 @@ fn refine(h0: &Matrix3<f64>, pts: &[[f64; 2]], court: &Court, tol: f64) -> (Matr
             for d in 0..8 {
                 a[(d, d)] *= 1.0 + lambda;
             }
-            let Some(delta) = a.lu().solve(&(-jtr)) else { break };
+            let Some(delta) = a.lu().solve(&(-jtr)) else {
+                break;
+            };
             let pn = p + delta;
             let rn = residuals(&unpack(&pn));
             let cn: f64 = rn.iter().map(|x| x * x).sum();
@@ -633,7 +760,9 @@ fn measure_baseline_width(h: &Matrix3<f64>, mask: &Mask) -> Option<f64> {
                 let q = h * Vector3::new(x, y, 1.0);
                 (q.z.abs() > 1e-12).then(|| (q.x / q.z, q.y / q.z))
             };
-            let (Some(a), Some(b)) = (project(x0 + sign * 0.05), project(x0 - sign * 0.25)) else { continue };
+            let (Some(a), Some(b)) = (project(x0 + sign * 0.05), project(x0 - sign * 0.25)) else {
+                continue;
+            };
             let n = ((a.0 - b.0).hypot(a.1 - b.1).ceil() as usize * 2).max(2);
             if n < 16 {
                 continue; // too few pixels across the line to measure
@@ -648,7 +777,9 @@ fn measure_baseline_width(h: &Matrix3<f64>, mask: &Mask) -> Option<f64> {
                 }
             }
             if on.len() >= 3 {
-                let (lo, hi) = on.iter().fold((f64::MAX, f64::MIN), |acc, &x| (acc.0.min(x), acc.1.max(x)));
+                let (lo, hi) = on
+                    .iter()
+                    .fold((f64::MAX, f64::MIN), |acc, &x| (acc.0.min(x), acc.1.max(x)));
                 widths.push(hi - lo);
             }
         }
@@ -675,7 +806,7 @@ pub fn camera_from_homography(h: &Matrix3<f64>, width: u32, height: u32) -> Opti
     let b2 = h1[2] * h1[2] - h2[2] * h2[2];
     // Least squares for s = 1/f²: a1 s + b1 = 0, a2 s + b2 = 0.
     let s = -(a1 * b1 + a2 * b2) / (a1 * a1 + a2 * a2).max(1e-300);
-    if !(s > 0.0) {
+    if s.is_nan() || s <= 0.0 {
         return None;
     }
     let f = 1.0 / s.sqrt();
@@ -699,7 +830,7 @@ pub fn camera_from_homography(h: &Matrix3<f64>, width: u32, height: u32) -> Opti
         tv = -tv;
     }
     let r3 = r1.cross(&r2);
-    let svd = Matrix3::from_columns(&[r1.into(), r2.into(), r3]).svd(true, true);
+    let svd = Matrix3::from_columns(&[r1, r2, r3]).svd(true, true);
     let r = svd.u? * svd.v_t?;
     let c = -(r.transpose() * Vector3::from(tv));
     if c.z <= 0.0 {
@@ -739,8 +870,14 @@ fn paper_route(a: &Analysis, cal: &Calibration) -> Option<PaperRoute> {
     if vx[2].abs() < 1e-12 || vy[2].abs() < 1e-12 {
         return None;
     }
-    let px = paper_from_pixel(pp, crate::camera::ImagePoint::new(vx[0] / vx[2], vx[1] / vx[2]));
-    let py = paper_from_pixel(pp, crate::camera::ImagePoint::new(vy[0] / vy[2], vy[1] / vy[2]));
+    let px = paper_from_pixel(
+        pp,
+        crate::camera::ImagePoint::new(vx[0] / vx[2], vx[1] / vx[2]),
+    );
+    let py = paper_from_pixel(
+        pp,
+        crate::camera::ImagePoint::new(vy[0] / vy[2], vy[1] / vy[2]),
+    );
     // Level: rotate by minus the tilt of the line through the two vanishing points.
     let phi = (py[1] - px[1]).atan2(py[0] - px[0]);
     let phi = if phi > std::f64::consts::FRAC_PI_2 {
@@ -761,21 +898,43 @@ fn paper_route(a: &Analysis, cal: &Calibration) -> Option<PaperRoute> {
     let slope = |p0: CourtPoint, p1: CourtPoint| -> Option<f64> {
         let q0 = hm * Vector3::new(p0.x, p0.y, 1.0);
         let q1 = hm * Vector3::new(p1.x, p1.y, 1.0);
-        let a = rot(paper_from_pixel(pp, crate::camera::ImagePoint::new(q0.x / q0.z, q0.y / q0.z)));
-        let b = rot(paper_from_pixel(pp, crate::camera::ImagePoint::new(q1.x / q1.z, q1.y / q1.z)));
+        let a = rot(paper_from_pixel(
+            pp,
+            crate::camera::ImagePoint::new(q0.x / q0.z, q0.y / q0.z),
+        ));
+        let b = rot(paper_from_pixel(
+            pp,
+            crate::camera::ImagePoint::new(q1.x / q1.z, q1.y / q1.z),
+        ));
         let m = (b[1] - a[1]) / (b[0] - a[0]);
         m.is_finite().then_some(m)
     };
     let yd = HALF_WIDTH_DOUBLES_M;
-    let s1 = LineSlope { m: slope(CourtPoint::new(11.0, yd), CourtPoint::new(3.0, yd))?, court_m: yd };
-    let s3 = LineSlope { m: slope(CourtPoint::new(11.0, -yd), CourtPoint::new(3.0, -yd))?, court_m: -yd };
+    let s1 = LineSlope {
+        m: slope(CourtPoint::new(11.0, yd), CourtPoint::new(3.0, yd))?,
+        court_m: yd,
+    };
+    let s3 = LineSlope {
+        m: slope(CourtPoint::new(11.0, -yd), CourtPoint::new(3.0, -yd))?,
+        court_m: -yd,
+    };
     let b2 = LineSlope {
-        m: slope(CourtPoint::new(HALF_LENGTH_M, -4.0), CourtPoint::new(HALF_LENGTH_M, 4.0))?,
+        m: slope(
+            CourtPoint::new(HALF_LENGTH_M, -4.0),
+            CourtPoint::new(HALF_LENGTH_M, 4.0),
+        )?,
         court_m: HALF_LENGTH_M,
     };
     let (pa, pb, ph) = position_from_lines(d, alpha, theta, s1, s3, b2)?;
     Some(PaperRoute {
-        params: PaperParams { d_px: d, alpha_deg: alpha, theta_deg: theta, a_m: pa, b_m: pb, h_m: ph },
+        params: PaperParams {
+            d_px: d,
+            alpha_deg: alpha,
+            theta_deg: theta,
+            a_m: pa,
+            b_m: pb,
+            h_m: ph,
+        },
         levelling_deg: phi.to_degrees(),
     })
 }
@@ -794,15 +953,31 @@ mod tests {
             let h = truth.image_from_court().matrix();
             let c = camera_from_homography(&h, 1280, 720).expect("a camera");
             for k in 0..3 {
-                assert!((c.position_m[k] - truth.position_m[k]).abs() < 1e-6, "seed {seed}: {:?} vs {:?}", c.position_m, truth.position_m);
+                assert!(
+                    (c.position_m[k] - truth.position_m[k]).abs() < 1e-6,
+                    "seed {seed}: {:?} vs {:?}",
+                    c.position_m,
+                    truth.position_m
+                );
             }
-            assert!((c.focal_px - truth.focal_px).abs() < 1e-6, "seed {seed}: focal");
-            assert!((c.roll_deg - truth.roll_deg).abs() < 1e-6, "seed {seed}: roll {} vs {}", c.roll_deg, truth.roll_deg);
+            assert!(
+                (c.focal_px - truth.focal_px).abs() < 1e-6,
+                "seed {seed}: focal"
+            );
+            assert!(
+                (c.roll_deg - truth.roll_deg).abs() < 1e-6,
+                "seed {seed}: roll {} vs {}",
+                c.roll_deg,
+                truth.roll_deg
+            );
             let dpan = (c.pan_deg - truth.pan_deg).rem_euclid(360.0);
-            assert!(dpan < 1e-6 || dpan > 360.0 - 1e-6, "seed {seed}: pan");
+            assert!(!(1e-6..=360.0 - 1e-6).contains(&dpan), "seed {seed}: pan");
             // The mirrored homography implies a camera below the ground: rejected.
             let m = h * Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
-            assert!(camera_from_homography(&m, 1280, 720).is_none(), "seed {seed}: mirror rejected");
+            assert!(
+                camera_from_homography(&m, 1280, 720).is_none(),
+                "seed {seed}: mirror rejected"
+            );
         }
     }
 }

@@ -1,5 +1,7 @@
 //! Headless subcommands. Errors are one line on stderr with a non-zero exit code.
 
+pub mod analyze_cmd;
+pub mod overlay;
 mod plan_cmd;
 mod render_cmd;
 
@@ -51,6 +53,10 @@ pub enum Command {
     Render(render_cmd::RenderArgs),
     /// Plan the robot's path to the ball(s) around the players.
     Plan(plan_cmd::PlanArgs),
+    /// Calibrate the camera from the court lines in one image.
+    Analyze(analyze_cmd::AnalyzeArgs),
+    /// Convert points between court metres and pixels with a saved calibration.
+    Map(analyze_cmd::MapArgs),
 }
 
 /// Run a parsed subcommand.
@@ -58,6 +64,8 @@ pub fn run(cmd: Command) -> Result<(), CliError> {
     match cmd {
         Command::Render(a) => render_cmd::run(&a),
         Command::Plan(a) => plan_cmd::run(&a),
+        Command::Analyze(a) => analyze_cmd::run(&a),
+        Command::Map(a) => analyze_cmd::run_map(&a),
     }
 }
 

@@ -81,7 +81,10 @@ impl DetectedLine {
 
     /// Midpoint of the visible segment.
     pub fn midpoint(&self) -> [f64; 2] {
-        [0.5 * (self.p0[0] + self.p1[0]), 0.5 * (self.p0[1] + self.p1[1])]
+        [
+            0.5 * (self.p0[0] + self.p1[0]),
+            0.5 * (self.p0[1] + self.p1[1]),
+        ]
     }
 
     /// Length of the visible segment, pixels.
@@ -167,7 +170,12 @@ fn make_line(pts: &[[f64; 2]]) -> Option<DetectedLine> {
     ts.sort_by(f64::total_cmp);
     let lo = ts[ts.len() / 100];
     let hi = ts[ts.len() - 1 - ts.len() / 100];
-    let at = |t: f64| [normal[0] * offset + dir[0] * t, normal[1] * offset + dir[1] * t];
+    let at = |t: f64| {
+        [
+            normal[0] * offset + dir[0] * t,
+            normal[1] * offset + dir[1] * t,
+        ]
+    };
     Some(DetectedLine {
         normal,
         offset,
@@ -187,7 +195,12 @@ pub fn detect_lines(mask: &Mask, opts: &LineOptions) -> Vec<DetectedLine> {
 }
 
 /// Detect straight lines among centre points of an image `w × h`.
-pub fn detect_lines_in_points(pts: &[[f64; 2]], w: f64, h: f64, opts: &LineOptions) -> Vec<DetectedLine> {
+pub fn detect_lines_in_points(
+    pts: &[[f64; 2]],
+    w: f64,
+    h: f64,
+    opts: &LineOptions,
+) -> Vec<DetectedLine> {
     let diag = w.hypot(h);
     let n_theta = (180.0 / opts.theta_step_deg).round() as usize;
     let n_rho = (2.0 * diag).ceil() as usize + 1;
@@ -240,7 +253,11 @@ pub fn detect_lines_in_points(pts: &[[f64; 2]], w: f64, h: f64, opts: &LineOptio
         };
         let mut members: Vec<usize> = Vec::new();
         for pass in 0..3 {
-            let tol = if pass == 0 { opts.inlier_px + 1.0 } else { opts.inlier_px };
+            let tol = if pass == 0 {
+                opts.inlier_px + 1.0
+            } else {
+                opts.inlier_px
+            };
             members = (0..pts.len())
                 .filter(|&i| !used[i] && line.distance(pts[i]).abs() <= tol)
                 .collect();
@@ -253,9 +270,11 @@ pub fn detect_lines_in_points(pts: &[[f64; 2]], w: f64, h: f64, opts: &LineOptio
         // Remove these points' votes whatever happens, so the next peak is a different line.
         let take: Vec<usize> = if members.is_empty() {
             (0..pts.len())
-                .filter(|&i| !used[i] && {
-                    let p = pts[i];
-                    ((p[0] - cx) * c + (p[1] - cy) * s - rho).abs() <= 1.0
+                .filter(|&i| {
+                    !used[i] && {
+                        let p = pts[i];
+                        ((p[0] - cx) * c + (p[1] - cy) * s - rho).abs() <= 1.0
+                    }
                 })
                 .collect()
         } else {
@@ -286,7 +305,7 @@ pub fn detect_lines_in_points(pts: &[[f64; 2]], w: f64, h: f64, opts: &LineOptio
 /// Merge lines that are the same line (nearly parallel and within a few pixels along their
 /// common extent).
 fn merge_lines(mut lines: Vec<DetectedLine>, _pts: &[[f64; 2]]) -> Vec<DetectedLine> {
-    lines.sort_by(|a, b| b.support.cmp(&a.support));
+    lines.sort_by_key(|l| std::cmp::Reverse(l.support));
     let mut out: Vec<DetectedLine> = Vec::new();
     for l in lines {
         let dup = out.iter().any(|o| {
@@ -311,7 +330,11 @@ mod tests {
                 data[(y * w + x) as usize] = u8::from(f(f64::from(x), f64::from(y)));
             }
         }
-        Mask { width: w, height: h, data }
+        Mask {
+            width: w,
+            height: h,
+            data,
+        }
     }
 
     /// A thick slanted stripe gives one centre line, to sub-pixel accuracy.
@@ -324,7 +347,11 @@ mod tests {
         let l = lines[0];
         for u in [50.0, 200.0, 350.0] {
             let v = 0.3 * u + 40.0;
-            assert!(l.distance([u, v]).abs() < 0.3, "off by {}", l.distance([u, v]));
+            assert!(
+                l.distance([u, v]).abs() < 0.3,
+                "off by {}",
+                l.distance([u, v])
+            );
         }
     }
 
@@ -343,7 +370,11 @@ mod tests {
     /// A circle is not a line.
     #[test]
     fn circle_rejected() {
-        let m = mask_with(|u, v| ((u - 200.0).hypot(v - 150.0) - 100.0).abs() <= 2.0, 400, 300);
+        let m = mask_with(
+            |u, v| ((u - 200.0).hypot(v - 150.0) - 100.0).abs() <= 2.0,
+            400,
+            300,
+        );
         let lines = detect_lines(&m, &LineOptions::default());
         assert!(lines.iter().all(|l| l.length() < 60.0), "{lines:?}");
     }

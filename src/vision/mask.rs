@@ -72,7 +72,7 @@ impl Mask {
                 if x < w {
                     count += row[x] as usize;
                 }
-                if x >= 2 * r + 1 {
+                if x > 2 * r {
                     count -= row[x - 2 * r - 1] as usize;
                 }
                 if x >= r && x - r < w {
@@ -87,7 +87,7 @@ impl Mask {
                 if y < h {
                     count += tmp[y * w + x] as usize;
                 }
-                if y >= 2 * r + 1 {
+                if y > 2 * r {
                     count -= tmp[(y - 2 * r - 1) * w + x] as usize;
                 }
                 if y >= r && y - r < h {
@@ -108,7 +108,11 @@ pub fn sat_val(p: [u8; 3]) -> (f32, f32) {
     let mx = p[0].max(p[1]).max(p[2]);
     let mn = p[0].min(p[1]).min(p[2]);
     let v = f32::from(mx) / 255.0;
-    let s = if mx == 0 { 0.0 } else { f32::from(mx - mn) / f32::from(mx) };
+    let s = if mx == 0 {
+        0.0
+    } else {
+        f32::from(mx - mn) / f32::from(mx)
+    };
     (s, v)
 }
 
@@ -146,7 +150,11 @@ pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
                 continue;
             }
             let v = val[i];
-            let c = if v > opts.v_min { c } else { opts.ridge_contrast_min.max(c) };
+            let c = if v > opts.v_min {
+                c
+            } else {
+                opts.ridge_contrast_min.max(c)
+            };
             let ok = radii.iter().any(|&r| {
                 let horiz = x >= r && x + r < w && v - val[i - r] > c && v - val[i + r] > c;
                 let vert = y >= r && y + r < h && v - val[i - r * w] > c && v - val[i + r * w] > c;
@@ -190,7 +198,11 @@ mod tests {
     /// Dilation grows a single pixel into a square.
     #[test]
     fn dilate_square() {
-        let mut m = Mask { width: 9, height: 9, data: vec![0; 81] };
+        let mut m = Mask {
+            width: 9,
+            height: 9,
+            data: vec![0; 81],
+        };
         m.data[4 * 9 + 4] = 1;
         let d = m.dilate(2);
         assert_eq!(d.count(), 25);

@@ -1,0 +1,213 @@
+//! `ballboy analyze IMAGE`: calibrate the camera from the court lines; `ballboy map`: convert
+//! points with a saved calibration.
+
+use super::{parse_floats, CliError};
+use crate::camera::calibrate::{analyze, Analysis, CalibrationOptions};
+use crate::camera::{Camera, ImagePoint};
+use crate::court::CourtPoint;
+use clap::Args;
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Exit code when no court is found.
+pub const EXIT_NO_COURT: u8 = 3;
+
+/// Arguments of `ballboy analyze`.
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// The image (PNG or JPEG).
+    pub image: PathBuf,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Write an overlay image: mask, lines by family, vanishing points, horizon, court model.
+    #[arg(long)]
+    pub overlay: Option<PathBuf>,
+}
+
+/// The calibration as written in JSON, enough to rebuild the camera for `map`.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct CalibrationJson {
+    /// Ground homography.
+    pub image_from_court: [[f64; 3]; 3],
+    /// Focal length, pixels.
+    pub focal_px: f64,
+    /// Principal point, pixels.
+    pub principal_px: [f64; 2],
+    /// Radial distortion.
+    pub distortion_k1: f64,
+    /// Camera position, metres.
+    pub position_m: [f64; 3],
+    /// Pan, degrees.
+    pub pan_deg: f64,
+    /// Tilt, degrees.
+    pub tilt_deg: f64,
+    /// Roll, degrees.
+    pub roll_deg: f64,
+    /// RMS line-point distance, pixels.
+    pub reprojection_rms_px: f64,
+    /// Court lines used.
+    pub lines_used: usize,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+}
+
+impl CalibrationJson {
+    fn camera(&self) -> Camera {
+        Camera {
+            width: self.width,
+            height: self.height,
+            position_m: self.position_m,
+            pan_deg: self.pan_deg,
+            tilt_deg: self.tilt_deg,
+            roll_deg: self.roll_deg,
+            focal_px: self.focal_px,
+            principal_px: self.principal_px,
+            k1: self.distortion_k1,
+        }
+    }
+}
+
+/// The analysis as the JSON object of the issue.
+pub fn analysis_json(a: &Analysis, timings: Value) -> Value {
+    let lines: Vec<Value> = a
+        .lines
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            json!({
+                "p0_px": l.p0, "p1_px": l.p1,
+                "family": a.families[i],
+                "court_line": a.court_lines[i].map(|c| c.name()),
+            })
+        })
+        .collect();
+    let calibration = a.calibration.as_ref().ok().map(|c| {
+        let cam = &c.camera;
+        serde_json::to_value(CalibrationJson {
+            image_from_court: c.image_from_court.rows(),
+            focal_px: cam.focal_px,
+            principal_px: cam.principal_px,
+            distortion_k1: cam.k1,
+            position_m: cam.position_m,
+            pan_deg: cam.pan_deg,
+            tilt_deg: cam.tilt_deg,
+            roll_deg: cam.roll_deg,
+            reprojection_rms_px: c.reprojection_rms_px,
+            lines_used: c.lines_used,
+            width: cam.width,
+            height: cam.height,
+        })
+        .unwrap_or(Value::Null)
+    });
+    json!({
+        "image": {"width": a.mask.width, "height": a.mask.height},
+        "lines": lines,
+        "vanishing_points_px": a.vanishing_points.iter().flatten().collect::<Vec<_>>(),
+        "paper": a.paper.map(|p| json!({
+            "d_px": p.params.d_px, "alpha_deg": p.params.alpha_deg, "theta_deg": p.params.theta_deg,
+            "a_m": p.params.a_m, "b_m": p.params.b_m, "h_m": p.params.h_m,
+            "levelling_deg": p.levelling_deg,
+        })),
+        "calibration": calibration,
+        "error": a.calibration.as_ref().err().map(ToString::to_string),
+        "ball": null,
+        "player": null,
+        "timings_ms": timings,
+    })
+}
+
+/// Run `ballboy analyze`.
+pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
+    let t0 = Instant::now();
+    let img = image::open(&args.image)
+        .map_err(|e| {
+            CliError::bad_input(format!("cannot read image {}: {e}", args.image.display()))
+        })?
+        .to_rgb8();
+    let t_decode = t0.elapsed().as_secs_f64() * 1e3;
+    let t1 = Instant::now();
+    let a = analyze(&img, &CalibrationOptions::default());
+    let t_cal = t1.elapsed().as_secs_f64() * 1e3;
+    if let Some(out) = &args.overlay {
+        let mut o = img.clone();
+        super::overlay::draw_analysis(&mut o, &a);
+        o.save(out)
+            .map_err(|e| CliError::bad_input(format!("cannot write {}: {e}", out.display())))?;
+    }
+    let v = analysis_json(&a, json!({"decode": t_decode, "calibration": t_cal}));
+    if args.json {
+        println!("{v}");
+    } else if let Ok(c) = &a.calibration {
+        let p = c.camera.position_m;
+        println!(
+            "camera at ({:.2}, {:.2}, {:.2}) m, pan {:.1}°, tilt {:.1}°, roll {:.1}°, focal {:.0} px, rms {:.2} px, {} lines",
+            p[0], p[1], p[2], c.camera.pan_deg, c.camera.tilt_deg, c.camera.roll_deg, c.camera.focal_px, c.reprojection_rms_px, c.lines_used
+        );
+    }
+    match &a.calibration {
+        Ok(_) => Ok(()),
+        Err(e) => Err(CliError {
+            code: EXIT_NO_COURT,
+            message: format!("no court found: {e}"),
+        }),
+    }
+}
+
+/// Arguments of `ballboy map`.
+#[derive(Debug, Args)]
+pub struct MapArgs {
+    /// A JSON file written by `ballboy analyze --json`.
+    #[arg(long)]
+    pub calibration: PathBuf,
+    /// Court points `x,y` (metres) to map to pixels (write `--to-image=-5,2` when the first
+    /// number is negative).
+    #[arg(long, num_args = 1..)]
+    pub to_image: Vec<String>,
+    /// Pixels `u,v` to map to court metres.
+    #[arg(long, num_args = 1..)]
+    pub to_court: Vec<String>,
+}
+
+/// Run `ballboy map`.
+pub fn run_map(args: &MapArgs) -> Result<(), CliError> {
+    let text = std::fs::read_to_string(&args.calibration).map_err(|e| {
+        CliError::bad_input(format!("cannot read {}: {e}", args.calibration.display()))
+    })?;
+    let v: Value = serde_json::from_str(&text).map_err(|e| {
+        CliError::bad_input(format!("{} is not JSON: {e}", args.calibration.display()))
+    })?;
+    let cal: CalibrationJson = serde_json::from_value(
+        v.get("calibration").cloned().unwrap_or(Value::Null),
+    )
+    .map_err(|_| {
+        CliError::bad_input(format!(
+            "{} holds no calibration",
+            args.calibration.display()
+        ))
+    })?;
+    let cam = cal.camera();
+    if args.to_image.is_empty() && args.to_court.is_empty() {
+        return Err(CliError::bad_input(
+            "give --to-image x,y … or --to-court u,v …",
+        ));
+    }
+    let mut to_image = Vec::new();
+    for s in &args.to_image {
+        let p = parse_floats(s, 2, "--to-image")?;
+        let q = cam.project_ground(CourtPoint::new(p[0], p[1]));
+        to_image.push(json!({"court_m": p, "pixel": q.map(|q| [q.u, q.v])}));
+    }
+    let mut to_court = Vec::new();
+    for s in &args.to_court {
+        let p = parse_floats(s, 2, "--to-court")?;
+        let g = cam.court_from_image(ImagePoint::new(p[0], p[1]));
+        to_court.push(json!({"pixel": p, "court_m": g.map(|g| [g.x, g.y])}));
+    }
+    println!("{}", json!({"to_image": to_image, "to_court": to_court}));
+    Ok(())
+}

@@ -1,0 +1,152 @@
+//! Calibration acceptance on ground truth: 60 rendered scenes and the independent renderer's
+//! scenes in ../shared/scenes/synthetic.
+
+use ballboy::camera::calibrate::{analyze, Calibration, CalibrationOptions};
+use ballboy::camera::{Homography, ImagePoint};
+use ballboy::court::{Court, CourtPoint};
+use ballboy::sim::{render, RandomSceneOptions, Scene};
+use std::path::Path;
+
+fn pct(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() as f64 - 1.0) * p).round() as usize]
+}
+
+/// Errors of one calibration against a truth homography: keypoint pixels, and ground metres of a
+/// grid over the near half (points visible in the image).
+fn errors(cal: &Calibration, truth: &Homography, w: u32, h: u32) -> (Vec<f64>, Vec<f64>) {
+    let inside = |p: [f64; 2]| {
+        p[0] >= 0.0 && p[1] >= 0.0 && p[0] <= f64::from(w) - 1.0 && p[1] <= f64::from(h) - 1.0
+    };
+    let kp: Vec<f64> = Court::keypoints()
+        .iter()
+        .filter_map(|k| {
+            let t = truth
+                .apply([k.court_m.x, k.court_m.y])
+                .filter(|p| inside(*p))?;
+            let q = cal.image_from_court.apply([k.court_m.x, k.court_m.y])?;
+            Some((q[0] - t[0]).hypot(q[1] - t[1]))
+        })
+        .collect();
+    let mut ground = Vec::new();
+    for i in 0..=12 {
+        for j in 0..=10 {
+            let p = CourtPoint::new(
+                11.885 * f64::from(i) / 12.0,
+                -5.485 + 10.97 * f64::from(j) / 10.0,
+            );
+            let Some(px) = truth.apply([p.x, p.y]).filter(|q| inside(*q)) else {
+                continue;
+            };
+            if let Some(g) = cal.camera.court_from_image(ImagePoint::new(px[0], px[1])) {
+                ground.push(g.distance(p));
+            }
+        }
+    }
+    (kp, ground)
+}
+
+/// 60 rendered scenes (1280×720 to 2304×1536, every viewpoint and surface, half with net and
+/// player): court found ≥ 98 %, keypoints median ≤ 1 px and 95th percentile ≤ 3 px, camera
+/// position median ≤ 10 cm, ground error in the near half median ≤ 3 cm.
+#[test]
+fn rendered_scenes_60() {
+    let sizes = [(1280, 720), (1600, 900), (1920, 1080), (2304, 1536)];
+    let (mut kp, mut ground, mut cam) = (Vec::new(), Vec::new(), Vec::new());
+    let mut found = 0;
+    for k in 0..60u32 {
+        let (w, h) = sizes[(k % 4) as usize];
+        let scene = Scene::random(u64::from(k) + 101, w, h, RandomSceneOptions::default());
+        let img = render(&scene);
+        let a = analyze(&img, &CalibrationOptions::default());
+        let Ok(cal) = &a.calibration else {
+            eprintln!("scene {k}: no court: {:?}", a.calibration.as_ref().err());
+            continue;
+        };
+        found += 1;
+        let (e, g) = errors(cal, &scene.camera.image_from_court(), w, h);
+        let p = cal.camera.position_m;
+        let t = scene.camera.position_m;
+        cam.push(((p[0] - t[0]).powi(2) + (p[1] - t[1]).powi(2) + (p[2] - t[2]).powi(2)).sqrt());
+        kp.extend(e);
+        ground.extend(g);
+    }
+    let (k50, k95) = (pct(&mut kp, 0.5), pct(&mut kp, 0.95));
+    let (c50, g50) = (pct(&mut cam, 0.5), pct(&mut ground, 0.5));
+    eprintln!("60 scenes: found {found}; keypoints median {k50:.2} px, 95th {k95:.2} px; camera median {:.1} cm; ground median {:.2} cm", c50 * 100.0, g50 * 100.0);
+    assert!(found >= 59, "court found in {found}/60");
+    assert!(k50 <= 1.0 && k95 <= 3.0, "keypoints {k50} / {k95}");
+    assert!(c50 <= 0.10, "camera {c50}");
+    assert!(g50 <= 0.03, "ground {g50}");
+}
+
+/// The independent renderer's scenes, reported per image.
+#[test]
+fn shared_synthetic_scenes() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/synthetic");
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        eprintln!("no {dir:?}: skipped");
+        return;
+    };
+    let mut names: Vec<_> = entries
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "jpg"))
+        .collect();
+    names.sort();
+    assert!(!names.is_empty(), "scenes present");
+    let (mut found, mut kp, mut cam) = (0, Vec::new(), Vec::new());
+    for p in &names {
+        let img = image::open(p).unwrap().to_rgb8();
+        let t: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(p.with_extension("json")).unwrap())
+                .unwrap();
+        let rows: [[f64; 3]; 3] =
+            serde_json::from_value(t["homography_court_to_px"].clone()).unwrap();
+        let truth = Homography::from(rows);
+        let pos: Vec<f64> = serde_json::from_value(t["camera"]["position_m"].clone()).unwrap();
+        let a = analyze(&img, &CalibrationOptions::default());
+        match &a.calibration {
+            Ok(cal) => {
+                found += 1;
+                let (mut e, mut g) = errors(cal, &truth, img.width(), img.height());
+                let c = cal.camera.position_m;
+                let ce =
+                    ((c[0] - pos[0]).powi(2) + (c[1] - pos[1]).powi(2) + (c[2] - pos[2]).powi(2))
+                        .sqrt();
+                eprintln!(
+                    "{}: keypoints median {:.2} px, max {:.2} px; camera {:.1} cm; ground median {:.2} cm",
+                    p.file_name().unwrap().to_string_lossy(),
+                    pct(&mut e, 0.5),
+                    pct(&mut e, 1.0),
+                    ce * 100.0,
+                    pct(&mut g, 0.5) * 100.0
+                );
+                kp.extend(e);
+                cam.push(ce);
+            }
+            Err(err) => eprintln!(
+                "{}: no court: {err}",
+                p.file_name().unwrap().to_string_lossy()
+            ),
+        }
+    }
+    let n = names.len();
+    let (k50, k95, c50) = (pct(&mut kp, 0.5), pct(&mut kp, 0.95), pct(&mut cam, 0.5));
+    eprintln!("shared: found {found}/{n}; keypoints median {k50:.2} px, 95th {k95:.2} px; camera median {:.1} cm", c50 * 100.0);
+    assert!(found * 100 >= n * 90, "court found in {found}/{n}");
+    assert!(k50 <= 1.0 && k95 <= 3.0, "keypoints {k50} / {k95}");
+    assert!(c50 <= 0.10, "camera {c50}");
+}
+
+/// No court in view (a plain surface) is a clean error, not a panic.
+#[test]
+fn no_court_is_an_error() {
+    let img = image::RgbImage::from_pixel(640, 360, image::Rgb([40, 90, 160]));
+    let a = analyze(&img, &CalibrationOptions::default());
+    assert!(a.calibration.is_err(), "no court");
+    assert!(
+        a.calibration.unwrap_err().to_string().contains("need 4"),
+        "reason says what is missing"
+    );
+}
