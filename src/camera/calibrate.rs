@@ -94,6 +94,17 @@ pub struct Analysis {
     pub calibration: Result<Calibration, CalibrationError>,
 }
 
+/// The four intersections of two lines of one family with two of the other, in the order
+/// (a0∩b0, a0∩b1, a1∩b0, a1∩b1).
+fn corners(a: [[f64; 3]; 2], b: [[f64; 3]; 2]) -> Option<[[f64; 2]; 4]> {
+    Some([
+        intersect(a[0], b[0])?,
+        intersect(a[0], b[1])?,
+        intersect(a[1], b[0])?,
+        intersect(a[1], b[1])?,
+    ])
+}
+
 /// Homogeneous cross product.
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [
@@ -411,6 +422,9 @@ pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
     a
 }
 
+/// Hypotheses kept from the coarse scoring for the fine one.
+const KEEP: usize = 1500;
+
 fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration, CalibrationError> {
     let fam: [Vec<usize>; 2] = [0u8, 1].map(|f| {
         (0..a.lines.len())
@@ -426,7 +440,7 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
     let cap = |v: Vec<usize>| -> Vec<usize> {
         let mut v = v;
         v.sort_by(|&x, &y| a.lines[y].length().total_cmp(&a.lines[x].length()));
-        v.truncate(7);
+        v.truncate(6);
         v
     };
     let sorted = [
@@ -435,73 +449,48 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
     ];
     let mut court = Court::default();
     let dil = a.mask.dilate(1 + (w / 1000.0) as usize);
-    let coarse = model_samples(&court, 0.5);
+    let coarse = model_samples(&court, 1.5);
     let (xs, ys) = model_lines(&court);
     let mut best: Vec<(f64, Matrix3<f64>)> = Vec::new();
+    let pairs = |n: usize| -> Vec<(usize, usize)> {
+        (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+            .collect()
+    };
     for swap in [false, true] {
+        // fa ↔ lines of constant x, fb ↔ lines of constant y.
         let (fa, fb) = if swap {
             (&sorted[1], &sorted[0])
         } else {
             (&sorted[0], &sorted[1])
         };
-        // fa ↔ lines of constant x, fb ↔ lines of constant y.
-        let pairs = |n: usize| -> Vec<(usize, usize)> {
-            (0..n)
-                .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-                .collect()
-        };
+        // One orientation per family is enough: the court's symmetries (180° rotation, mirror
+        // y → −y) map the reversed orders onto these, and both are resolved after the fit.
         for &(i, j) in &pairs(fa.len()) {
-            for &(p, q) in &pairs(xs.len()) {
-                for rev_a in [false, true] {
-                    let (ma, mb) = if rev_a {
-                        (xs[q], xs[p])
-                    } else {
-                        (xs[p], xs[q])
-                    };
-                    for &(k, l) in &pairs(fb.len()) {
-                        for &(r, s) in &pairs(ys.len()) {
-                            for rev_b in [false, true] {
-                                let (mc, md) = if rev_b {
-                                    (ys[s], ys[r])
-                                } else {
-                                    (ys[r], ys[s])
-                                };
-                                let li =
-                                    [a.lines[fa[i]].homogeneous(), a.lines[fa[j]].homogeneous()];
-                                let lk =
-                                    [a.lines[fb[k]].homogeneous(), a.lines[fb[l]].homogeneous()];
-                                let mut dst = [[0.0; 2]; 4];
-                                let mut src = [[0.0; 2]; 4];
-                                let mut ok = true;
-                                for (n, (x_line, mx)) in
-                                    [(li[0], ma), (li[1], mb)].into_iter().enumerate()
-                                {
-                                    for (m, (y_line, my)) in
-                                        [(lk[0], mc), (lk[1], md)].into_iter().enumerate()
-                                    {
-                                        match intersect(x_line, y_line) {
-                                            Some(pt) => dst[2 * n + m] = pt,
-                                            None => ok = false,
-                                        }
-                                        src[2 * n + m] = [mx.value, my.value];
-                                    }
-                                }
-                                if !ok {
-                                    continue;
-                                }
-                                let Some(hm) = homography4(&src, &dst) else {
-                                    continue;
-                                };
-                                // The correspondences are in view: their scale sign is "front".
-                                let front =
-                                    (hm * Vector3::new(src[0][0], src[0][1], 1.0)).z.signum();
-                                if let Some(sc) = score(&hm, &coarse, &dil, front) {
-                                    best.push((sc, hm));
-                                    if best.len() > 2000 {
-                                        best.sort_by(|x, y| y.0.total_cmp(&x.0));
-                                        best.truncate(200);
-                                    }
-                                }
+            let li = [a.lines[fa[i]].homogeneous(), a.lines[fa[j]].homogeneous()];
+            for &(k, l) in &pairs(fb.len()) {
+                let lk = [a.lines[fb[k]].homogeneous(), a.lines[fb[l]].homogeneous()];
+                let Some(dst) = corners(li, lk) else {
+                    continue;
+                };
+                for &(p, q) in &pairs(xs.len()) {
+                    for &(r, s) in &pairs(ys.len()) {
+                        let src = [
+                            [xs[p].value, ys[r].value],
+                            [xs[p].value, ys[s].value],
+                            [xs[q].value, ys[r].value],
+                            [xs[q].value, ys[s].value],
+                        ];
+                        let Some(hm) = homography4(&src, &dst) else {
+                            continue;
+                        };
+                        // The correspondences are in view: their scale sign is "front".
+                        let front = (hm * Vector3::new(src[0][0], src[0][1], 1.0)).z.signum();
+                        if let Some(sc) = score(&hm, &coarse, &dil, front) {
+                            best.push((sc, hm));
+                            if best.len() > 4 * KEEP {
+                                best.sort_by(|x, y| y.0.total_cmp(&x.0));
+                                best.truncate(KEEP);
                             }
                         }
                     }
@@ -510,7 +499,7 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
         }
     }
     best.sort_by(|x, y| y.0.total_cmp(&x.0));
-    best.truncate(200);
+    best.truncate(KEEP);
     // The court is mirror-symmetric (y → −y): a mirrored placement scores the same but implies a
     // camera below the ground. Keep plausible placements, un-mirroring them, and rescore finely.
     let mirror = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
@@ -545,7 +534,10 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
     }
     // Refine on centre points, then measure the baseline width and refine again.
     let max_run = ((opts.lines.max_run_frac * w).ceil() as usize).max(3);
-    let pts = centre_points(&a.mask, max_run);
+    let all_pts = centre_points(&a.mask, max_run);
+    // A few thousand points pin eight parameters; thin the rest for speed.
+    let stride = (all_pts.len() / 6000).max(1);
+    let pts: Vec<[f64; 2]> = all_pts.into_iter().step_by(stride).collect();
     let mut hm = h0;
     let mut rms = 0.0;
     let mut used = 0;

@@ -203,7 +203,9 @@ pub fn detect_lines_in_points(
 ) -> Vec<DetectedLine> {
     let diag = w.hypot(h);
     let n_theta = (180.0 / opts.theta_step_deg).round() as usize;
-    let n_rho = (2.0 * diag).ceil() as usize + 1;
+    // ρ in 2 px bins: the peak only seeds the least-squares refinement.
+    const RHO_BIN: f64 = 2.0;
+    let n_rho = (2.0 * diag / RHO_BIN).ceil() as usize + 1;
     let (cx, cy) = (w / 2.0, h / 2.0);
     let trig: Vec<(f64, f64)> = (0..n_theta)
         .map(|k| {
@@ -215,7 +217,7 @@ pub fn detect_lines_in_points(
     let bin = |p: &[f64; 2], k: usize| -> usize {
         let (c, s) = trig[k];
         let rho = (p[0] - cx) * c + (p[1] - cy) * s;
-        ((rho + diag).round() as usize).min(n_rho - 1)
+        (((rho + diag) / RHO_BIN).round() as usize).min(n_rho - 1)
     };
     for p in pts {
         for k in 0..n_theta {
@@ -239,7 +241,7 @@ pub fn detect_lines_in_points(
         }
         let (k, r) = (bi / n_rho, bi % n_rho);
         let (c, s) = trig[k];
-        let rho = r as f64 - diag;
+        let rho = r as f64 * RHO_BIN - diag;
         let normal = [c, s];
         let offset = rho + c * cx + s * cy;
         // Gather, refine, gather again.
