@@ -46,6 +46,38 @@ fn opens_on_demo_with_ball_and_player() {
     );
 }
 
+/// The vision thread calibrates the demo court without blocking the UI, and the calibrated camera
+/// replaces the truth camera; the status bar reports it.
+#[test]
+fn demo_is_calibrated_in_the_background() {
+    let mut h = harness();
+    h.step();
+    assert!(
+        step_until(&mut h, 120, |a| a
+            .analysis
+            .as_ref()
+            .is_some_and(|x| x.calibration.is_ok())),
+        "calibrated"
+    );
+    h.step();
+    h.get_by_label_contains("calibrated in");
+    let app = h.state();
+    let frame = app.frame.as_ref().unwrap();
+    let truth = frame.truth.as_ref().unwrap().camera;
+    let cam = frame.camera.unwrap();
+    let d: f64 = (0..3)
+        .map(|k| (cam.position_m[k] - truth.position_m[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(
+        d < 0.1,
+        "calibrated camera within 10 cm of the truth, got {d}"
+    );
+    h.get_by_label("White-line mask").click();
+    h.step();
+    assert!(h.state().settings.show_mask, "mask overlay toggles");
+}
+
 /// Plan path starts the GA on its thread; the generation counter advances and the plan arrives.
 #[test]
 fn plan_advances_generations() {

@@ -7,7 +7,9 @@
 
 pub mod planner_worker;
 mod view;
+pub mod vision_worker;
 
+use crate::camera::calibrate::{Analysis, CalibrationOptions};
 use crate::camera::Camera;
 use crate::court::CourtPoint;
 use crate::planning::{GaConfig, GenerationReport, Mode, Plan, Problem};
@@ -16,6 +18,7 @@ use planner_worker::{PlanCmd, PlanEvent, PlannerWorker};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use vision_worker::{VisionCmd, VisionEvent, VisionWorker};
 
 /// The bundled demo court (rendered by `ballboy render --seed 33 --width 1600 --height 900
 /// --viewpoint corner --surface hard_blue --net-and-player true --robot`).
@@ -42,6 +45,12 @@ pub struct Settings {
     pub show_population: bool,
     /// Show the exact optimum.
     pub show_optimum: bool,
+    /// Show the white-line mask.
+    pub show_mask: bool,
+    /// Show the detected lines coloured by family.
+    pub show_lines: bool,
+    /// Show the vanishing points and the horizon.
+    pub show_vanishing: bool,
 }
 
 impl Default for Settings {
@@ -55,6 +64,9 @@ impl Default for Settings {
             show_keypoints: true,
             show_population: true,
             show_optimum: true,
+            show_mask: false,
+            show_lines: true,
+            show_vanishing: true,
         }
     }
 }
@@ -64,8 +76,8 @@ pub struct Frame {
     /// Where it came from (for the title and the status bar).
     pub name: String,
     /// Pixels.
-    pub rgb: image::RgbImage,
-    /// The camera, when known (truth JSON beside a rendered image).
+    pub rgb: Arc<image::RgbImage>,
+    /// The camera: from the calibration once it has run, or the truth file's until then.
     pub camera: Option<Camera>,
     /// Ground truth, when known.
     pub truth: Option<Truth>,
@@ -84,7 +96,7 @@ impl Frame {
             serde_json::from_str(DEMO_JSON).map_err(|e| format!("demo truth: {e}"))?;
         Ok(Self {
             name: "demo court".into(),
-            rgb,
+            rgb: Arc::new(rgb),
             camera: Some(truth.camera),
             truth: Some(truth),
         })
@@ -104,7 +116,7 @@ impl Frame {
             .filter(|t| t.width == rgb.width() && t.height == rgb.height());
         Ok(Self {
             name: path.display().to_string(),
-            rgb,
+            rgb: Arc::new(rgb),
             camera: truth.as_ref().map(|t| t.camera),
             truth,
         })
@@ -160,6 +172,11 @@ pub struct BallboyApp {
     /// Last message for the status bar (errors in words).
     pub status: String,
     planner: Option<PlannerWorker>,
+    vision: Option<VisionWorker>,
+    frame_id: u64,
+    /// Latest analysis of the current frame (lines, families, vanishing points, calibration).
+    pub analysis: Option<Arc<Analysis>>,
+    mask_texture: Option<egui::TextureHandle>,
     view: view::ViewState,
 }
 
@@ -174,6 +191,8 @@ impl BallboyApp {
             .unwrap_or_default();
         let ctx = cc.egui_ctx.clone();
         let planner = PlannerWorker::spawn(Arc::new(move || ctx.request_repaint()));
+        let ctx = cc.egui_ctx.clone();
+        let vision = VisionWorker::spawn(Arc::new(move || ctx.request_repaint()));
         let mut app = Self {
             settings,
             frame: None,
@@ -181,11 +200,19 @@ impl BallboyApp {
             plan: PlanView::default(),
             status: String::new(),
             planner: None,
+            vision: None,
+            frame_id: 0,
+            analysis: None,
+            mask_texture: None,
             view: view::ViewState::default(),
         };
         match planner {
             Ok(p) => app.planner = Some(p),
             Err(e) => app.status = format!("cannot start the planner thread: {e}"),
+        }
+        match vision {
+            Ok(v) => app.vision = Some(v),
+            Err(e) => app.status = format!("cannot start the vision thread: {e}"),
         }
         let loaded = match path {
             Some(p) => Frame::open(&p),
@@ -216,8 +243,48 @@ impl BallboyApp {
             ),
         };
         self.texture = None;
+        self.mask_texture = None;
+        self.analysis = None;
         self.plan = PlanView::default();
+        self.frame_id += 1;
+        if let Some(v) = &self.vision {
+            v.send(VisionCmd::Analyze {
+                id: self.frame_id,
+                image: Arc::clone(&f.rgb),
+                opts: CalibrationOptions::default(),
+            });
+            self.status.push_str("; calibrating…");
+        }
         self.frame = Some(f);
+    }
+
+    fn drain_vision(&mut self) {
+        let Some(v) = &self.vision else { return };
+        while let Ok(VisionEvent::FrameAnalyzed {
+            id,
+            analysis,
+            elapsed_ms,
+        }) = v.rx.try_recv()
+        {
+            if id != self.frame_id {
+                continue;
+            }
+            match &analysis.calibration {
+                Ok(cal) => {
+                    let p = cal.camera.position_m;
+                    self.status = format!(
+                        "calibrated in {elapsed_ms:.0} ms from {} court lines: camera at ({:.2}, {:.2}, {:.2}) m, focal {:.0} px, rms {:.2} px",
+                        cal.lines_used, p[0], p[1], p[2], cal.camera.focal_px, cal.reprojection_rms_px
+                    );
+                    if let Some(f) = &mut self.frame {
+                        f.camera = Some(cal.camera);
+                    }
+                }
+                Err(e) => self.status = format!("no court found: {e}"),
+            }
+            self.mask_texture = None;
+            self.analysis = Some(analysis);
+        }
     }
 
     /// The planning problem for the current frame.
@@ -319,6 +386,12 @@ impl BallboyApp {
         }
         ui.separator();
         ui.label("Overlays");
+        ui.checkbox(&mut self.settings.show_mask, "White-line mask");
+        ui.checkbox(&mut self.settings.show_lines, "Detected lines");
+        ui.checkbox(
+            &mut self.settings.show_vanishing,
+            "Vanishing points, horizon",
+        );
         ui.checkbox(&mut self.settings.show_court_model, "Court model");
         ui.checkbox(&mut self.settings.show_keypoints, "Keypoints");
         ui.checkbox(&mut self.settings.show_population, "GA population");
@@ -399,6 +472,7 @@ impl BallboyApp {
 impl eframe::App for BallboyApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
         self.drain_events();
+        self.drain_vision();
         let dropped: Vec<PathBuf> = ctx.input(|i| {
             i.raw
                 .dropped_files
@@ -447,8 +521,12 @@ impl eframe::App for BallboyApp {
             view::image_view_ui(
                 ui,
                 &mut self.view,
-                self.frame.as_ref(),
-                self.texture.as_ref(),
+                view::Layers {
+                    frame: self.frame.as_ref(),
+                    texture: self.texture.as_ref(),
+                    mask: self.mask_texture.as_ref(),
+                    analysis: self.analysis.as_deref(),
+                },
                 &self.plan,
                 &self.settings,
             );

@@ -1,6 +1,7 @@
 //! Drawing: the image view with overlays, the top-down court map, the fitness plot.
 
 use super::{Frame, PlanView, Settings};
+use crate::camera::calibrate::Analysis;
 use crate::camera::Camera;
 use crate::court::{self, Court, CourtPoint};
 use crate::planning::post_discs;
@@ -52,16 +53,32 @@ fn project_polyline(
     out
 }
 
+/// What the image view draws.
+pub struct Layers<'a> {
+    /// The frame.
+    pub frame: Option<&'a Frame>,
+    /// Its texture.
+    pub texture: Option<&'a egui::TextureHandle>,
+    /// The white-line mask as a texture.
+    pub mask: Option<&'a egui::TextureHandle>,
+    /// The analysis.
+    pub analysis: Option<&'a Analysis>,
+}
+
+const FAMILY: [Color32; 2] = [
+    Color32::from_rgb(255, 60, 60),
+    Color32::from_rgb(60, 140, 255),
+];
+
 /// The frame with zoom (scroll) and pan (drag), and its overlays.
 pub fn image_view_ui(
     ui: &mut egui::Ui,
     view: &mut ViewState,
-    frame: Option<&Frame>,
-    texture: Option<&egui::TextureHandle>,
+    layers: Layers<'_>,
     plan: &PlanView,
     settings: &Settings,
 ) {
-    let (Some(frame), Some(tex)) = (frame, texture) else {
+    let (Some(frame), Some(tex)) = (layers.frame, layers.texture) else {
         ui.label("No image loaded.");
         return;
     };
@@ -101,7 +118,43 @@ pub fn image_view_ui(
         Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
         Color32::WHITE,
     );
+    let full = Rect::from_min_size(origin, Vec2::new(w * s, h * s));
+    if settings.show_mask {
+        if let Some(m) = layers.mask {
+            painter.image(
+                m.id(),
+                full,
+                Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
+                Color32::WHITE,
+            );
+        }
+    }
+    if let Some(a) = layers.analysis {
+        if settings.show_lines {
+            for (i, l) in a.lines.iter().enumerate() {
+                let c = a.families[i].map_or(Color32::GRAY, |f| FAMILY[f as usize]);
+                painter.line_segment(
+                    [screen(l.p0[0], l.p0[1]), screen(l.p1[0], l.p1[1])],
+                    Stroke::new(2.5, c),
+                );
+            }
+        }
+        if settings.show_vanishing {
+            vanishing_ui(&painter, a, rect, &screen);
+        }
+    }
     let Some(cam) = &frame.camera else { return };
+    if settings.show_vanishing {
+        let hz = cam.horizon();
+        if hz[1].abs() > 1e-9 {
+            let (u0, u1) = (-1e4, f64::from(cam.width) + 1e4);
+            let v = |u: f64| -(hz[0] * u + hz[2]) / hz[1];
+            painter.line_segment(
+                [screen(u0, v(u0)), screen(u1, v(u1))],
+                Stroke::new(1.5, Color32::from_rgb(255, 0, 255)),
+            );
+        }
+    }
     if settings.show_court_model {
         for l in Court::default().lines() {
             let (a, b) = l.centre_segment();
@@ -175,6 +228,29 @@ pub fn image_view_ui(
     draw_plan(plan, settings, |pts, stroke| {
         painter.line(project_polyline(cam, pts, &screen), stroke);
     });
+}
+
+/// Vanishing points: a ring when on screen, an arrow at the edge pointing towards it otherwise.
+fn vanishing_ui(
+    painter: &egui::Painter,
+    a: &Analysis,
+    rect: Rect,
+    screen: &impl Fn(f64, f64) -> Pos2,
+) {
+    for (f, vp) in a.vanishing_points.iter().enumerate() {
+        let Some(vp) = vp else { continue };
+        let p = screen(vp[0], vp[1]);
+        if rect.shrink(10.0).contains(p) {
+            painter.circle_stroke(p, 10.0, Stroke::new(2.5, FAMILY[f]));
+        } else {
+            let c = rect.center();
+            let d = (p - c).normalized();
+            let reach = ((rect.width() / 2.0 - 16.0) / d.x.abs().max(1e-6))
+                .min((rect.height() / 2.0 - 16.0) / d.y.abs().max(1e-6));
+            let tip = c + d * reach;
+            painter.arrow(tip - d * 70.0, d * 70.0, Stroke::new(3.0, FAMILY[f]));
+        }
+    }
 }
 
 fn draw_plan(plan: &PlanView, settings: &Settings, mut line: impl FnMut(&[CourtPoint], Stroke)) {
