@@ -23,5 +23,6 @@ pub mod camera;
 pub mod cli;
 pub mod court;
 pub mod planning;
+pub mod robot;
 pub mod sim;
 pub mod vision;

@@ -440,7 +440,7 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
     let cap = |v: Vec<usize>| -> Vec<usize> {
         let mut v = v;
         v.sort_by(|&x, &y| a.lines[y].length().total_cmp(&a.lines[x].length()));
-        v.truncate(6);
+        v.truncate(5);
         v
     };
     let sorted = [

@@ -214,28 +214,63 @@ pub fn detect_lines_in_points(
         })
         .collect();
     let mut acc = vec![0i32; n_theta * n_rho];
-    let bin = |p: &[f64; 2], k: usize| -> usize {
-        let (c, s) = trig[k];
-        let rho = (p[0] - cx) * c + (p[1] - cy) * s;
-        (((rho + diag) / RHO_BIN).round() as usize).min(n_rho - 1)
-    };
-    for p in pts {
-        for k in 0..n_theta {
-            acc[k * n_rho + bin(p, k)] += 1;
+    // Bin of point p at angle k: p·(c, s)/bin + offset, rounded (all terms non-negative).
+    let coef: Vec<(f32, f32, f32)> = trig
+        .iter()
+        .map(|&(c, s)| {
+            (
+                (c / RHO_BIN) as f32,
+                (s / RHO_BIN) as f32,
+                ((diag - cx * c - cy * s) / RHO_BIN + 0.5) as f32,
+            )
+        })
+        .collect();
+    let pts32: Vec<[f32; 2]> = pts.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
+    // θ-major loops keep one accumulator row in cache while every point votes in it.
+    let vote = |acc: &mut [i32], idx: &mut dyn Iterator<Item = usize>, delta: i32| {
+        let idx: Vec<usize> = idx.collect();
+        for (k, &(c, s, o)) in coef.iter().enumerate() {
+            let row = &mut acc[k * n_rho..(k + 1) * n_rho];
+            for &i in &idx {
+                let p = pts32[i];
+                let b = ((p[0] * c + p[1] * s + o) as usize).min(n_rho - 1);
+                row[b] += delta;
+            }
         }
-    }
+    };
+    vote(&mut acc, &mut (0..pts.len()), 1);
     let min_points = ((opts.min_points_frac * diag).round() as i32).max(15);
+    let mut row_bound: Vec<i32> = (0..n_theta)
+        .map(|k| {
+            acc[k * n_rho..(k + 1) * n_rho]
+                .iter()
+                .copied()
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
     let mut used = vec![false; pts.len()];
     let mut lines: Vec<DetectedLine> = Vec::new();
     for _ in 0..opts.max_lines * 3 {
-        // Strongest remaining peak (summing the ±1 ρ neighbours to tolerate binning).
-        let (mut best, mut bi) = (0i32, 0usize);
-        for (i, &a) in acc.iter().enumerate() {
-            if a > best {
-                best = a;
-                bi = i;
+        // Strongest remaining peak. Votes only ever decrease, so each θ row keeps an upper bound
+        // of its maximum; only the row with the highest bound is rescanned.
+        let (best, bi) = loop {
+            let (k, &bound) = row_bound
+                .iter()
+                .enumerate()
+                .max_by_key(|(_, b)| **b)
+                .unwrap_or((0, &0));
+            let row = &acc[k * n_rho..(k + 1) * n_rho];
+            let (r, &m) = row
+                .iter()
+                .enumerate()
+                .max_by_key(|(_, v)| **v)
+                .unwrap_or((0, &0));
+            row_bound[k] = m;
+            if m >= bound || row_bound.iter().all(|&b| b <= m) {
+                break (m, k * n_rho + r);
             }
-        }
+        };
         if best < min_points {
             break;
         }
@@ -284,10 +319,8 @@ pub fn detect_lines_in_points(
         };
         for &i in &take {
             used[i] = true;
-            for kk in 0..n_theta {
-                acc[kk * n_rho + bin(&pts[i], kk)] -= 1;
-            }
         }
+        vote(&mut acc, &mut take.iter().copied(), -1);
         if take.is_empty() {
             acc[bi] = 0;
         }
