@@ -81,6 +81,8 @@ pub struct Frame {
     pub camera: Option<Camera>,
     /// Ground truth, when known.
     pub truth: Option<Truth>,
+    /// Balls found by the vision thread (None until it has run).
+    pub detected_balls: Option<Vec<crate::vision::ball::Ball>>,
 }
 
 impl Frame {
@@ -99,6 +101,7 @@ impl Frame {
             rgb: Arc::new(rgb),
             camera: Some(truth.camera),
             truth: Some(truth),
+            detected_balls: None,
         })
     }
 
@@ -119,11 +122,19 @@ impl Frame {
             rgb: Arc::new(rgb),
             camera: truth.as_ref().map(|t| t.camera),
             truth,
+            detected_balls: None,
         })
     }
 
-    /// Ball positions on the court, metres.
+    /// Ball positions on the court, metres: the detected balls once the frame is analysed, the
+    /// truth file's until then.
     pub fn balls(&self) -> Vec<CourtPoint> {
+        if let Some(d) = &self.detected_balls {
+            return d
+                .iter()
+                .filter_map(|b| b.court_m.map(|g| CourtPoint::new(g[0], g[1])))
+                .collect();
+        }
         self.truth
             .iter()
             .flat_map(|t| {
@@ -263,6 +274,7 @@ impl BallboyApp {
         while let Ok(VisionEvent::FrameAnalyzed {
             id,
             analysis,
+            balls,
             elapsed_ms,
         }) = v.rx.try_recv()
         {
@@ -281,6 +293,20 @@ impl BallboyApp {
                     }
                 }
                 Err(e) => self.status = format!("no court found: {e}"),
+            }
+            if let Some(f) = &mut self.frame {
+                if let Some(b) = balls.first() {
+                    self.status.push_str(&format!(
+                        "; ball at ({:.1}, {:.1}) px{}",
+                        b.pixel[0],
+                        b.pixel[1],
+                        b.court_m.map_or(String::new(), |g| format!(
+                            " = ({:.2}, {:.2}) m",
+                            g[0], g[1]
+                        ))
+                    ));
+                }
+                f.detected_balls = Some(balls);
             }
             self.mask_texture = None;
             self.analysis = Some(analysis);

@@ -53,6 +53,9 @@ fn project_polyline(
     out
 }
 
+/// A ball to draw: pixel, radius (px), court position, label.
+type BallMark = ([f64; 2], f64, Option<[f64; 2]>, &'static str);
+
 /// What the image view draws.
 pub struct Layers<'a> {
     /// The frame.
@@ -175,22 +178,42 @@ pub fn image_view_ui(
             }
         }
     }
+    // Balls: the detected ones once the vision thread has run, else the truth file's.
+    let balls: Vec<BallMark> = match &frame.detected_balls {
+        Some(d) => d
+            .iter()
+            .map(|b| (b.pixel, b.radius_px, b.court_m, "ball"))
+            .collect(),
+        None => frame
+            .truth
+            .iter()
+            .flat_map(|t| {
+                t.balls
+                    .iter()
+                    .map(|b| (b.pixel, b.radius_px, Some(b.court_m), "ball (truth)"))
+            })
+            .collect(),
+    };
+    for (px, r, g, label) in balls {
+        let p = screen(px[0], px[1]);
+        painter.circle_stroke(
+            p,
+            (r as f32 * s).max(6.0),
+            Stroke::new(2.0, Color32::YELLOW),
+        );
+        let text = match g {
+            Some(g) => format!("{label} ({:.2}, {:.2}) m", g[0], g[1]),
+            None => label.to_string(),
+        };
+        painter.text(
+            p + Vec2::new(10.0, -10.0),
+            egui::Align2::LEFT_BOTTOM,
+            text,
+            egui::FontId::proportional(14.0),
+            Color32::YELLOW,
+        );
+    }
     if let Some(t) = &frame.truth {
-        for b in &t.balls {
-            let p = screen(b.pixel[0], b.pixel[1]);
-            painter.circle_stroke(
-                p,
-                (b.radius_px as f32 * s).max(6.0),
-                Stroke::new(2.0, Color32::YELLOW),
-            );
-            painter.text(
-                p + Vec2::new(10.0, -10.0),
-                egui::Align2::LEFT_BOTTOM,
-                format!("ball ({:.2}, {:.2}) m", b.court_m[0], b.court_m[1]),
-                egui::FontId::proportional(14.0),
-                Color32::YELLOW,
-            );
-        }
         for p in &t.players {
             let bb = p.bbox_px;
             painter.rect_stroke(

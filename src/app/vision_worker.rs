@@ -1,7 +1,8 @@
-//! The vision worker thread: calibrates each new frame off the UI thread.
+//! The vision worker thread: calibrates each new frame and finds the ball, off the UI thread.
 
 use super::planner_worker::Waker;
 use crate::camera::calibrate::{analyze, Analysis, CalibrationOptions};
+use crate::vision::ball::{detect_balls, Ball, BallOptions};
 use image::RgbImage;
 use std::sync::mpsc::{self, Receiver, Sender};
 use std::sync::Arc;
@@ -33,6 +34,8 @@ pub enum VisionEvent {
         id: u64,
         /// The analysis.
         analysis: Arc<Analysis>,
+        /// Balls found, best first, placed with the fitted camera when there is one.
+        balls: Vec<Ball>,
         /// Time taken, milliseconds.
         elapsed_ms: f64,
     },
@@ -91,11 +94,14 @@ fn run(rx: &Receiver<VisionCmd>, tx: &Sender<VisionEvent>, wake: &Waker) {
         };
         let t0 = Instant::now();
         let analysis = Arc::new(analyze(&image, &opts));
+        let camera = analysis.calibration.as_ref().ok().map(|c| c.camera);
+        let balls = detect_balls(&image, camera.as_ref(), &BallOptions::default());
         let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
         if tx
             .send(VisionEvent::FrameAnalyzed {
                 id,
                 analysis,
+                balls,
                 elapsed_ms,
             })
             .is_err()

@@ -5,6 +5,7 @@ use super::{parse_floats, CliError};
 use crate::camera::calibrate::{analyze, Analysis, CalibrationOptions};
 use crate::camera::{Camera, ImagePoint};
 use crate::court::CourtPoint;
+use crate::vision::ball::{detect_balls, Ball, BallOptions};
 use clap::Args;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -72,8 +73,13 @@ impl CalibrationJson {
     }
 }
 
+/// A ball as JSON.
+fn ball_json(b: &Ball) -> Value {
+    json!({"pixel": b.pixel, "court_m": b.court_m, "radius_px": b.radius_px, "score": b.score})
+}
+
 /// The analysis as the JSON object of the issue.
-pub fn analysis_json(a: &Analysis, timings: Value) -> Value {
+pub fn analysis_json(a: &Analysis, balls: &[Ball], timings: Value) -> Value {
     let lines: Vec<Value> = a
         .lines
         .iter()
@@ -115,8 +121,10 @@ pub fn analysis_json(a: &Analysis, timings: Value) -> Value {
         })),
         "calibration": calibration,
         "error": a.calibration.as_ref().err().map(ToString::to_string),
-        "ball": null,
+        "ball": balls.first().map(ball_json),
+        "balls": balls.iter().map(ball_json).collect::<Vec<_>>(),
         "player": null,
+        "players": [],
         "timings_ms": timings,
     })
 }
@@ -133,13 +141,24 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
     let t1 = Instant::now();
     let a = analyze(&img, &CalibrationOptions::default());
     let t_cal = t1.elapsed().as_secs_f64() * 1e3;
+    let t2 = Instant::now();
+    let camera = a.calibration.as_ref().ok().map(|c| c.camera);
+    let balls = detect_balls(&img, camera.as_ref(), &BallOptions::default());
+    let t_ball = t2.elapsed().as_secs_f64() * 1e3;
     if let Some(out) = &args.overlay {
         let mut o = img.clone();
         super::overlay::draw_analysis(&mut o, &a);
+        for b in &balls {
+            super::overlay::circle(&mut o, b.pixel, b.radius_px + 6.0, [255, 255, 0], 2.0);
+        }
         o.save(out)
             .map_err(|e| CliError::bad_input(format!("cannot write {}: {e}", out.display())))?;
     }
-    let v = analysis_json(&a, json!({"decode": t_decode, "calibration": t_cal}));
+    let v = analysis_json(
+        &a,
+        &balls,
+        json!({"decode": t_decode, "calibration": t_cal, "ball": t_ball}),
+    );
     if args.json {
         println!("{v}");
     } else if let Ok(c) = &a.calibration {

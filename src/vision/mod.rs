@@ -1,4 +1,5 @@
-//! Image analysis: colour masks and court lines (ball, player and robot detection come later).
+//! Image analysis: colour masks, court lines and the ball (player and robot detection come later).
 
+pub mod ball;
 pub mod lines;
 pub mod mask;
