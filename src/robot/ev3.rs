@@ -348,18 +348,7 @@ impl DirectCommand {
         ms: [i32; 3],
         brake: bool,
     ) -> Result<&mut Self, Ev3EncodeError> {
-        let p = check("power", power, -100, 100)?;
-        for t in ms {
-            check("time_ms", t, 0, i32::MAX)?;
-        }
-        self.push(&[op::OUTPUT_TIME_POWER, 0])
-            .push(&lc(i32::from(nos)))
-            .push(&lc(p));
-        for t in ms {
-            self.push(&lc(t));
-        }
-        self.push(&lc(i32::from(brake)));
-        Ok(self)
+        self.timed(op::OUTPUT_TIME_POWER, "power", nos, power, ms, brake)
     }
 
     /// opOUTPUT_TIME_SPEED (as [`Self::time_power`], regulated).
@@ -373,13 +362,26 @@ impl DirectCommand {
         ms: [i32; 3],
         brake: bool,
     ) -> Result<&mut Self, Ev3EncodeError> {
-        let s = check("speed", speed, -100, 100)?;
+        self.timed(op::OUTPUT_TIME_SPEED, "speed", nos, speed, ms, brake)
+    }
+
+    /// The shared layout of the TIME_* operations: LAYER, NOS, value, three times, BRAKE.
+    fn timed(
+        &mut self,
+        opcode: u8,
+        what: &'static str,
+        nos: u8,
+        value: i32,
+        ms: [i32; 3],
+        brake: bool,
+    ) -> Result<&mut Self, Ev3EncodeError> {
+        let v = check(what, value, -100, 100)?;
         for t in ms {
             check("time_ms", t, 0, i32::MAX)?;
         }
-        self.push(&[op::OUTPUT_TIME_SPEED, 0])
+        self.push(&[opcode, 0])
             .push(&lc(i32::from(nos)))
-            .push(&lc(s));
+            .push(&lc(v));
         for t in ms {
             self.push(&lc(t));
         }
