@@ -399,58 +399,57 @@ impl SimBrick {
     }
 }
 
+/// An in-memory byte link to a [`SimBrick`], with fault switches for tests.
+#[derive(Debug, Default)]
+pub struct SimLink {
+    /// The brick at the other end.
+    pub brick: SimBrick,
+    /// Bytes the brick has sent that the PC has not read yet.
+    pub pending: Vec<u8>,
+    /// When true, writes fail as a dropped link does.
+    pub cut: bool,
+    /// When true, a stale reply with another counter arrives before the next real one.
+    pub garbage_first: bool,
+}
+
+impl Write for SimLink {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        if self.cut {
+            return Err(std::io::Error::new(ErrorKind::BrokenPipe, "link cut"));
+        }
+        self.brick.receive(b);
+        if self.garbage_first {
+            self.pending.extend_from_slice(&[3, 0, 0xEE, 0xEE, 2]);
+            self.garbage_first = false;
+        }
+        self.pending.extend(self.brick.take_output());
+        Ok(b.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Read for SimLink {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        if self.pending.is_empty() {
+            return Err(std::io::Error::new(ErrorKind::TimedOut, "no data"));
+        }
+        // Deliver in small pieces, as a serial line may.
+        let n = out.len().min(self.pending.len()).min(3);
+        out[..n].copy_from_slice(&self.pending[..n]);
+        self.pending.drain(..n);
+        Ok(n)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::io;
 
-    /// An in-memory link to a simulated brick, optionally dropping replies or cutting the link.
-    struct Link {
-        brick: SimBrick,
-        pending: Vec<u8>,
-        cut: bool,
-        garbage_first: bool,
-    }
-
-    impl Write for Link {
-        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
-            if self.cut {
-                return Err(io::Error::new(io::ErrorKind::BrokenPipe, "link cut"));
-            }
-            self.brick.receive(b);
-            if self.garbage_first {
-                // A stale reply with another counter arrives first.
-                self.pending.extend_from_slice(&[3, 0, 0xEE, 0xEE, 2]);
-                self.garbage_first = false;
-            }
-            self.pending.extend(self.brick.take_output());
-            Ok(b.len())
-        }
-        fn flush(&mut self) -> io::Result<()> {
-            Ok(())
-        }
-    }
-
-    impl Read for Link {
-        fn read(&mut self, out: &mut [u8]) -> io::Result<usize> {
-            if self.pending.is_empty() {
-                return Err(io::Error::new(io::ErrorKind::TimedOut, "no data"));
-            }
-            // Deliver in small pieces to exercise reassembly.
-            let n = out.len().min(self.pending.len()).min(3);
-            out[..n].copy_from_slice(&self.pending[..n]);
-            self.pending.drain(..n);
-            Ok(n)
-        }
-    }
-
-    fn link() -> Link {
-        Link {
-            brick: SimBrick::default(),
-            pending: Vec::new(),
-            cut: false,
-            garbage_first: false,
-        }
+    fn link() -> SimLink {
+        SimLink::default()
     }
 
     /// Drive, stop, battery, tacho and beep through the simulated brick.
@@ -502,10 +501,7 @@ mod tests {
         assert!(b.battery().is_ok(), "stale reply skipped");
         b.get_mut().cut = true;
         assert!(matches!(b.drive(10, 10), Err(BrickError::Io(_))));
-        let mut silent = Brick::new(Link {
-            cut: false,
-            ..link()
-        });
+        let mut silent = Brick::new(link());
         // An unknown opcode makes the simulated brick answer with an error reply.
         let c = DirectCommand {
             ops: vec![0xFF],

@@ -3,4 +3,5 @@
 //! transport and closed loop come with the rest of the EV3 issue).
 
 pub mod brick;
+pub mod drive;
 pub mod ev3;
