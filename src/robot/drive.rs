@@ -126,6 +126,17 @@ pub struct DriveCommand {
     pub done: bool,
 }
 
+impl DriveCommand {
+    /// Stopped at the goal.
+    pub const ARRIVED: Self = Self {
+        left: 0,
+        right: 0,
+        heading_error_rad: 0.0,
+        remaining_m: 0.0,
+        done: true,
+    };
+}
+
 /// PID on the heading error towards the current waypoint → left/right powers, as the paper does.
 #[derive(Debug, Clone)]
 pub struct PathFollower {
@@ -157,13 +168,7 @@ impl PathFollower {
     pub fn step(&mut self, pose: &Pose, dt_s: f64) -> DriveCommand {
         let p = pose.point();
         let Some(&goal) = self.path.last() else {
-            return DriveCommand {
-                left: 0,
-                right: 0,
-                heading_error_rad: 0.0,
-                remaining_m: 0.0,
-                done: true,
-            };
+            return DriveCommand::ARRIVED;
         };
         while self.next + 1 < self.path.len()
             && p.distance(self.path[self.next]) < self.cfg.waypoint_radius_m
@@ -177,13 +182,7 @@ impl PathFollower {
                 .map(|w| w[0].distance(w[1]))
                 .sum::<f64>();
         if p.distance(goal) < self.cfg.goal_radius_m {
-            return DriveCommand {
-                left: 0,
-                right: 0,
-                heading_error_rad: 0.0,
-                remaining_m: 0.0,
-                done: true,
-            };
+            return DriveCommand::ARRIVED;
         }
         let want = (target.y - p.y).atan2(target.x - p.x);
         let e = wrap(want - pose.heading_rad);
