@@ -226,7 +226,7 @@ pub fn image_view_ui(
                 screen(bb[0], bb[1]) - Vec2::new(0.0, 4.0),
                 egui::Align2::LEFT_BOTTOM,
                 format!(
-                    "player ({:.2}, {:.2}) m",
+                    "player (truth) ({:.2}, {:.2}) m",
                     p.feet_court_m[0], p.feet_court_m[1]
                 ),
                 egui::FontId::proportional(14.0),
