@@ -194,8 +194,8 @@ pub struct BallboyApp {
 const SETTINGS_KEY: &str = "ballboy-settings";
 
 impl BallboyApp {
-    /// Build the app, restoring settings and opening `path` (or the demo court).
-    pub fn new(cc: &eframe::CreationContext<'_>, path: Option<PathBuf>) -> Self {
+    /// Build the app, restoring settings and showing `frame` (or the demo court).
+    pub fn new(cc: &eframe::CreationContext<'_>, frame: Option<Frame>) -> Self {
         let settings = cc
             .storage
             .and_then(|s| eframe::get_value(s, SETTINGS_KEY))
@@ -225,8 +225,8 @@ impl BallboyApp {
             Ok(v) => app.vision = Some(v),
             Err(e) => app.status = format!("cannot start the vision thread: {e}"),
         }
-        let loaded = match path {
-            Some(p) => Frame::open(&p),
+        let loaded = match frame {
+            Some(f) => Ok(f),
             None => Frame::demo(),
         };
         match loaded {
@@ -569,10 +569,8 @@ impl eframe::App for BallboyApp {
 /// # Errors
 /// No display or no GL, in one line.
 pub fn run_app(path: Option<PathBuf>) -> Result<(), String> {
-    // A bad path is reported before any window opens.
-    if let Some(p) = &path {
-        Frame::open(p)?;
-    }
+    // A bad path is reported before any window opens; the decoded frame is handed to the app.
+    let frame = path.as_deref().map(Frame::open).transpose()?;
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Glow,
         viewport: egui::ViewportBuilder::default()
@@ -584,7 +582,7 @@ pub fn run_app(path: Option<PathBuf>) -> Result<(), String> {
     eframe::run_native(
         "ballboy",
         options,
-        Box::new(move |cc| Ok(Box::new(BallboyApp::new(cc, path)))),
+        Box::new(move |cc| Ok(Box::new(BallboyApp::new(cc, frame)))),
     )
     .map_err(|e| format!("cannot open the window: {e}"))
 }

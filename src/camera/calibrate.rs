@@ -20,7 +20,7 @@ use crate::court::{
     Court, CourtPoint, LineId, HALF_LENGTH_M, HALF_WIDTH_DOUBLES_M, HALF_WIDTH_SINGLES_M,
     SERVICE_LINE_X_M,
 };
-use crate::vision::lines::{centre_points, detect_lines, DetectedLine, LineOptions};
+use crate::vision::lines::{centre_points, detect_lines_in_points, DetectedLine, LineOptions};
 use crate::vision::mask::{white_line_mask, Mask, WhiteMaskOptions};
 use image::RgbImage;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
@@ -402,7 +402,11 @@ fn sorted_family(lines: &[DetectedLine], members: &[usize], centre: [f64; 2]) ->
 /// Run the whole analysis on an image.
 pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
     let mask = white_line_mask(img, &opts.mask);
-    let lines = detect_lines(&mask, &opts.lines);
+    // The centre points feed both the line detector and the refinement: compute them once.
+    let (w, h) = (f64::from(mask.width), f64::from(mask.height));
+    let max_run = ((opts.lines.max_run_frac * w).ceil() as usize).max(3);
+    let pts = centre_points(&mask, max_run);
+    let lines = detect_lines_in_points(&pts, w, h, &opts.lines);
     let (families, vps) = line_families(&lines);
     let vanishing_points =
         vps.map(|v| v.and_then(|p| (p[2].abs() > 1e-12).then(|| [p[0] / p[2], p[1] / p[2]])));
@@ -415,7 +419,7 @@ pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
         paper: None,
         calibration: Err(CalibrationError::TooFewLines { found: 0 }),
     };
-    a.calibration = fit_court(&mut a, opts);
+    a.calibration = fit_court(&mut a, &pts);
     if let Ok(cal) = &a.calibration {
         a.paper = paper_route(&a, cal);
     }
@@ -425,7 +429,7 @@ pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
 /// Hypotheses kept from the coarse scoring for the fine one.
 const KEEP: usize = 1500;
 
-fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration, CalibrationError> {
+fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, CalibrationError> {
     let fam: [Vec<usize>; 2] = [0u8, 1].map(|f| {
         (0..a.lines.len())
             .filter(|&i| a.families[i] == Some(f))
@@ -533,11 +537,9 @@ fn fit_court(a: &mut Analysis, opts: &CalibrationOptions) -> Result<Calibration,
         )));
     }
     // Refine on centre points, then measure the baseline width and refine again.
-    let max_run = ((opts.lines.max_run_frac * w).ceil() as usize).max(3);
-    let all_pts = centre_points(&a.mask, max_run);
     // A few thousand points pin eight parameters; thin the rest for speed.
     let stride = (all_pts.len() / 6000).max(1);
-    let pts: Vec<[f64; 2]> = all_pts.into_iter().step_by(stride).collect();
+    let pts: Vec<[f64; 2]> = all_pts.iter().copied().step_by(stride).collect();
     let mut hm = h0;
     let mut rms = 0.0;
     let mut used = 0;
