@@ -15,13 +15,15 @@
 //! - Transforms are named `a_from_b`; bare numbers carry their unit in the name (`radius_m`).
 //!
 //! The core modules (`court`, `camera`, `sim`, …) know nothing of egui, serial ports, threads or
-//! clocks; the `gui` feature adds the desktop app and the device edges.
+//! clocks; `link` is the serial edge (a real brick, or the simulated one on a pty) and the `gui`
+//! feature adds the desktop app.
 
 #[cfg(feature = "gui")]
 pub mod app;
 pub mod camera;
 pub mod cli;
 pub mod court;
+pub mod link;
 pub mod planning;
 pub mod robot;
 pub mod sim;

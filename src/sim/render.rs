@@ -23,12 +23,66 @@ type V3 = Vector3<f64>;
 
 /// Render a scene to an sRGB image.
 pub fn render(scene: &Scene) -> RgbImage {
-    let ctx = Ctx::new(scene);
     let (w, h) = (scene.camera.width, scene.camera.height);
-    let mut buf = vec![[0f32; 3]; (w as usize) * (h as usize)];
+    let buf = trace_rect(scene, [0, 0, w, h]);
+    let mut rng = ChaCha8Rng::seed_from_u64(scene.seed ^ 0x005e_ed0f_ba11);
+    let img = finish(scene, buf, [0, 0, w, h], &mut rng);
+    if let Some(q) = scene.jpeg_quality {
+        let mut bytes = Vec::new();
+        let enc = image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, q);
+        if img.write_with_encoder(enc).is_ok() {
+            if let Ok(dec) = image::load_from_memory_with_format(&bytes, image::ImageFormat::Jpeg) {
+                return dec.to_rgb8();
+            }
+        }
+    }
+    img
+}
+
+/// Render only the pixels `rect = [u0, v0, u1, v1)` of the scene (clipped to the image), with the
+/// same lighting, blur and sensor model as [`render`] but noise drawn from `noise_seed` and no JPEG.
+/// Returns the patch and the clipped rectangle. The closed-loop simulator renders a static
+/// background once and only the moving objects' rectangles per frame.
+pub fn render_region(scene: &Scene, rect: [u32; 4], noise_seed: u64) -> (RgbImage, [u32; 4]) {
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let r = [
+        rect[0].min(w),
+        rect[1].min(h),
+        rect[2].min(w),
+        rect[3].min(h),
+    ];
+    if r[2] <= r[0] || r[3] <= r[1] {
+        return (RgbImage::new(0, 0), [r[0], r[1], r[0], r[1]]);
+    }
+    // Blur needs the neighbours: trace a padded rectangle, crop after.
+    let pad = if scene.blur_sigma_px > 0.05 {
+        (scene.blur_sigma_px * 3.0).ceil() as u32 + 1
+    } else {
+        0
+    };
+    let p = [
+        r[0].saturating_sub(pad),
+        r[1].saturating_sub(pad),
+        (r[2] + pad).min(w),
+        (r[3] + pad).min(h),
+    ];
+    let buf = trace_rect(scene, p);
+    let mut rng = ChaCha8Rng::seed_from_u64(noise_seed);
+    let padded = finish(scene, buf, p, &mut rng);
+    let patch =
+        image::imageops::crop_imm(&padded, r[0] - p[0], r[1] - p[1], r[2] - r[0], r[3] - r[1])
+            .to_image();
+    (patch, r)
+}
+
+/// Linear RGB of the pixels in `rect = [u0, v0, u1, v1)`, row-major.
+fn trace_rect(scene: &Scene, rect: [u32; 4]) -> Vec<[f32; 3]> {
+    let ctx = Ctx::new(scene);
+    let (rw, rh) = ((rect[2] - rect[0]) as usize, (rect[3] - rect[1]) as usize);
+    let mut buf = vec![[0f32; 3]; rw * rh];
     let boxes = ctx.object_boxes();
-    for v in 0..h {
-        for u in 0..w {
+    for v in rect[1]..rect[3] {
+        for u in rect[0]..rect[2] {
             let (fu, fv) = (f64::from(u), f64::from(v));
             // Super-sample where objects are: the finest grid of the boxes that cover the pixel.
             let n = boxes
@@ -50,22 +104,26 @@ pub fn render(scene: &Scene) -> RgbImage {
             } else {
                 ctx.trace(fu, fv, 1.0)
             };
-            buf[(v * w + u) as usize] = [c.x as f32, c.y as f32, c.z as f32];
+            let i = (v - rect[1]) as usize * rw + (u - rect[0]) as usize;
+            buf[i] = [c.x as f32, c.y as f32, c.z as f32];
         }
     }
-    finish(scene, buf)
+    buf
 }
 
-/// Lighting gradient, blur, noise, quantisation, JPEG.
-fn finish(scene: &Scene, mut buf: Vec<[f32; 3]>) -> RgbImage {
-    let (w, h) = (scene.camera.width as usize, scene.camera.height as usize);
-    let mut rng = ChaCha8Rng::seed_from_u64(scene.seed ^ 0x005e_ed0f_ba11);
-    let gx: f64 = rng.random_range(-0.06..0.06);
-    let gy: f64 = rng.random_range(-0.04..0.04);
+/// Lighting gradient, blur, noise and quantisation of the pixels in `rect` (image coordinates of
+/// the full frame, so the gradient and vignette match across patches).
+fn finish(scene: &Scene, mut buf: Vec<[f32; 3]>, rect: [u32; 4], rng: &mut ChaCha8Rng) -> RgbImage {
+    let (fw, fh) = (scene.camera.width as f64, scene.camera.height as f64);
+    let (w, h) = ((rect[2] - rect[0]) as usize, (rect[3] - rect[1]) as usize);
+    // The gradient comes from the scene seed, not the noise stream, so patches match the frame.
+    let mut grng = ChaCha8Rng::seed_from_u64(scene.seed ^ 0x0009_7ad1_e17);
+    let gx: f64 = grng.random_range(-0.06..0.06);
+    let gy: f64 = grng.random_range(-0.04..0.04);
     for y in 0..h {
         for x in 0..w {
-            let nx = x as f64 / w as f64 - 0.5;
-            let ny = y as f64 / h as f64 - 0.5;
+            let nx = (x + rect[0] as usize) as f64 / fw - 0.5;
+            let ny = (y + rect[1] as usize) as f64 / fh - 0.5;
             let vignette = 1.0 - 0.12 * (nx * nx + ny * ny);
             let g = (scene.exposure * (1.0 + gx * nx * 2.0 + gy * ny * 2.0) * vignette) as f32;
             for c in &mut buf[y * w + x] {
@@ -89,15 +147,6 @@ fn finish(scene: &Scene, mut buf: Vec<[f32; 3]>) -> RgbImage {
             out[k] = s.round().clamp(0.0, 255.0) as u8;
         }
         *px = Rgb(out);
-    }
-    if let Some(q) = scene.jpeg_quality {
-        let mut bytes = Vec::new();
-        let enc = image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, q);
-        if img.write_with_encoder(enc).is_ok() {
-            if let Ok(dec) = image::load_from_memory_with_format(&bytes, image::ImageFormat::Jpeg) {
-                return dec.to_rgb8();
-            }
-        }
     }
     img
 }
@@ -822,6 +871,25 @@ fn overlap(a: f64, b: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::camera::Camera;
+
+    /// A region rendered alone equals the same pixels of the full frame, but for sensor noise.
+    #[test]
+    fn region_matches_the_frame() {
+        let cam = Camera::looking_at(200, 120, [15.0, 3.0, 3.0], [6.0, 0.0, 0.0], 150.0);
+        let mut s = Scene::with_camera(cam, 3);
+        s.noise_sigma = 0.0;
+        s.jpeg_quality = None;
+        s.blur_sigma_px = 0.8;
+        let full = render(&s);
+        let (patch, r) = render_region(&s, [40, 30, 120, 90], 1);
+        assert_eq!(r, [40, 30, 120, 90]);
+        for (x, y, p) in patch.enumerate_pixels() {
+            let q = full.get_pixel(x + r[0], y + r[1]);
+            for k in 0..3 {
+                assert!((i32::from(p[k]) - i32::from(q[k])).abs() <= 1, "({x},{y})");
+            }
+        }
+    }
 
     /// Rendering is deterministic for a seed.
     #[test]

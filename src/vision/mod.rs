@@ -1,5 +1,6 @@
-//! Image analysis: colour masks, court lines and the ball (player and robot detection come later).
+//! Image analysis: colour masks, court lines and the ball, and the robot's marker tracker (player detection comes later).
 
 pub mod ball;
 pub mod lines;
 pub mod mask;
+pub mod tracker;

@@ -1,0 +1,216 @@
+//! The serial transport: a device path (an EV3 bound with `rfcomm bind`, or a pseudo-terminal)
+//! opened in raw mode with a read timeout, and reconnect with exponential back-off.
+
+use crate::robot::brick::{Brick, BrickError};
+use serialport::{SerialPort, TTYPort};
+use std::io::{Read, Write};
+use std::time::Duration;
+use thiserror::Error;
+
+/// EV3 Bluetooth serial runs at any nominal rate; 115 200 is what tools use.
+pub const BAUD: u32 = 115_200;
+
+/// Why a serial link could not be opened.
+#[derive(Debug, Error, PartialEq, Eq)]
+pub enum LinkError {
+    /// No such device.
+    #[error("no serial device at {0} (is the EV3 paired and bound with `rfcomm bind`?)")]
+    NotFound(String),
+    /// Another program holds the port.
+    #[error("serial port {0} is busy (another program has it open)")]
+    Busy(String),
+    /// No permission.
+    #[error("no permission to open {0} (add yourself to the `dialout` group)")]
+    Permission(String),
+    /// Anything else.
+    #[error("cannot open {path}: {why}")]
+    Other {
+        /// The device path.
+        path: String,
+        /// The system's words.
+        why: String,
+    },
+}
+
+/// An open serial device: `Read + Write` with the timeout it was opened with.
+#[derive(Debug)]
+pub struct SerialLink {
+    port: TTYPort,
+    path: String,
+}
+
+impl SerialLink {
+    /// The device path.
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// Change the read timeout.
+    ///
+    /// # Errors
+    /// The system refused.
+    pub fn set_timeout(&mut self, t: Duration) -> Result<(), LinkError> {
+        self.port.set_timeout(t).map_err(|e| LinkError::Other {
+            path: self.path.clone(),
+            why: e.to_string(),
+        })
+    }
+}
+
+impl Read for SerialLink {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.port.read(buf)
+    }
+}
+
+impl Write for SerialLink {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.port.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.port.flush()
+    }
+}
+
+/// Open `path` raw (no echo, no line discipline: `cfmakeraw`), exclusively, 8N1, with `timeout`
+/// on reads.
+///
+/// # Errors
+/// A [`LinkError`] that says what is wrong in words.
+pub fn open_serial(path: &str, timeout: Duration) -> Result<SerialLink, LinkError> {
+    let p = std::path::Path::new(path);
+    if !p.exists() {
+        return Err(LinkError::NotFound(path.to_string()));
+    }
+    match serialport::new(path, BAUD).timeout(timeout).open_native() {
+        Ok(port) => Ok(SerialLink {
+            port,
+            path: path.to_string(),
+        }),
+        Err(e) => Err(classify(path, &e)),
+    }
+}
+
+fn classify(path: &str, e: &serialport::Error) -> LinkError {
+    use std::io::ErrorKind as K;
+    let d = e.description.to_lowercase();
+    match e.kind {
+        serialport::ErrorKind::Io(K::NotFound) => LinkError::NotFound(path.to_string()),
+        serialport::ErrorKind::Io(K::PermissionDenied) => LinkError::Permission(path.to_string()),
+        _ if d.contains("busy")
+            || d.contains("would block")
+            || d.contains("resource temporarily") =>
+        {
+            LinkError::Busy(path.to_string())
+        }
+        serialport::ErrorKind::NoDevice if d.contains("lock") => LinkError::Busy(path.to_string()),
+        serialport::ErrorKind::NoDevice => LinkError::NotFound(path.to_string()),
+        _ if d.contains("permission") => LinkError::Permission(path.to_string()),
+        _ if d.contains("not a typewriter") || d.contains("inappropriate ioctl") => {
+            LinkError::Other {
+                path: path.to_string(),
+                why: "not a serial device".into(),
+            }
+        }
+        _ => LinkError::Other {
+            path: path.to_string(),
+            why: e.description.clone(),
+        },
+    }
+}
+
+/// Exponential back-off between reconnect attempts: `initial`, doubling up to `max`, reset on
+/// success. Time is the caller's (seconds since an arbitrary origin).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Backoff {
+    /// First delay, seconds.
+    pub initial_s: f64,
+    /// Longest delay, seconds.
+    pub max_s: f64,
+    delay_s: f64,
+    next_at_s: f64,
+    /// Failed attempts since the last success.
+    pub failures: u32,
+}
+
+impl Backoff {
+    /// A back-off starting at `initial_s`, capped at `max_s`.
+    pub fn new(initial_s: f64, max_s: f64) -> Self {
+        Self {
+            initial_s,
+            max_s,
+            delay_s: initial_s,
+            next_at_s: 0.0,
+            failures: 0,
+        }
+    }
+
+    /// Whether an attempt is due at `now_s`.
+    pub fn due(&self, now_s: f64) -> bool {
+        now_s >= self.next_at_s
+    }
+
+    /// Record a failed attempt at `now_s`; returns the delay until the next one.
+    pub fn failed(&mut self, now_s: f64) -> f64 {
+        let d = self.delay_s;
+        self.next_at_s = now_s + d;
+        self.delay_s = (self.delay_s * 2.0).min(self.max_s);
+        self.failures += 1;
+        d
+    }
+
+    /// Record success: the next failure starts from the initial delay again.
+    pub fn succeeded(&mut self) {
+        self.delay_s = self.initial_s;
+        self.next_at_s = 0.0;
+        self.failures = 0;
+    }
+}
+
+/// Open the brick on `path` and check it answers (a battery poll).
+///
+/// # Errors
+/// Open errors in words, or the brick not answering.
+pub fn connect(path: &str, timeout: Duration) -> Result<Brick<SerialLink>, String> {
+    let link = open_serial(path, timeout).map_err(|e| e.to_string())?;
+    let mut brick = Brick::new(link);
+    match brick.battery() {
+        Ok(_) => Ok(brick),
+        Err(BrickError::Timeout) => Err(format!(
+            "{path} opened but no EV3 answered within {} ms (is the brick on and paired?)",
+            timeout.as_millis()
+        )),
+        Err(e) => Err(format!("{path}: {e}")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn backoff_doubles_and_resets() {
+        let mut b = Backoff::new(0.25, 2.0);
+        assert!(b.due(0.0));
+        assert_eq!(b.failed(0.0), 0.25);
+        assert!(!b.due(0.2) && b.due(0.25));
+        assert_eq!(b.failed(0.25), 0.5);
+        assert_eq!(b.failed(0.75), 1.0);
+        assert_eq!(b.failed(1.75), 2.0);
+        assert_eq!(b.failed(3.75), 2.0, "capped");
+        b.succeeded();
+        assert_eq!(b.failed(10.0), 0.25);
+    }
+
+    #[test]
+    fn missing_device_is_named() {
+        let e = open_serial("/dev/ev3-not-here", Duration::from_millis(10)).unwrap_err();
+        assert_eq!(e, LinkError::NotFound("/dev/ev3-not-here".into()));
+        assert!(e.to_string().contains("rfcomm"));
+        let e = open_serial("/etc/hostname", Duration::from_millis(10)).unwrap_err();
+        assert!(
+            matches!(e, LinkError::Other { .. } | LinkError::Permission(_)),
+            "{e}"
+        );
+    }
+}

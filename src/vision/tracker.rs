@@ -1,0 +1,561 @@
+//! Robot tracking: find the two-colour marker on top of the robot (front magenta, rear cyan) in a
+//! frame, turn it into a pose in court metres through the calibration, and filter the poses with a
+//! Kalman filter (constant velocity for the position, constant turn rate for the heading).
+//!
+//! The marker gives the heading even when the robot stands still: the heading is the direction
+//! from the rear half's centroid to the front half's, both back-projected onto the plane of the
+//! marker (the top of the robot, `marker_height_m` above the ground).
+
+use crate::camera::{Camera, ImagePoint};
+use crate::robot::drive::{wrap, Pose};
+use image::RgbImage;
+use serde::{Deserialize, Serialize};
+
+/// Colour thresholds and geometry of the marker.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct MarkerConfig {
+    /// Hue range of the front half, degrees (magenta).
+    pub front_hue_deg: [f64; 2],
+    /// Hue range of the rear half, degrees (cyan).
+    pub rear_hue_deg: [f64; 2],
+    /// Minimum saturation (0–1) of a marker pixel.
+    pub min_saturation: f64,
+    /// Minimum value (0–1) of a marker pixel.
+    pub min_value: f64,
+    /// Minimum pixels in each half.
+    pub min_pixels: usize,
+    /// Height of the marker plane above the ground, metres.
+    pub marker_height_m: f64,
+    /// Distance between the two halves' centres, metres.
+    pub separation_m: f64,
+}
+
+impl Default for MarkerConfig {
+    fn default() -> Self {
+        Self {
+            front_hue_deg: [290.0, 345.0],
+            rear_hue_deg: [175.0, 200.0],
+            min_saturation: 0.7,
+            min_value: 0.35,
+            min_pixels: 3,
+            marker_height_m: crate::sim::scene::ROBOT_SIZE_M[2],
+            // Each half is 11.5 cm long inside the 1.5 cm rim: centres 11.5 cm apart.
+            separation_m: crate::sim::scene::ROBOT_SIZE_M[0] - 0.03,
+        }
+    }
+}
+
+/// One marker found in a frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MarkerDetection {
+    /// Centroid of the front half, pixels.
+    pub front_px: ImagePoint,
+    /// Centroid of the rear half, pixels.
+    pub rear_px: ImagePoint,
+    /// Pixels in the front and rear halves.
+    pub pixels: [usize; 2],
+    /// The pose in court metres (None without a camera or when a ray misses the marker plane).
+    pub pose: Option<Pose>,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Blob {
+    n: usize,
+    su: f64,
+    sv: f64,
+    bbox: [u32; 4],
+}
+
+impl Blob {
+    fn centroid(&self) -> ImagePoint {
+        ImagePoint {
+            u: self.su / self.n as f64,
+            v: self.sv / self.n as f64,
+        }
+    }
+}
+
+/// 0 = neither, 1 = front colour, 2 = rear colour.
+#[inline]
+fn classify(p: [u8; 3], cfg: &MarkerConfig) -> u8 {
+    let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
+    let max = r.max(g).max(b);
+    let min = r.min(g).min(b);
+    let chroma = max - min;
+    // Cheap rejections first: most pixels are dull.
+    if f64::from(max) < cfg.min_value * 255.0
+        || f64::from(chroma) < cfg.min_saturation * f64::from(max)
+    {
+        return 0;
+    }
+    let c = f64::from(chroma);
+    let h = if max == r {
+        60.0 * (f64::from(g - b) / c)
+    } else if max == g {
+        60.0 * (2.0 + f64::from(b - r) / c)
+    } else {
+        60.0 * (4.0 + f64::from(r - g) / c)
+    };
+    let h = h.rem_euclid(360.0);
+    let inside = |rng: [f64; 2]| h >= rng[0] && h <= rng[1];
+    if inside(cfg.front_hue_deg) {
+        1
+    } else if inside(cfg.rear_hue_deg) {
+        2
+    } else {
+        0
+    }
+}
+
+/// Find the marker in `img`, searching `roi = [u0, v0, u1, v1)` (the whole frame when None).
+/// Connected blobs of each colour are paired (touching or nearly so, of similar size) and the
+/// pair with the most pixels wins. With a camera, the pose is filled in.
+pub fn find_marker(
+    img: &RgbImage,
+    roi: Option<[u32; 4]>,
+    camera: Option<&Camera>,
+    cfg: &MarkerConfig,
+) -> Option<MarkerDetection> {
+    let (w, h) = img.dimensions();
+    let r = roi.unwrap_or([0, 0, w, h]);
+    let r = [r[0].min(w), r[1].min(h), r[2].min(w), r[3].min(h)];
+    if r[2] <= r[0] || r[3] <= r[1] {
+        return None;
+    }
+    let (rw, rh) = ((r[2] - r[0]) as usize, (r[3] - r[1]) as usize);
+    let raw = img.as_raw();
+    // Label by colour, then flood-fill each colour's 8-connected blobs.
+    let mut class = vec![0u8; rw * rh];
+    let mut any = false;
+    for y in 0..rh {
+        let row = ((y + r[1] as usize) * w as usize + r[0] as usize) * 3;
+        for x in 0..rw {
+            let i = row + x * 3;
+            let c = classify([raw[i], raw[i + 1], raw[i + 2]], cfg);
+            class[y * rw + x] = c;
+            any |= c != 0;
+        }
+    }
+    if !any {
+        return None;
+    }
+    let mut blobs: [Vec<Blob>; 2] = [Vec::new(), Vec::new()];
+    let mut stack = Vec::new();
+    for start in 0..class.len() {
+        let c = class[start];
+        if c == 0 || c > 2 {
+            continue;
+        }
+        // Mark visited by adding 2 (1 → 3, 2 → 4).
+        class[start] += 2;
+        stack.push(start);
+        let mut b = Blob {
+            bbox: [u32::MAX, u32::MAX, 0, 0],
+            ..Blob::default()
+        };
+        while let Some(i) = stack.pop() {
+            let (x, y) = (i % rw, i / rw);
+            b.n += 1;
+            let (gu, gv) = ((x + r[0] as usize) as u32, (y + r[1] as usize) as u32);
+            b.su += f64::from(gu);
+            b.sv += f64::from(gv);
+            b.bbox = [
+                b.bbox[0].min(gu),
+                b.bbox[1].min(gv),
+                b.bbox[2].max(gu),
+                b.bbox[3].max(gv),
+            ];
+            for dy in -1i64..=1 {
+                for dx in -1i64..=1 {
+                    let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                    if nx < 0 || ny < 0 || nx >= rw as i64 || ny >= rh as i64 {
+                        continue;
+                    }
+                    let j = ny as usize * rw + nx as usize;
+                    if class[j] == c {
+                        class[j] += 2;
+                        stack.push(j);
+                    }
+                }
+            }
+        }
+        if b.n >= cfg.min_pixels {
+            blobs[usize::from(c - 1)].push(b);
+        }
+    }
+    let mut best: Option<(usize, Blob, Blob)> = None;
+    for f in &blobs[0] {
+        for b in &blobs[1] {
+            let (cf, cb) = (f.centroid(), b.centroid());
+            let d = ((cf.u - cb.u).powi(2) + (cf.v - cb.v).powi(2)).sqrt();
+            // Two halves of one square: centres about one half-size apart, similar areas.
+            let size = (f.n.max(b.n) as f64).sqrt();
+            let ratio = f.n.min(b.n) as f64 / f.n.max(b.n) as f64;
+            if d > 2.5 * size + 2.0 || ratio < 0.2 {
+                continue;
+            }
+            let score = f.n + b.n;
+            if best.as_ref().is_none_or(|(s, _, _)| score > *s) {
+                best = Some((score, *f, *b));
+            }
+        }
+    }
+    let (_, f, b) = best?;
+    let (front_px, rear_px) = (f.centroid(), b.centroid());
+    let pose = camera.and_then(|cam| pose_from_marker(cam, front_px, rear_px, cfg));
+    Some(MarkerDetection {
+        front_px,
+        rear_px,
+        pixels: [f.n, b.n],
+        pose,
+    })
+}
+
+/// The robot's pose from the two centroids: both back-projected onto the marker plane.
+pub fn pose_from_marker(
+    cam: &Camera,
+    front_px: ImagePoint,
+    rear_px: ImagePoint,
+    cfg: &MarkerConfig,
+) -> Option<Pose> {
+    let f = cam.back_project(front_px, cfg.marker_height_m)?;
+    let r = cam.back_project(rear_px, cfg.marker_height_m)?;
+    Some(Pose {
+        x_m: 0.5 * (f[0] + r[0]),
+        y_m: 0.5 * (f[1] + r[1]),
+        heading_rad: (f[1] - r[1]).atan2(f[0] - r[0]),
+    })
+}
+
+/// The image rectangle to search next: the predicted pose's marker box, padded by `pad_m` metres
+/// (and at least 24 px).
+pub fn search_window(cam: &Camera, pose: &Pose, pad_m: f64) -> Option<[u32; 4]> {
+    let mut b = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
+    for dx in [-pad_m, pad_m] {
+        for dy in [-pad_m, pad_m] {
+            for z in [0.0, 0.2] {
+                let q = cam.project([pose.x_m + dx, pose.y_m + dy, z])?;
+                b = [b[0].min(q.u), b[1].min(q.v), b[2].max(q.u), b[3].max(q.v)];
+            }
+        }
+    }
+    let (w, h) = (f64::from(cam.width), f64::from(cam.height));
+    let grow = |lo: f64, hi: f64| {
+        let m = ((24.0 - (hi - lo)) / 2.0).max(0.0);
+        (lo - m, hi + m)
+    };
+    let (u0, u1) = grow(b[0], b[2]);
+    let (v0, v1) = grow(b[1], b[3]);
+    let clip = |x: f64, m: f64| x.clamp(0.0, m) as u32;
+    let r = [
+        clip(u0.floor(), w),
+        clip(v0.floor(), h),
+        clip(u1.ceil() + 1.0, w),
+        clip(v1.ceil() + 1.0, h),
+    ];
+    (r[2] > r[0] && r[3] > r[1]).then_some(r)
+}
+
+/// Noise levels of [`PoseFilter`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FilterConfig {
+    /// Acceleration noise, m/s² (white, per axis).
+    pub accel_noise: f64,
+    /// Angular acceleration noise, rad/s².
+    pub angular_noise: f64,
+    /// Position measurement noise, metres (1 σ).
+    pub position_sigma_m: f64,
+    /// Heading measurement noise, radians (1 σ).
+    pub heading_sigma_rad: f64,
+    /// Measurements further than this many σ from the prediction are rejected.
+    pub gate_sigma: f64,
+}
+
+impl Default for FilterConfig {
+    fn default() -> Self {
+        Self {
+            accel_noise: 1.0,
+            angular_noise: 6.0,
+            position_sigma_m: 0.02,
+            heading_sigma_rad: 0.08,
+            gate_sigma: 6.0,
+        }
+    }
+}
+
+/// A 1-D constant-velocity Kalman filter (state: value, rate).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Kf1 {
+    x: [f64; 2],
+    p: [[f64; 2]; 2],
+}
+
+impl Kf1 {
+    fn new(x0: f64, var0: f64) -> Self {
+        Self {
+            x: [x0, 0.0],
+            p: [[var0, 0.0], [0.0, 1.0]],
+        }
+    }
+
+    fn predict(&mut self, dt: f64, q: f64) {
+        let [x, v] = self.x;
+        self.x = [x + v * dt, v];
+        let p = self.p;
+        // F P Fᵀ + Q with F = [[1, dt], [0, 1]] and Q from white acceleration of density q².
+        let p00 = p[0][0] + dt * (p[1][0] + p[0][1]) + dt * dt * p[1][1];
+        let p01 = p[0][1] + dt * p[1][1];
+        let p11 = p[1][1];
+        let q2 = q * q;
+        self.p = [
+            [p00 + q2 * dt.powi(4) / 4.0, p01 + q2 * dt.powi(3) / 2.0],
+            [p01 + q2 * dt.powi(3) / 2.0, p11 + q2 * dt * dt],
+        ];
+    }
+
+    /// Innovation and its variance for a measurement with variance `r`.
+    fn innovation(&self, z: f64, r: f64) -> (f64, f64) {
+        (z - self.x[0], self.p[0][0] + r)
+    }
+
+    fn update_with(&mut self, y: f64, r: f64) {
+        let s = self.p[0][0] + r;
+        let k = [self.p[0][0] / s, self.p[1][0] / s];
+        self.x[0] += k[0] * y;
+        self.x[1] += k[1] * y;
+        let p = self.p;
+        self.p = [
+            [(1.0 - k[0]) * p[0][0], (1.0 - k[0]) * p[0][1]],
+            [p[1][0] - k[1] * p[0][0], p[1][1] - k[1] * p[0][1]],
+        ];
+    }
+}
+
+/// Kalman filter of the robot's pose: x and y with constant velocity, heading with constant turn
+/// rate (its innovation wrapped to ±π). Measurements far from the prediction are gated out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseFilter {
+    cfg: FilterConfig,
+    x: Kf1,
+    y: Kf1,
+    heading: Kf1,
+    /// Seconds since the last accepted measurement.
+    pub since_measurement_s: f64,
+}
+
+impl PoseFilter {
+    /// Start from a first measurement.
+    pub fn new(first: Pose, cfg: FilterConfig) -> Self {
+        let pv = cfg.position_sigma_m.powi(2);
+        let hv = cfg.heading_sigma_rad.powi(2);
+        Self {
+            cfg,
+            x: Kf1::new(first.x_m, pv),
+            y: Kf1::new(first.y_m, pv),
+            heading: Kf1::new(first.heading_rad, hv),
+            since_measurement_s: 0.0,
+        }
+    }
+
+    /// Advance the state `dt_s` seconds.
+    pub fn predict(&mut self, dt_s: f64) {
+        self.x.predict(dt_s, self.cfg.accel_noise);
+        self.y.predict(dt_s, self.cfg.accel_noise);
+        self.heading.predict(dt_s, self.cfg.angular_noise);
+        self.heading.x[0] = wrap(self.heading.x[0]);
+        self.since_measurement_s += dt_s;
+    }
+
+    /// Fuse a measured pose; returns false when it was gated out as an outlier.
+    pub fn update(&mut self, z: Pose) -> bool {
+        let pr = self.cfg.position_sigma_m.powi(2);
+        let hr = self.cfg.heading_sigma_rad.powi(2);
+        let (yx, sx) = self.x.innovation(z.x_m, pr);
+        let (yy, sy) = self.y.innovation(z.y_m, pr);
+        let (yh, sh) = self.heading.innovation(z.heading_rad, hr);
+        let yh = wrap(yh);
+        let g = self.cfg.gate_sigma.powi(2);
+        if yx * yx / sx + yy * yy / sy > 2.0 * g {
+            return false;
+        }
+        self.x.update_with(yx, pr);
+        self.y.update_with(yy, pr);
+        // A heading far off (a mis-paired marker) leaves the heading alone but keeps the position.
+        if yh * yh / sh <= g {
+            self.heading.update_with(yh, hr);
+            self.heading.x[0] = wrap(self.heading.x[0]);
+        }
+        self.since_measurement_s = 0.0;
+        true
+    }
+
+    /// The filtered pose.
+    pub fn pose(&self) -> Pose {
+        Pose {
+            x_m: self.x.x[0],
+            y_m: self.y.x[0],
+            heading_rad: self.heading.x[0],
+        }
+    }
+
+    /// Filtered speed over the ground, m/s.
+    pub fn speed_mps(&self) -> f64 {
+        self.x.x[1].hypot(self.y.x[1])
+    }
+
+    /// One-σ position uncertainty, metres.
+    pub fn position_sigma_m(&self) -> f64 {
+        (0.5 * (self.x.p[0][0] + self.y.p[0][0])).sqrt()
+    }
+}
+
+/// Marker detection plus filtering, frame after frame: searches a window around the prediction
+/// and falls back to the whole frame when the robot is lost.
+#[derive(Debug, Clone)]
+pub struct RobotTracker {
+    /// Camera used to place the marker on the court.
+    pub camera: Camera,
+    /// Marker colours and geometry.
+    pub marker: MarkerConfig,
+    /// Filter noise levels.
+    pub filter_cfg: FilterConfig,
+    filter: Option<PoseFilter>,
+    /// The last frame's detection (None when the marker was not seen).
+    pub last_detection: Option<MarkerDetection>,
+}
+
+impl RobotTracker {
+    /// A tracker for frames from `camera`.
+    pub fn new(camera: Camera) -> Self {
+        Self {
+            camera,
+            marker: MarkerConfig::default(),
+            filter_cfg: FilterConfig::default(),
+            filter: None,
+            last_detection: None,
+        }
+    }
+
+    /// Process one frame taken `dt_s` after the previous one; returns the filtered pose, or None
+    /// while the robot has never been seen.
+    pub fn track(&mut self, img: &RgbImage, dt_s: f64) -> Option<Pose> {
+        if let Some(f) = &mut self.filter {
+            f.predict(dt_s);
+        }
+        let roi = self
+            .filter
+            .as_ref()
+            .filter(|f| f.since_measurement_s < 0.5)
+            .and_then(|f| {
+                search_window(&self.camera, &f.pose(), 0.45 + 0.5 * f.since_measurement_s)
+            });
+        let mut det = find_marker(img, roi, Some(&self.camera), &self.marker);
+        if det.is_none() && roi.is_some() {
+            det = find_marker(img, None, Some(&self.camera), &self.marker);
+        }
+        self.last_detection = det;
+        match (det.and_then(|d| d.pose), &mut self.filter) {
+            (Some(z), Some(f)) => {
+                if !f.update(z) && f.since_measurement_s > 0.3 {
+                    // Lost for a while and now seen elsewhere: start again from the measurement.
+                    *f = PoseFilter::new(z, self.filter_cfg);
+                }
+            }
+            (Some(z), None) => self.filter = Some(PoseFilter::new(z, self.filter_cfg)),
+            (None, _) => {}
+        }
+        self.filter.as_ref().map(PoseFilter::pose)
+    }
+
+    /// Seconds since the marker was last seen (infinite before the first sighting).
+    pub fn lost_for_s(&self) -> f64 {
+        self.filter
+            .as_ref()
+            .map_or(f64::INFINITY, |f| f.since_measurement_s)
+    }
+
+    /// The filter, once the robot has been seen.
+    pub fn filter(&self) -> Option<&PoseFilter> {
+        self.filter.as_ref()
+    }
+
+    /// Forget the track (a new run).
+    pub fn reset(&mut self) {
+        self.filter = None;
+        self.last_detection = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The marker colours classify as front and rear; court colours and shirts do not.
+    #[test]
+    fn colours() {
+        let cfg = MarkerConfig::default();
+        assert_eq!(classify(crate::sim::scene::MARKER_FRONT_RGB, &cfg), 1);
+        assert_eq!(classify(crate::sim::scene::MARKER_REAR_RGB, &cfg), 2);
+        for c in [
+            [38, 88, 150],
+            [46, 112, 78],
+            [184, 92, 52],
+            [78, 140, 62],
+            [238, 240, 240],
+            [120, 60, 150],
+            [200, 30, 40],
+            [90, 160, 210],
+        ] {
+            assert_eq!(classify(c, &cfg), 0, "{c:?}");
+        }
+    }
+
+    /// The filter follows a robot turning on a circle within a centimetre from noisy measurements.
+    #[test]
+    fn filter_tracks_a_turn() {
+        let truth = |t: f64| Pose {
+            x_m: 3.0 + 2.0 * (0.2 * t).cos(),
+            y_m: 1.0 + 2.0 * (0.2 * t).sin(),
+            heading_rad: wrap(0.2 * t + std::f64::consts::FRAC_PI_2),
+        };
+        let mut f = PoseFilter::new(truth(0.0), FilterConfig::default());
+        let mut state = 1u64;
+        let mut noise = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            ((state >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 0.04
+        };
+        let dt = 1.0 / 30.0;
+        let mut errs = Vec::new();
+        for k in 1..300 {
+            let t = f64::from(k) * dt;
+            f.predict(dt);
+            let p = truth(t);
+            assert!(f.update(Pose {
+                x_m: p.x_m + noise(),
+                y_m: p.y_m + noise(),
+                heading_rad: p.heading_rad + 2.0 * noise(),
+            }));
+            if k > 30 {
+                let e = f.pose();
+                errs.push((
+                    (e.x_m - p.x_m).hypot(e.y_m - p.y_m),
+                    wrap(e.heading_rad - p.heading_rad).abs(),
+                ));
+            }
+        }
+        let mean_pos = errs.iter().map(|e| e.0).sum::<f64>() / errs.len() as f64;
+        let mean_head = errs.iter().map(|e| e.1).sum::<f64>() / errs.len() as f64;
+        assert!(mean_pos < 0.01, "position {mean_pos}");
+        assert!(mean_head < 0.03, "heading {mean_head}");
+        // An outlier 2 m away is rejected.
+        let p = f.pose();
+        assert!(!f.update(Pose {
+            x_m: p.x_m + 2.0,
+            ..p
+        }));
+    }
+}
