@@ -11,6 +11,7 @@ fn bench_planning(c: &mut Criterion) {
         goal: CourtPoint::new(10.38, 1.85),
         players: vec![CourtPoint::new(7.64, 1.98)],
         radius_m: 2.0,
+        obstacles: Vec::new(),
     };
     let four = Problem {
         start: CourtPoint::new(1.0, 7.0),
@@ -22,6 +23,7 @@ fn bench_planning(c: &mut Criterion) {
             CourtPoint::new(-2.0, -4.0),
         ],
         radius_m: 2.0,
+        obstacles: Vec::new(),
     };
     c.bench_function("plan_paper_config", |b| {
         b.iter(|| plan(black_box(&p), &GaConfig::default()));

@@ -322,6 +322,7 @@ impl BallboyApp {
             goal,
             players: f.players(),
             radius_m: self.settings.radius_m,
+            obstacles: Vec::new(),
         })
     }
 

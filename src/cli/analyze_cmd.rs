@@ -19,7 +19,12 @@ pub const EXIT_NO_COURT: u8 = 3;
 #[derive(Debug, Args)]
 pub struct AnalyzeArgs {
     /// The image (PNG or JPEG).
-    pub image: PathBuf,
+    #[arg(required_unless_present = "source", conflicts_with = "source")]
+    pub image: Option<PathBuf>,
+    /// Grab one still from a source instead: a file, a folder (its first frame), an http://
+    /// MJPEG or snapshot URL, or webcam:N.
+    #[arg(long)]
+    pub source: Option<String>,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -132,11 +137,19 @@ pub fn analysis_json(a: &Analysis, balls: &[Ball], timings: Value) -> Value {
 /// Run `ballboy analyze`.
 pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
     let t0 = Instant::now();
-    let img = image::open(&args.image)
-        .map_err(|e| {
-            CliError::bad_input(format!("cannot read image {}: {e}", args.image.display()))
-        })?
-        .to_rgb8();
+    let img = match (&args.image, &args.source) {
+        (Some(path), _) => image::open(path)
+            .map_err(|e| CliError::bad_input(format!("cannot read image {}: {e}", path.display())))?
+            .to_rgb8(),
+        (None, Some(spec)) => {
+            use crate::source::{open, SourceSpec};
+            let spec = SourceSpec::parse(spec).map_err(|e| CliError::bad_input(e.to_string()))?;
+            let mut src = open(&spec).map_err(|e| CliError::bad_input(e.to_string()))?;
+            src.next_frame()
+                .map_err(|e| CliError::bad_input(e.to_string()))?
+        }
+        (None, None) => return Err(CliError::bad_input("give an IMAGE or --source")),
+    };
     let t_decode = t0.elapsed().as_secs_f64() * 1e3;
     let t1 = Instant::now();
     let a = analyze(&img, &CalibrationOptions::default());

@@ -4,6 +4,7 @@ pub mod analyze_cmd;
 pub mod overlay;
 mod plan_cmd;
 mod render_cmd;
+mod simulate_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -57,6 +58,8 @@ pub enum Command {
     Analyze(analyze_cmd::AnalyzeArgs),
     /// Convert points between court metres and pixels with a saved calibration.
     Map(analyze_cmd::MapArgs),
+    /// Closed loop: rendered frames, tracking, GA, the simulated EV3 over a pty; one retrieval.
+    Simulate(simulate_cmd::SimulateArgs),
 }
 
 /// Run a parsed subcommand.
@@ -66,6 +69,7 @@ pub fn run(cmd: Command) -> Result<(), CliError> {
         Command::Plan(a) => plan_cmd::run(&a),
         Command::Analyze(a) => analyze_cmd::run(&a),
         Command::Map(a) => analyze_cmd::run_map(&a),
+        Command::Simulate(a) => simulate_cmd::run(&a),
     }
 }
 

@@ -122,6 +122,7 @@ pub fn run(a: &PlanArgs) -> Result<(), CliError> {
                 goal: balls[0],
                 players,
                 radius_m: a.radius,
+                obstacles: Vec::new(),
             };
             output(&plan(&problem, &cfg).map_err(|e| CliError::bad_input(e.to_string()))?)
         }

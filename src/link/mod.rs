@@ -6,4 +6,4 @@ pub mod pty_brick;
 pub mod serial;
 
 pub use pty_brick::PtyBrick;
-pub use serial::{open_serial, Backoff, LinkError, SerialLink};
+pub use serial::{open_serial, Backoff, LinkError, ReconnectingLink, SerialLink};

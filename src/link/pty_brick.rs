@@ -96,6 +96,31 @@ impl PtyBrick {
     }
 }
 
+impl crate::sim::closed_loop::BrickSide for PtyBrick {
+    fn outputs(&self) -> [i32; 4] {
+        let b = self.brick();
+        [0, 1, 2, 3].map(|k| b.output_power(k))
+    }
+
+    fn advance(&self, ms: f64, tacho_deg: [i32; 4]) {
+        let mut b = self.brick();
+        b.advance(ms);
+        b.tacho = tacho_deg;
+    }
+
+    fn frames(&self) -> usize {
+        self.brick().frames
+    }
+
+    fn sync(&self, frames: usize) -> bool {
+        self.wait_frames(frames, Duration::from_secs(2))
+    }
+
+    fn set_cut(&self, cut: bool) {
+        PtyBrick::set_cut(self, cut);
+    }
+}
+
 impl Drop for PtyBrick {
     fn drop(&mut self) {
         self.quit.store(true, Ordering::SeqCst);
@@ -141,6 +166,38 @@ mod tests {
     use super::*;
     use crate::link::serial::{open_serial, LinkError};
     use crate::robot::brick::{Brick, BrickError};
+
+    /// A link whose device appears late (the brick switched on after the app) connects by itself
+    /// once it is there, paced by the back-off.
+    #[test]
+    fn reconnecting_link_waits_for_the_device() {
+        use crate::link::serial::ReconnectingLink;
+        let sim = PtyBrick::spawn().unwrap();
+        let dir = std::env::temp_dir().join(format!("ballboy-link-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let name = dir.join("rfcomm0");
+        let _ = std::fs::remove_file(&name);
+        let mut brick = Brick::new(ReconnectingLink::new(
+            name.to_str().unwrap(),
+            Duration::from_millis(200),
+        ));
+        assert!(brick.beep().is_err(), "no device yet");
+        assert!(brick
+            .get_mut()
+            .last_error
+            .as_deref()
+            .is_some_and(|e| e.contains("no serial device")));
+        std::os::unix::fs::symlink(sim.path(), &name).unwrap();
+        let t0 = Instant::now();
+        while brick.beep().is_err() {
+            assert!(t0.elapsed() < Duration::from_secs(3), "reconnected");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        assert!(brick.get_mut().is_open());
+        assert_eq!(brick.get_mut().reconnects, 1);
+        assert!(sim.wait_frames(1, Duration::from_secs(1)));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     /// Over the pty with the serial code: tone, drive, battery, tacho; a second open is refused as
     /// busy; a cut link times out; the link comes back.

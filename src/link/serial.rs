@@ -214,3 +214,111 @@ mod tests {
         );
     }
 }
+
+/// A serial link that reopens its device after a failure: a write or read error drops the port,
+/// and later calls try to reopen it, paced by [`Backoff`] (a Bluetooth link that went out of range
+/// comes back as the same `/dev/rfcomm0`). Until then calls fail with `NotConnected`.
+#[derive(Debug)]
+pub struct ReconnectingLink {
+    path: String,
+    timeout: Duration,
+    port: Option<SerialLink>,
+    backoff: Backoff,
+    epoch: std::time::Instant,
+    /// Times the device was reopened after a failure.
+    pub reconnects: u32,
+    /// The last failure, in words.
+    pub last_error: Option<String>,
+}
+
+impl ReconnectingLink {
+    /// A link to `path` (opened on first use).
+    pub fn new(path: &str, timeout: Duration) -> Self {
+        Self {
+            path: path.to_string(),
+            timeout,
+            port: None,
+            backoff: Backoff::new(0.25, 4.0),
+            epoch: std::time::Instant::now(),
+            reconnects: 0,
+            last_error: None,
+        }
+    }
+
+    /// Whether the device is open now.
+    pub fn is_open(&self) -> bool {
+        self.port.is_some()
+    }
+
+    fn port(&mut self) -> std::io::Result<&mut SerialLink> {
+        if self.port.is_none() {
+            let now = self.epoch.elapsed().as_secs_f64();
+            if !self.backoff.due(now) {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::NotConnected,
+                    format!("{} is down; retrying", self.path),
+                ));
+            }
+            match open_serial(&self.path, self.timeout) {
+                Ok(p) => {
+                    if self.backoff.failures > 0 || self.last_error.is_some() {
+                        self.reconnects += 1;
+                    }
+                    self.backoff.succeeded();
+                    self.port = Some(p);
+                }
+                Err(e) => {
+                    self.backoff.failed(now);
+                    self.last_error = Some(e.to_string());
+                    return Err(std::io::Error::new(
+                        std::io::ErrorKind::NotConnected,
+                        e.to_string(),
+                    ));
+                }
+            }
+        }
+        self.port
+            .as_mut()
+            .ok_or_else(|| std::io::Error::from(std::io::ErrorKind::NotConnected))
+    }
+
+    fn failed(&mut self, e: &std::io::Error) {
+        // Timeouts are the protocol's business; anything else means the device is gone.
+        if !matches!(
+            e.kind(),
+            std::io::ErrorKind::TimedOut
+                | std::io::ErrorKind::WouldBlock
+                | std::io::ErrorKind::Interrupted
+        ) {
+            self.port = None;
+            self.last_error = Some(e.to_string());
+        }
+    }
+}
+
+impl Read for ReconnectingLink {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let r = self.port()?.read(buf);
+        if let Err(e) = &r {
+            self.failed(e);
+        }
+        r
+    }
+}
+
+impl Write for ReconnectingLink {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let r = self.port()?.write(buf);
+        if let Err(e) = &r {
+            self.failed(e);
+        }
+        r
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        let r = self.port()?.flush();
+        if let Err(e) = &r {
+            self.failed(e);
+        }
+        r
+    }
+}

@@ -87,6 +87,10 @@ pub struct Problem {
     pub players: Vec<CourtPoint>,
     /// Keep-out radius around each player, metres.
     pub radius_m: f64,
+    /// Further discs to avoid (the ground the players hide from the camera, say); they shrink
+    /// like the keep-out discs when the start or the goal lies inside.
+    #[serde(default)]
+    pub obstacles: Vec<Disc>,
 }
 
 impl Problem {
@@ -98,6 +102,7 @@ impl Problem {
             goal: CourtPoint::new(10.38, 1.85),
             players: vec![CourtPoint::new(7.64, 1.98)],
             radius_m: DEFAULT_KEEP_OUT_M,
+            obstacles: Vec::new(),
         }
     }
 
@@ -120,6 +125,7 @@ impl Problem {
                 goal,
                 players,
                 radius_m: DEFAULT_KEEP_OUT_M,
+                obstacles: Vec::new(),
             };
             if p.validate().is_ok() && goal.x.abs() > 0.1 {
                 return p;
@@ -178,15 +184,17 @@ impl Problem {
 
     /// The keep-out discs with radii shrunk so that start and goal lie outside them.
     pub fn discs(&self) -> Vec<Disc> {
+        let shrink = |c: CourtPoint, r: f64| {
+            let reach = c.distance(self.goal).min(c.distance(self.start)) - SHRINK_MARGIN_M;
+            Disc {
+                centre: c,
+                radius_m: r.min(reach).max(0.0),
+            }
+        };
         self.players
             .iter()
-            .map(|&c| {
-                let reach = c.distance(self.goal).min(c.distance(self.start)) - SHRINK_MARGIN_M;
-                Disc {
-                    centre: c,
-                    radius_m: self.radius_m.min(reach).max(0.0),
-                }
-            })
+            .map(|&c| shrink(c, self.radius_m))
+            .chain(self.obstacles.iter().map(|d| shrink(d.centre, d.radius_m)))
             .collect()
     }
 
@@ -395,6 +403,7 @@ mod tests {
             goal: CourtPoint::new(7.0, 1.0),
             players: vec![CourtPoint::new(7.5, 1.2)],
             radius_m: 2.0,
+            obstacles: Vec::new(),
         };
         assert!(p.validate().is_ok());
         let d = p.discs()[0];

@@ -30,6 +30,7 @@ fn leg(start: CourtPoint, goal: CourtPoint, players: &[CourtPoint], radius_m: f6
         goal,
         players: players.to_vec(),
         radius_m,
+        obstacles: Vec::new(),
     }
 }
 

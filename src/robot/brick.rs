@@ -42,6 +42,7 @@ pub struct Battery {
 pub struct Brick<T: Read + Write> {
     io: T,
     counter: u16,
+    sent: u64,
     reader: FrameReader,
 }
 
@@ -51,6 +52,7 @@ impl<T: Read + Write> Brick<T> {
         Self {
             io,
             counter: 0,
+            sent: 0,
             reader: FrameReader::default(),
         }
     }
@@ -60,7 +62,13 @@ impl<T: Read + Write> Brick<T> {
         &mut self.io
     }
 
+    /// Frames written so far.
+    pub fn sent(&self) -> u64 {
+        self.sent
+    }
+
     fn next_counter(&mut self) -> u16 {
+        self.sent += 1;
         // Counts 1..=65535 and wraps to 1, as ev3-python3 does.
         self.counter = if self.counter == u16::MAX {
             1

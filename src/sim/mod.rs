@@ -1,5 +1,6 @@
-//! Scene rendering with ground truth (and, later, the closed-loop simulator).
+//! Scene rendering with ground truth, and the closed-loop simulator.
 
+pub mod closed_loop;
 pub mod render;
 pub mod scene;
 

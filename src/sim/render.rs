@@ -117,7 +117,7 @@ fn finish(scene: &Scene, mut buf: Vec<[f32; 3]>, rect: [u32; 4], rng: &mut ChaCh
     let (fw, fh) = (scene.camera.width as f64, scene.camera.height as f64);
     let (w, h) = ((rect[2] - rect[0]) as usize, (rect[3] - rect[1]) as usize);
     // The gradient comes from the scene seed, not the noise stream, so patches match the frame.
-    let mut grng = ChaCha8Rng::seed_from_u64(scene.seed ^ 0x0009_7ad1_e17);
+    let mut grng = ChaCha8Rng::seed_from_u64(scene.seed ^ 0x0000_97ad_1e17);
     let gx: f64 = grng.random_range(-0.06..0.06);
     let gy: f64 = grng.random_range(-0.04..0.04);
     for y in 0..h {
@@ -528,7 +528,7 @@ impl<'a> Ctx<'a> {
                     0.2,
                     0.1,
                 ),
-                3,
+                1,
             );
         }
         if self.scene.net {

@@ -317,6 +317,37 @@ impl Scene {
         }
     }
 
+    /// Rebuild a scene from its truth file: camera, surface, net, balls, players (standing, in
+    /// default colours) and robot; lighting and sensor settings are the defaults.
+    pub fn from_truth(t: &Truth) -> Self {
+        let mut s = Self::with_camera(t.camera, t.seed);
+        s.surface = t.surface;
+        s.net = t.net;
+        s.balls = t
+            .balls
+            .iter()
+            .map(|b| CourtPoint::new(b.court_m[0], b.court_m[1]))
+            .collect();
+        s.players = t
+            .players
+            .iter()
+            .map(|p| Player {
+                feet_m: CourtPoint::new(p.feet_court_m[0], p.feet_court_m[1]),
+                height_m: p.height_m,
+                facing_deg: 180.0,
+                shirt: SHIRTS[1],
+                shorts: SHORTS[0],
+                skin: SKINS[1],
+                hair: HAIR[0],
+            })
+            .collect();
+        s.robot = t.robot.as_ref().map(|r| RobotPose {
+            position_m: CourtPoint::new(r.position_m[0], r.position_m[1]),
+            heading_deg: r.heading_deg,
+        });
+        s
+    }
+
     /// A seeded random scene: viewpoint, camera height 1.5–4 m, surface, sun, ball(s), and — in
     /// about half of the scenes — the net and a player.
     pub fn random(seed: u64, width: u32, height: u32, opts: RandomSceneOptions) -> Self {

@@ -163,8 +163,20 @@ pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions)
         let (l1, l2) = (tr / 2.0 + disc, (tr / 2.0 - disc).max(1e-9));
         let ecc = (1.0 - l2 / l1).max(0.0).sqrt();
         let radius_px = (n / std::f64::consts::PI).sqrt();
+        // Off the optical axis a sphere images as an ellipse stretched radially: semi-axes
+        // f·α/cos²θ and f·α/cosθ for angular radius α at angle θ off axis, so its eccentricity
+        // is sin θ and its area grows as 1/cos³θ (wide webcams see θ of 50° at the edges).
+        let cos_off = camera.map_or(1.0, |cam| {
+            let ray = cam.ray(ImagePoint::new(cx, cy)).normalize();
+            let axis = cam.world_from_camera() * nalgebra::Vector3::new(0.0, 0.0, 1.0);
+            ray.dot(&axis).clamp(0.2, 1.0)
+        });
+        let ecc_allowed = opts
+            .max_eccentricity
+            .max((1.0 - cos_off * cos_off).sqrt() + 0.15)
+            .min(0.97);
         // Small regions cannot show their shape.
-        if radius_px >= 2.5 && ecc > opts.max_eccentricity {
+        if radius_px >= 2.5 && ecc > ecc_allowed {
             continue;
         }
         let mut score = 1.0 - 0.5 * ecc;
@@ -178,7 +190,8 @@ pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions)
                 + (p[2] - cam.position_m[2]).powi(2))
             .sqrt();
             let expected = cam.focal_px * BALL_RADIUS_M / d;
-            let ratio = n / (std::f64::consts::PI * expected * expected).max(1.0);
+            let expected_area = std::f64::consts::PI * expected * expected / cos_off.powi(3);
+            let ratio = n / expected_area.max(1.0);
             if ratio < opts.area_ratio[0] || ratio > opts.area_ratio[1] {
                 continue;
             }

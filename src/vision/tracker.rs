@@ -19,8 +19,10 @@ pub struct MarkerConfig {
     pub front_hue_deg: [f64; 2],
     /// Hue range of the rear half, degrees (cyan).
     pub rear_hue_deg: [f64; 2],
-    /// Minimum saturation (0–1) of a marker pixel.
-    pub min_saturation: f64,
+    /// Minimum saturation (0–1) of a front (magenta) pixel.
+    pub front_min_saturation: f64,
+    /// Minimum saturation (0–1) of a rear (cyan) pixel.
+    pub rear_min_saturation: f64,
     /// Minimum value (0–1) of a marker pixel.
     pub min_value: f64,
     /// Minimum pixels in each half.
@@ -34,11 +36,13 @@ pub struct MarkerConfig {
 impl Default for MarkerConfig {
     fn default() -> Self {
         Self {
-            front_hue_deg: [290.0, 345.0],
+            front_hue_deg: [295.0, 345.0],
             rear_hue_deg: [175.0, 200.0],
-            min_saturation: 0.7,
+            // Lit magenta comes out of the camera at S ≈ 0.6; purple shirts sit below 295°.
+            front_min_saturation: 0.45,
+            rear_min_saturation: 0.6,
             min_value: 0.35,
-            min_pixels: 3,
+            min_pixels: 2,
             marker_height_m: crate::sim::scene::ROBOT_SIZE_M[2],
             // Each half is 11.5 cm long inside the 1.5 cm rim: centres 11.5 cm apart.
             separation_m: crate::sim::scene::ROBOT_SIZE_M[0] - 0.03,
@@ -84,11 +88,11 @@ fn classify(p: [u8; 3], cfg: &MarkerConfig) -> u8 {
     let min = r.min(g).min(b);
     let chroma = max - min;
     // Cheap rejections first: most pixels are dull.
-    if f64::from(max) < cfg.min_value * 255.0
-        || f64::from(chroma) < cfg.min_saturation * f64::from(max)
-    {
+    let min_s = cfg.front_min_saturation.min(cfg.rear_min_saturation);
+    if f64::from(max) < cfg.min_value * 255.0 || f64::from(chroma) < min_s * f64::from(max) {
         return 0;
     }
+    let s = f64::from(chroma) / f64::from(max);
     let c = f64::from(chroma);
     let h = if max == r {
         60.0 * (f64::from(g - b) / c)
@@ -99,9 +103,9 @@ fn classify(p: [u8; 3], cfg: &MarkerConfig) -> u8 {
     };
     let h = h.rem_euclid(360.0);
     let inside = |rng: [f64; 2]| h >= rng[0] && h <= rng[1];
-    if inside(cfg.front_hue_deg) {
+    if inside(cfg.front_hue_deg) && s >= cfg.front_min_saturation {
         1
-    } else if inside(cfg.rear_hue_deg) {
+    } else if inside(cfg.rear_hue_deg) && s >= cfg.rear_min_saturation {
         2
     } else {
         0
@@ -127,22 +131,34 @@ pub fn find_marker(
     let raw = img.as_raw();
     // Label by colour, then flood-fill each colour's 8-connected blobs.
     let mut class = vec![0u8; rw * rh];
-    let mut any = false;
+    // Integer pre-test (value and chroma) before the hue: most pixels are dull and stop here.
+    let min_v = (cfg.min_value * 255.0).ceil() as i32;
+    let min_s = cfg.front_min_saturation.min(cfg.rear_min_saturation);
+    let min_s_q8 = (min_s * 256.0).floor() as i32;
+    let mut seeds = Vec::new();
     for y in 0..rh {
         let row = ((y + r[1] as usize) * w as usize + r[0] as usize) * 3;
-        for x in 0..rw {
-            let i = row + x * 3;
-            let c = classify([raw[i], raw[i + 1], raw[i + 2]], cfg);
-            class[y * rw + x] = c;
-            any |= c != 0;
+        let px = &raw[row..row + rw * 3];
+        for (x, p) in px.chunks_exact(3).enumerate() {
+            let (r8, g8, b8) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
+            let max = r8.max(g8).max(b8);
+            let chroma = max - r8.min(g8).min(b8);
+            if max < min_v || chroma * 256 < min_s_q8 * max {
+                continue;
+            }
+            let c = classify([p[0], p[1], p[2]], cfg);
+            if c != 0 {
+                class[y * rw + x] = c;
+                seeds.push(y * rw + x);
+            }
         }
     }
-    if !any {
+    if seeds.is_empty() {
         return None;
     }
     let mut blobs: [Vec<Blob>; 2] = [Vec::new(), Vec::new()];
     let mut stack = Vec::new();
-    for start in 0..class.len() {
+    for start in seeds {
         let c = class[start];
         if c == 0 || c > 2 {
             continue;
@@ -192,7 +208,7 @@ pub fn find_marker(
             // Two halves of one square: centres about one half-size apart, similar areas.
             let size = (f.n.max(b.n) as f64).sqrt();
             let ratio = f.n.min(b.n) as f64 / f.n.max(b.n) as f64;
-            if d > 2.5 * size + 2.0 || ratio < 0.2 {
+            if d > 2.5 * size + 2.0 || ratio < 0.12 {
                 continue;
             }
             let score = f.n + b.n;
@@ -498,6 +514,9 @@ mod tests {
         let cfg = MarkerConfig::default();
         assert_eq!(classify(crate::sim::scene::MARKER_FRONT_RGB, &cfg), 1);
         assert_eq!(classify(crate::sim::scene::MARKER_REAR_RGB, &cfg), 2);
+        // As the camera sees them in the sun (from a rendered frame).
+        assert_eq!(classify([0xb7, 0x44, 0x97], &cfg), 1);
+        assert_eq!(classify([0x1b, 0xa4, 0xba], &cfg), 2);
         for c in [
             [38, 88, 150],
             [46, 112, 78],
@@ -507,6 +526,8 @@ mod tests {
             [120, 60, 150],
             [200, 30, 40],
             [90, 160, 210],
+            [230, 120, 30],
+            [40, 140, 70],
         ] {
             assert_eq!(classify(c, &cfg), 0, "{c:?}");
         }

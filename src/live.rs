@@ -1,0 +1,221 @@
+//! The retrieval on live frames, in real time: frames from a [`FrameSource`] (a webcam, a phone's
+//! stream, a folder), the camera calibrated and the ball found in the first one, the robot tracked
+//! in every frame, and the [`Mission`] driving a [`Brick`] — a real EV3 on `/dev/rfcomm0`, or the
+//! simulated one. This is the edge twin of [`crate::sim::closed_loop`], which owns its clock.
+
+use crate::camera::calibrate::{analyze, CalibrationOptions};
+use crate::court::CourtPoint;
+use crate::robot::brick::Brick;
+use crate::robot::mission::{Action, Mission, MissionConfig, Observation, Phase};
+use crate::source::{FrameSource, SourceError};
+use crate::vision::ball::{detect_balls, BallOptions};
+use crate::vision::tracker::RobotTracker;
+use serde::Serialize;
+use std::io::{Read, Write};
+use std::time::{Duration, Instant};
+
+/// Settings of a live retrieval.
+#[derive(Debug, Clone)]
+pub struct LiveOptions {
+    /// Controller settings.
+    pub mission: MissionConfig,
+    /// Dead-man time of each drive command, ms.
+    pub dead_man_ms: i32,
+    /// Poll the brick every this many frames.
+    pub poll_every: u32,
+    /// Give up after this long.
+    pub max_time: Duration,
+    /// Where to bring the ball (None: where the robot was first seen).
+    pub drop_m: Option<CourtPoint>,
+    /// Players' feet, metres (player detection is not built yet).
+    pub players_m: Vec<CourtPoint>,
+}
+
+impl Default for LiveOptions {
+    fn default() -> Self {
+        Self {
+            mission: MissionConfig::default(),
+            dead_man_ms: 120,
+            poll_every: 3,
+            max_time: Duration::from_secs(300),
+            drop_m: None,
+            players_m: Vec::new(),
+        }
+    }
+}
+
+/// A halt as it happened in a live run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LiveStop {
+    /// Why.
+    pub reason: String,
+    /// Seconds since the start.
+    pub at_s: f64,
+    /// The frame (1 = the first) on which it was noticed.
+    pub frame: u64,
+}
+
+/// The outcome of a live retrieval.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LiveReport {
+    /// Whether the ball was delivered.
+    pub done: bool,
+    /// Frames processed.
+    pub frames: u64,
+    /// Frames sent to the brick.
+    pub commands_sent: u64,
+    /// Seconds.
+    pub duration_s: f64,
+    /// The ball found in the first frame, metres.
+    pub ball_m: [f64; 2],
+    /// Every halt.
+    pub stops: Vec<LiveStop>,
+    /// Why it did not finish.
+    pub failure: Option<String>,
+}
+
+/// Why a live run could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum LiveError {
+    /// The source failed before the first frame.
+    #[error("{0}")]
+    Source(#[from] SourceError),
+    /// No court in the first frame.
+    #[error("calibration failed on the first frame: {0}")]
+    Calibration(String),
+    /// No ball in the first frame.
+    #[error("no ball found in the first frame")]
+    NoBall,
+    /// The brick does not answer.
+    #[error("the brick does not answer: {0}")]
+    Brick(String),
+}
+
+/// Run one retrieval on live frames. Any fault stops the wheels first; when the source ends or
+/// fails, or time runs out, the wheels are stopped and the report says why.
+///
+/// # Errors
+/// No first frame, no court, no ball, or a brick that does not answer.
+pub fn run_live<T: Read + Write>(
+    source: &mut dyn FrameSource,
+    brick: &mut Brick<T>,
+    opts: &LiveOptions,
+) -> Result<LiveReport, LiveError> {
+    let first = source.next_frame()?;
+    let camera = analyze(&first, &CalibrationOptions::default())
+        .calibration
+        .map_err(|e| LiveError::Calibration(e.to_string()))?
+        .camera;
+    let ball = detect_balls(&first, Some(&camera), &BallOptions::default())
+        .iter()
+        .find_map(|b| b.court_m)
+        .map(|c| CourtPoint::new(c[0], c[1]))
+        .ok_or(LiveError::NoBall)?;
+    brick.beep().map_err(|e| LiveError::Brick(e.to_string()))?;
+    let mut tracker = RobotTracker::new(camera);
+    let t0 = Instant::now();
+    let mut last = t0;
+    let mut frame = Some(first);
+    let mut mission: Option<Mission> = None;
+    let mut frames = 0u64;
+    let mut link_ok = true;
+    let mut failure = None;
+    let mut frame_times: Vec<f64> = Vec::new();
+    while t0.elapsed() < opts.max_time {
+        let img = match frame.take() {
+            Some(f) => f,
+            None => match source.next_frame() {
+                Ok(f) => f,
+                Err(e) => {
+                    let _ = brick.stop(true);
+                    failure = Some(format!("the source stopped: {e}"));
+                    break;
+                }
+            },
+        };
+        let now = Instant::now();
+        let dt = (now - last).as_secs_f64().max(1e-3);
+        last = now;
+        let t = (now - t0).as_secs_f64();
+        frames += 1;
+        frame_times.push(t);
+        let est = tracker.track(&img, dt);
+        if frames.is_multiple_of(u64::from(opts.poll_every.max(1))) {
+            link_ok = brick.battery().is_ok();
+        }
+        // The drop point is where the robot was first seen, unless given.
+        if mission.is_none() {
+            if let Some(p) = est {
+                let drop = opts.drop_m.unwrap_or(p.point());
+                mission =
+                    Some(Mission::new(ball, drop, opts.mission).with_camera(camera.position_m));
+            }
+        }
+        let actions = match mission.as_mut() {
+            Some(m) => m.step(&Observation {
+                t_s: t,
+                pose: est,
+                lost_for_s: tracker.lost_for_s(),
+                players: &opts.players_m,
+                link_ok,
+            }),
+            None => Vec::new(),
+        };
+        for a in actions {
+            let r = match a {
+                Action::Drive { left, right } => brick.drive_for(left, right, opts.dead_man_ms),
+                Action::Stop => brick.stop(true),
+                Action::Gripper(close) => {
+                    brick.gripper(close, opts.mission.gripper_power, opts.mission.gripper_ms)
+                }
+            };
+            if r.is_err() {
+                link_ok = false;
+            }
+        }
+        if mission.as_ref().is_some_and(Mission::finished) {
+            break;
+        }
+    }
+    let _ = brick.stop(true);
+    let (done, stops) = match &mission {
+        Some(m) => {
+            if let Phase::Failed(w) = &m.phase {
+                failure.get_or_insert_with(|| w.clone());
+            }
+            (
+                m.phase == Phase::Done,
+                m.halts
+                    .iter()
+                    .map(|h| LiveStop {
+                        reason: h.reason.name().into(),
+                        at_s: h.at_s,
+                        frame: frame_times
+                            .iter()
+                            .position(|&x| x >= h.at_s)
+                            .map_or(0, |i| i as u64 + 1),
+                    })
+                    .collect(),
+            )
+        }
+        None => {
+            failure.get_or_insert_with(|| "the robot was never seen".into());
+            (false, Vec::new())
+        }
+    };
+    if !done && failure.is_none() {
+        failure = Some(format!(
+            "not finished after {:.0} s",
+            opts.max_time.as_secs_f64()
+        ));
+    }
+    Ok(LiveReport {
+        done,
+        frames,
+        commands_sent: brick.sent(),
+        duration_s: t0.elapsed().as_secs_f64(),
+        ball_m: [ball.x, ball.y],
+        stops,
+        failure,
+    })
+}

@@ -1,0 +1,599 @@
+//! One retrieval as a pure state machine: plan to the ball, follow, grab, plan to the drop point,
+//! follow, release — with the safety rules applied first on every step. Time, the tracked pose,
+//! the players and the link state come in; actions for the brick go out. The closed-loop
+//! simulator and the app's robot worker both run it.
+
+use super::drive::{DriveCommand, FollowerConfig, PathFollower, Pose};
+use crate::court::CourtPoint;
+use crate::planning::{check_path, plan, Disc, GaConfig, Path, Problem, DEFAULT_KEEP_OUT_M};
+use serde::{Deserialize, Serialize};
+
+/// Tunables of a retrieval.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct MissionConfig {
+    /// PID gains and speeds.
+    pub follower: FollowerConfig,
+    /// GA settings (the seed is varied per plan).
+    pub ga: GaConfig,
+    /// Keep-out radius around each player, metres.
+    pub keep_out_m: f64,
+    /// Extra radius the planner keeps on top of the keep-out (tracking and following error),
+    /// metres.
+    pub plan_margin_m: f64,
+    /// Stop when the robot has not been seen for this long, seconds.
+    pub lost_stop_s: f64,
+    /// Resume after this long with the robot seen again, the link up and the players still,
+    /// seconds.
+    pub resume_after_s: f64,
+    /// A player who moved less than this in `resume_after_s` is standing, metres.
+    pub still_m: f64,
+    /// Gripper power and time.
+    pub gripper_power: i32,
+    /// Gripper move time, ms.
+    pub gripper_ms: i32,
+}
+
+impl Default for MissionConfig {
+    fn default() -> Self {
+        Self {
+            follower: FollowerConfig::default(),
+            ga: GaConfig::default(),
+            keep_out_m: DEFAULT_KEEP_OUT_M,
+            plan_margin_m: 0.3,
+            lost_stop_s: 0.09,
+            resume_after_s: 0.5,
+            still_m: 0.08,
+            gripper_power: 40,
+            gripper_ms: 400,
+        }
+    }
+}
+
+/// Why the robot was halted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HaltReason {
+    /// The camera lost the robot.
+    TrackingLost,
+    /// The brick stopped answering.
+    LinkLost,
+    /// A player's keep-out crosses the path ahead.
+    PlayerInPath,
+    /// A player is within the keep-out of the robot.
+    PlayerTooClose,
+    /// The operator pressed STOP.
+    StopPressed,
+}
+
+impl HaltReason {
+    /// The snake_case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::TrackingLost => "tracking_lost",
+            Self::LinkLost => "link_lost",
+            Self::PlayerInPath => "player_in_path",
+            Self::PlayerTooClose => "player_too_close",
+            Self::StopPressed => "stop_pressed",
+        }
+    }
+}
+
+/// Where the retrieval is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Phase {
+    /// Driving to the ball.
+    ToBall,
+    /// Closing the gripper until the given time.
+    Grabbing {
+        /// When the gripper is closed, seconds.
+        until_s: f64,
+    },
+    /// Driving to the drop point.
+    ToDrop,
+    /// Opening the gripper until the given time.
+    Releasing {
+        /// When the gripper is open, seconds.
+        until_s: f64,
+    },
+    /// Ball delivered.
+    Done,
+    /// Given up, with the reason.
+    Failed(String),
+}
+
+/// What to do with the brick this step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Action {
+    /// Wheel powers (sent as a dead-man timed move).
+    Drive {
+        /// Left power.
+        left: i32,
+        /// Right power.
+        right: i32,
+    },
+    /// Stop both wheels, braking.
+    Stop,
+    /// Close (true) or open the gripper.
+    Gripper(bool),
+}
+
+/// A halt as it happened.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct HaltEvent {
+    /// Why.
+    pub reason: HaltReason,
+    /// When the controller noticed, seconds.
+    pub at_s: f64,
+}
+
+/// What the controller sees at one step.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation<'a> {
+    /// Time, seconds.
+    pub t_s: f64,
+    /// The tracked pose (the filter's, possibly predicted).
+    pub pose: Option<Pose>,
+    /// Seconds since the marker was last seen.
+    pub lost_for_s: f64,
+    /// Players' feet, metres.
+    pub players: &'a [CourtPoint],
+    /// Whether the brick answers.
+    pub link_ok: bool,
+}
+
+/// One retrieval.
+#[derive(Debug, Clone)]
+pub struct Mission {
+    cfg: MissionConfig,
+    /// The ball, metres.
+    pub ball: CourtPoint,
+    /// Where to bring it, metres.
+    pub drop: CourtPoint,
+    /// Where the retrieval is.
+    pub phase: Phase,
+    follower: Option<PathFollower>,
+    path: Path,
+    halt: Option<HaltReason>,
+    /// Every halt so far.
+    pub halts: Vec<HaltEvent>,
+    ok_since_s: Option<f64>,
+    players_ref: Vec<CourtPoint>,
+    players_moved_at_s: f64,
+    plans: u64,
+    last_t_s: Option<f64>,
+    last_replan_try_s: f64,
+    camera_m: Option<[f64; 3]>,
+}
+
+/// Tallest player assumed when working out what a player hides from the camera, metres.
+pub const PLAYER_HEIGHT_M: f64 = 1.95;
+
+/// Discs covering the ground a standing player hides from a camera at `camera_m`, out to
+/// `max_m` behind the player (so the robot stays in sight). The wedge starts at the keep-out
+/// edge (inside it the keep-out rules), widens with distance, and each disc adds the robot's
+/// half-length.
+pub fn occlusion_discs(
+    player: CourtPoint,
+    camera_m: [f64; 3],
+    keep_out_m: f64,
+    max_m: f64,
+) -> Vec<Disc> {
+    let (cx, cy, ch) = (camera_m[0], camera_m[1], camera_m[2]);
+    let d = (player.x - cx).hypot(player.y - cy);
+    if d < 0.5 {
+        return Vec::new();
+    }
+    let (ux, uy) = ((player.x - cx) / d, (player.y - cy) / d);
+    // Ground hidden behind the head: out to d·H/(H−h) from the camera when the camera is higher.
+    let behind = if ch > PLAYER_HEIGHT_M + 0.05 {
+        (d * ch / (ch - PLAYER_HEIGHT_M) - d).min(max_m)
+    } else {
+        max_m
+    };
+    let mut out = Vec::new();
+    let mut s = (keep_out_m - 0.3).max(0.0);
+    while s <= behind {
+        let r = 0.3 * (d + s) / d + 0.15;
+        let c = CourtPoint::new(player.x + ux * s, player.y + uy * s);
+        if !crate::court::Court::in_play_area(c) {
+            break;
+        }
+        out.push(Disc {
+            centre: c,
+            radius_m: r,
+        });
+        s += r;
+    }
+    out
+}
+
+impl Mission {
+    /// A retrieval of `ball` to `drop`.
+    pub fn new(ball: CourtPoint, drop: CourtPoint, cfg: MissionConfig) -> Self {
+        Self {
+            cfg,
+            ball,
+            drop,
+            phase: Phase::ToBall,
+            follower: None,
+            path: Vec::new(),
+            halt: None,
+            halts: Vec::new(),
+            ok_since_s: None,
+            players_ref: Vec::new(),
+            players_moved_at_s: f64::NEG_INFINITY,
+            plans: 0,
+            last_t_s: None,
+            last_replan_try_s: f64::NEG_INFINITY,
+            camera_m: None,
+        }
+    }
+
+    /// Plan paths that stay in sight of a camera standing at `camera_m` (court metres): the
+    /// ground each player hides from it is avoided like the keep-out.
+    pub fn with_camera(mut self, camera_m: [f64; 3]) -> Self {
+        self.camera_m = Some(camera_m);
+        self
+    }
+
+    /// The current planned path (empty before the first plan).
+    pub fn path(&self) -> &[CourtPoint] {
+        &self.path
+    }
+
+    /// The path still ahead of `pose`: the pose, then the waypoints not yet reached.
+    pub fn remaining(&self, pose: &Pose) -> Path {
+        let mut out = vec![pose.point()];
+        if let Some(f) = &self.follower {
+            out.extend_from_slice(&self.path[f.waypoint().min(self.path.len())..]);
+        }
+        out
+    }
+
+    /// Why the robot stands, if it is halted.
+    pub fn halted(&self) -> Option<HaltReason> {
+        self.halt
+    }
+
+    /// Plans made so far.
+    pub fn plans(&self) -> u64 {
+        self.plans
+    }
+
+    /// Whether the retrieval is over (done or failed).
+    pub fn finished(&self) -> bool {
+        matches!(self.phase, Phase::Done | Phase::Failed(_))
+    }
+
+    /// The operator pressed STOP: halt now; the retrieval stays halted until [`Mission::resume`].
+    pub fn stop_pressed(&mut self, t_s: f64) -> Action {
+        self.halt_now(HaltReason::StopPressed, t_s);
+        Action::Stop
+    }
+
+    /// Let a retrieval halted by STOP go on (it re-plans from where the robot is).
+    pub fn resume(&mut self) {
+        if self.halt == Some(HaltReason::StopPressed) {
+            self.halt = None;
+            self.follower = None;
+        }
+    }
+
+    fn halt_now(&mut self, reason: HaltReason, t_s: f64) {
+        if self.halt != Some(reason) {
+            self.halts.push(HaltEvent { reason, at_s: t_s });
+        }
+        self.halt = Some(reason);
+        self.ok_since_s = None;
+        self.follower = None;
+    }
+
+    fn discs(&self, extra_m: f64, players: &[CourtPoint]) -> Vec<Disc> {
+        players
+            .iter()
+            .map(|&p| Disc {
+                centre: p,
+                radius_m: self.cfg.keep_out_m + extra_m,
+            })
+            .collect()
+    }
+
+    fn plan_leg(&mut self, from: CourtPoint, to: CourtPoint, players: &[CourtPoint]) -> bool {
+        self.plans += 1;
+        // The margin gives way when the robot already stands inside it (never the keep-out).
+        let nearest = players
+            .iter()
+            .map(|p| p.distance(from))
+            .fold(f64::INFINITY, f64::min);
+        let radius_m = (self.cfg.keep_out_m + self.cfg.plan_margin_m)
+            .min(nearest - 0.05)
+            .max(self.cfg.keep_out_m);
+        let obstacles = self.camera_m.map_or_else(Vec::new, |c| {
+            players
+                .iter()
+                .flat_map(|&p| occlusion_discs(p, c, self.cfg.keep_out_m, 12.0))
+                .collect()
+        });
+        let problem = Problem {
+            start: from,
+            goal: to,
+            players: players.to_vec(),
+            radius_m,
+            obstacles,
+        };
+        let ga = GaConfig {
+            seed: self.cfg.ga.seed.wrapping_add(self.plans),
+            ..self.cfg.ga
+        };
+        match plan(&problem, &ga) {
+            Ok(p) => {
+                self.path = p.path_m;
+                self.follower = Some(PathFollower::new(self.path.clone(), self.cfg.follower));
+                true
+            }
+            Err(_) => false,
+        }
+    }
+
+    /// One control step.
+    pub fn step(&mut self, obs: &Observation) -> Vec<Action> {
+        let t = obs.t_s;
+        let dt = self.last_t_s.map_or(1.0 / 30.0, |l| (t - l).max(1e-3));
+        self.last_t_s = Some(t);
+        // Players moving?
+        let moved = self.players_ref.len() != obs.players.len()
+            || self
+                .players_ref
+                .iter()
+                .zip(obs.players)
+                .any(|(a, b)| a.distance(*b) > self.cfg.still_m);
+        if moved {
+            self.players_ref = obs.players.to_vec();
+            self.players_moved_at_s = t;
+        }
+        if self.finished() {
+            return Vec::new();
+        }
+        if self.halt == Some(HaltReason::StopPressed) {
+            return Vec::new();
+        }
+        let moving = matches!(self.phase, Phase::ToBall | Phase::ToDrop);
+        // Safety first: each rule stops the wheels before anything else happens.
+        let fresh = obs.lost_for_s <= self.cfg.lost_stop_s;
+        let reason = if !obs.link_ok {
+            Some(HaltReason::LinkLost)
+        } else if obs.pose.is_none() || !fresh {
+            Some(HaltReason::TrackingLost)
+        } else {
+            let pose = obs.pose.unwrap_or_default();
+            let too_close = obs
+                .players
+                .iter()
+                .any(|p| p.distance(pose.point()) < self.cfg.keep_out_m + 0.05);
+            let blocked = self.follower.is_some() && {
+                let rem = self.remaining(&pose);
+                rem.len() > 1 && !check_path(&rem, &self.discs(0.1, obs.players)).ok()
+            };
+            if too_close && moving {
+                Some(HaltReason::PlayerTooClose)
+            } else if blocked && moving {
+                Some(HaltReason::PlayerInPath)
+            } else {
+                None
+            }
+        };
+        if let Some(r) = reason {
+            let was = self.halt;
+            // A halt for one reason is not re-announced each step, but a new reason is logged.
+            if was != Some(r) {
+                self.halt_now(r, t);
+                return vec![Action::Stop];
+            }
+            self.ok_since_s = None;
+            return Vec::new();
+        }
+        let Some(pose) = obs.pose else {
+            return Vec::new();
+        };
+        if self.halt.is_some() {
+            // Everything is fine again: wait a little (and for the players to stand), then
+            // re-plan from here.
+            let since = *self.ok_since_s.get_or_insert(t);
+            let players_still = t - self.players_moved_at_s >= self.cfg.resume_after_s;
+            if t - since < self.cfg.resume_after_s || !players_still {
+                return Vec::new();
+            }
+            if t - self.last_replan_try_s < 0.5 {
+                return Vec::new();
+            }
+            self.last_replan_try_s = t;
+            let to = match self.phase {
+                Phase::ToBall => self.ball,
+                _ => self.drop,
+            };
+            if !moving || self.plan_leg(pose.point(), to, obs.players) {
+                self.halt = None;
+                self.ok_since_s = None;
+            }
+            return Vec::new();
+        }
+        match self.phase.clone() {
+            Phase::ToBall | Phase::ToDrop => {
+                let to_ball = self.phase == Phase::ToBall;
+                let goal = if to_ball { self.ball } else { self.drop };
+                if self.follower.is_none() && !self.plan_leg(pose.point(), goal, obs.players) {
+                    self.phase = Phase::Failed(format!(
+                        "no safe path to the {} from ({:.2}, {:.2})",
+                        if to_ball { "ball" } else { "drop point" },
+                        pose.x_m,
+                        pose.y_m
+                    ));
+                    return vec![Action::Stop];
+                }
+                let cmd: DriveCommand = self
+                    .follower
+                    .as_mut()
+                    .map_or(DriveCommand::ARRIVED, |f| f.step(&pose, dt));
+                if cmd.done {
+                    self.follower = None;
+                    let until_s = t + f64::from(self.cfg.gripper_ms) / 1000.0 + 0.1;
+                    self.phase = if to_ball {
+                        Phase::Grabbing { until_s }
+                    } else {
+                        Phase::Releasing { until_s }
+                    };
+                    return vec![Action::Stop, Action::Gripper(to_ball)];
+                }
+                vec![Action::Drive {
+                    left: cmd.left,
+                    right: cmd.right,
+                }]
+            }
+            Phase::Grabbing { until_s } => {
+                if t >= until_s {
+                    self.phase = Phase::ToDrop;
+                }
+                Vec::new()
+            }
+            Phase::Releasing { until_s } => {
+                if t >= until_s {
+                    self.phase = Phase::Done;
+                }
+                Vec::new()
+            }
+            Phase::Done | Phase::Failed(_) => Vec::new(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &MissionConfig {
+        &self.cfg
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::drive::DiffDrive;
+
+    fn obs(t: f64, pose: Pose, players: &[CourtPoint]) -> Observation<'_> {
+        Observation {
+            t_s: t,
+            pose: Some(pose),
+            lost_for_s: 0.0,
+            players,
+            link_ok: true,
+        }
+    }
+
+    /// With perfect tracking: to the ball, grab, back, release; faults halt at once and the
+    /// mission resumes when they clear.
+    #[test]
+    fn retrieves_and_halts() {
+        let players = [CourtPoint::new(5.0, 1.0)];
+        let start = Pose {
+            x_m: 1.0,
+            y_m: 1.0,
+            heading_rad: 0.0,
+        };
+        let mut m = Mission::new(
+            CourtPoint::new(9.0, 1.5),
+            start.point(),
+            MissionConfig::default(),
+        );
+        let mut robot = DiffDrive::ev3(start);
+        let dt = 1.0 / 30.0;
+        let mut t = 0.0;
+        let mut powers = [0, 0];
+        let mut halted_link = false;
+        while !m.finished() && t < 200.0 {
+            let link_ok = !(20.0..21.0).contains(&t);
+            let o = Observation {
+                link_ok,
+                ..obs(t, robot.pose, &players)
+            };
+            for a in m.step(&o) {
+                match a {
+                    Action::Drive { left, right } => powers = [left, right],
+                    Action::Stop => {
+                        powers = [0, 0];
+                        if !link_ok {
+                            halted_link = true;
+                        }
+                    }
+                    Action::Gripper(_) => {}
+                }
+            }
+            if !link_ok {
+                assert_eq!(powers, [0, 0], "stopped while the link is down");
+            }
+            robot.step(powers, dt, [0.0; 2]);
+            assert!(
+                robot.pose.point().distance(players[0]) > 2.0,
+                "keep-out entered"
+            );
+            t += dt;
+        }
+        assert_eq!(m.phase, Phase::Done, "at {t:.1} s");
+        assert!(halted_link);
+        assert!(robot.pose.point().distance(start.point()) < 0.1);
+        assert_eq!(m.halts[0].reason, HaltReason::LinkLost);
+        // STOP halts and stays halted.
+        let mut m = Mission::new(
+            CourtPoint::new(9.0, 1.5),
+            start.point(),
+            MissionConfig::default(),
+        );
+        assert!(matches!(
+            m.step(&obs(0.0, start, &[]))[0],
+            Action::Drive { .. }
+        ));
+        assert_eq!(m.stop_pressed(0.1), Action::Stop);
+        assert!(m.step(&obs(0.2, start, &[])).is_empty());
+        assert!(m.step(&obs(5.0, start, &[])).is_empty());
+        m.resume();
+        assert!(matches!(
+            m.step(&obs(5.1, start, &[]))[0],
+            Action::Drive { .. }
+        ));
+        // A player stepping onto the path halts with that reason.
+        let blocker = [CourtPoint::new(5.0, 1.2)];
+        assert_eq!(m.step(&obs(5.2, start, &blocker)), vec![Action::Stop]);
+        assert_eq!(m.halted(), Some(HaltReason::PlayerInPath));
+        // In sight of a camera, the plan keeps out of the ground the player hides from it.
+        let cam = [20.0, 0.0, 3.0];
+        let hidden = occlusion_discs(CourtPoint::new(10.0, 0.0), cam, 2.0, 12.0);
+        assert!(hidden.len() > 3);
+        assert!(hidden
+            .iter()
+            .all(|d| d.centre.y.abs() < 1e-9 && d.centre.x < 8.5));
+        let mut m = Mission::new(
+            CourtPoint::new(1.0, 5.0),
+            CourtPoint::new(16.0, 1.0),
+            MissionConfig::default(),
+        )
+        .with_camera(cam);
+        let here = Pose {
+            x_m: 16.0,
+            y_m: 1.0,
+            heading_rad: 0.0,
+        };
+        m.step(&obs(0.0, here, &[CourtPoint::new(10.0, 0.0)]));
+        let path = m.path().to_vec();
+        assert!(check_path(&path, &hidden).ok(), "the path stays in sight");
+        // Lost tracking halts.
+        let mut m = Mission::new(
+            CourtPoint::new(9.0, 1.5),
+            start.point(),
+            MissionConfig::default(),
+        );
+        m.step(&obs(0.0, start, &[]));
+        let lost = Observation {
+            lost_for_s: 0.1,
+            ..obs(0.1, start, &[])
+        };
+        assert_eq!(m.step(&lost), vec![Action::Stop]);
+        assert_eq!(m.halted(), Some(HaltReason::TrackingLost));
+    }
+}

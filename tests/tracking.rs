@@ -1,0 +1,107 @@
+//! Robot tracking on rendered frames: the two-colour marker found in the whole frame and placed on
+//! the court with the camera, against the renderer's truth.
+
+use ballboy::court::CourtPoint;
+use ballboy::robot::drive::wrap;
+use ballboy::sim::closed_loop::{marker_area_px, scenario, MIN_MARKER_PX};
+use ballboy::sim::render::render;
+use ballboy::sim::scene::RobotPose;
+use ballboy::sim::scene::{RandomSceneOptions, Scene};
+use ballboy::vision::tracker::{find_marker, MarkerConfig, RobotTracker};
+
+/// Random scenes at 1280×720 with the robot anywhere in view, the first 25 whose marker covers at
+/// least `MIN_MARKER_PX` pixels (the smaller ones are counted, not rendered): the marker is found
+/// in every frame, position error median ≤ 5 cm, heading ≤ 5°.
+#[test]
+fn marker_pose_on_rendered_frames() {
+    let mut pos = Vec::new();
+    let mut head = Vec::new();
+    let (mut eligible, mut found, mut small) = (0, 0, 0);
+    for seed in 1..=300u64 {
+        if eligible >= 25 {
+            break;
+        }
+        let scene = Scene::random(
+            seed,
+            1280,
+            720,
+            RandomSceneOptions {
+                robot: Some(true),
+                ..RandomSceneOptions::default()
+            },
+        );
+        let Some(r) = scene.robot else { continue };
+        let area = marker_area_px(&scene.camera, r.position_m);
+        if area < MIN_MARKER_PX {
+            small += 1;
+            continue;
+        }
+        let img = render(&scene);
+        let det = find_marker(&img, None, Some(&scene.camera), &MarkerConfig::default());
+        eligible += 1;
+        let Some(pose) = det.and_then(|d| d.pose) else {
+            println!("seed {seed}: marker of {area:.0} px not found");
+            continue;
+        };
+        found += 1;
+        let e = pose.point().distance(r.position_m);
+        let h = wrap(pose.heading_rad - r.heading_deg.to_radians())
+            .abs()
+            .to_degrees();
+        println!(
+            "seed {seed}: area {area:.0} px, error {:.1} cm, heading {h:.1}°",
+            e * 100.0
+        );
+        pos.push(e);
+        head.push(h);
+    }
+    pos.sort_by(f64::total_cmp);
+    head.sort_by(f64::total_cmp);
+    let (pm, hm) = (pos[pos.len() / 2], head[head.len() / 2]);
+    println!(
+        "found {found}/{eligible} ({small} scenes with smaller markers skipped); position median {:.1} cm, 90th {:.1} cm; heading median {hm:.1}°, 90th {:.1}°",
+        pm * 100.0,
+        pos[pos.len() * 9 / 10] * 100.0,
+        head[head.len() * 9 / 10]
+    );
+    assert!(
+        eligible >= 20,
+        "only {eligible} scenes with a visible marker"
+    );
+    assert_eq!(found, eligible, "marker missed");
+    assert!(pm <= 0.05, "position median {pm:.3} m");
+    assert!(hm <= 5.0, "heading median {hm:.1}°");
+}
+
+/// The tracker follows frames where the robot moves, searching a window around its prediction,
+/// and reacquires it from the whole frame after it was hidden.
+#[test]
+fn tracker_follows_and_reacquires() {
+    let sc = scenario(2, 1280, 720, 2.0, 3.0).expect("scenario");
+    let mut tracker = RobotTracker::new(sc.scene.camera);
+    let dt = 1.0 / 30.0;
+    let h = sc.start.heading_rad;
+    for k in 0..9 {
+        let d = 0.01 * f64::from(k);
+        let mut s = sc.scene.clone();
+        let truth = CourtPoint::new(sc.start.x_m + d * h.cos(), sc.start.y_m + d * h.sin());
+        s.robot = Some(RobotPose {
+            position_m: truth,
+            heading_deg: h.to_degrees(),
+        });
+        let hidden = (4..7).contains(&k);
+        let img = if hidden {
+            image::RgbImage::new(1280, 720)
+        } else {
+            render(&s)
+        };
+        let est = tracker.track(&img, dt);
+        if hidden {
+            assert!(tracker.lost_for_s() > 0.0, "frame {k} is black");
+        } else {
+            let e = est.expect("tracked").point().distance(truth);
+            assert!(e < 0.05, "frame {k}: error {e:.3} m");
+            assert_eq!(tracker.lost_for_s(), 0.0, "frame {k}: seen");
+        }
+    }
+}
