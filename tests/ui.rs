@@ -122,3 +122,54 @@ fn stop_cancels_planning() {
     assert!(g < 100, "stopped at generation {g}");
     assert!(h.state().plan.plan.is_none(), "no plan after STOP");
 }
+
+/// A live source (a folder of frames here; a webcam or a phone stream the same way) opens on its
+/// own thread, the frame counter runs, and "Grab still" takes the newest frame for calibration.
+#[test]
+fn live_source_and_grab_still() {
+    let dir = std::env::temp_dir().join(format!("ballboy-ui-live-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let demo = image::load_from_memory(include_bytes!("../assets/demo_court.jpg"))
+        .unwrap()
+        .to_rgb8();
+    for k in 0..5 {
+        demo.save(dir.join(format!("f{k}.png"))).unwrap();
+    }
+    let mut h = harness();
+    h.step();
+    h.state_mut().settings.source_spec = format!("{}@20", dir.display());
+    h.get_by_label("Open source").click();
+    assert!(
+        step_until(&mut h, 30, |a| a.status.contains("live")),
+        "opened: {}",
+        h.state().status
+    );
+    // The counter in the panel shows frames arriving.
+    let t0 = Instant::now();
+    let mut seen = false;
+    while t0.elapsed() < Duration::from_secs(30) && !seen {
+        h.step();
+        seen = (2..=5).any(|n| h.query_by_label_contains(&format!("frame {n} ·")).is_some());
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(seen, "frames arrive");
+    h.get_by_label("Grab still").click();
+    h.step();
+    let name = h
+        .state()
+        .frame
+        .as_ref()
+        .map(|f| f.name.clone())
+        .unwrap_or_default();
+    assert!(name.contains("(frame "), "still taken: {name}");
+    assert!(
+        step_until(&mut h, 120, |a| a
+            .analysis
+            .as_ref()
+            .is_some_and(|x| x.calibration.is_ok())),
+        "the still is calibrated"
+    );
+    h.get_by_label("Close source").click();
+    h.step();
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -51,6 +51,10 @@ pub struct Settings {
     pub show_lines: bool,
     /// Show the vanishing points and the horizon.
     pub show_vanishing: bool,
+    /// The last live source opened (`http://…`, `webcam:0`, a folder).
+    pub source_spec: String,
+    /// Show the live source's frames as they come (a still is taken for calibration).
+    pub live_view: bool,
 }
 
 impl Default for Settings {
@@ -67,6 +71,8 @@ impl Default for Settings {
             show_mask: false,
             show_lines: true,
             show_vanishing: true,
+            source_spec: String::new(),
+            live_view: true,
         }
     }
 }
@@ -189,6 +195,11 @@ pub struct BallboyApp {
     pub analysis: Option<Arc<Analysis>>,
     mask_texture: Option<egui::TextureHandle>,
     view: view::ViewState,
+    /// The live source, when one is open.
+    grabber: Option<crate::source::FrameGrabber>,
+    live_number: u64,
+    live_texture: Option<egui::TextureHandle>,
+    live_count: (std::time::Instant, u64, f64),
 }
 
 const SETTINGS_KEY: &str = "ballboy-settings";
@@ -216,6 +227,10 @@ impl BallboyApp {
             analysis: None,
             mask_texture: None,
             view: view::ViewState::default(),
+            grabber: None,
+            live_number: 0,
+            live_texture: None,
+            live_count: (std::time::Instant::now(), 0, 0.0),
         };
         match planner {
             Ok(p) => app.planner = Some(p),
@@ -246,12 +261,7 @@ impl BallboyApp {
                 t.balls.len(),
                 t.players.len()
             ),
-            (None, _) => format!(
-                "{}: {}×{}, no calibration for this image (automatic calibration is not built yet)",
-                f.name,
-                f.rgb.width(),
-                f.rgb.height()
-            ),
+            (None, _) => format!("{}: {}×{}", f.name, f.rgb.width(), f.rgb.height()),
         };
         self.texture = None;
         self.mask_texture = None;
@@ -390,6 +400,115 @@ impl BallboyApp {
         }
     }
 
+    /// Open the live source named in the settings (on the `source` thread).
+    pub fn open_source(&mut self, ctx: &egui::Context) {
+        match crate::source::SourceSpec::parse(self.settings.source_spec.trim()) {
+            Ok(spec) => {
+                let c = ctx.clone();
+                self.grabber = Some(crate::source::FrameGrabber::spawn(spec, move || {
+                    c.request_repaint();
+                }));
+                self.live_number = 0;
+                self.status = format!("opening {}…", self.settings.source_spec.trim());
+            }
+            Err(e) => self.status = e.to_string(),
+        }
+    }
+
+    /// Take the live source's newest frame as the still to calibrate and analyse.
+    pub fn grab_still(&mut self) {
+        let Some(g) = &self.grabber else {
+            self.status = "no live source open".into();
+            return;
+        };
+        match g.latest() {
+            Some(l) => {
+                let f = Frame {
+                    name: format!("{} (frame {})", self.settings.source_spec.trim(), l.number),
+                    rgb: l.frame,
+                    camera: None,
+                    truth: None,
+                    detected_balls: None,
+                };
+                self.set_frame(f);
+            }
+            None => self.status = "the source has sent no frame yet".into(),
+        }
+    }
+
+    /// Source events into the status bar; the newest live frame into the live texture.
+    fn drain_source(&mut self, ctx: &egui::Context) {
+        let Some(g) = &self.grabber else { return };
+        for e in g.events() {
+            self.status = match e {
+                crate::source::SourceEvent::Opened(d) => format!("live: {d}"),
+                crate::source::SourceEvent::Error(w) => format!("live source: {w}"),
+                crate::source::SourceEvent::Finished(w) => format!("live source stopped: {w}"),
+            };
+        }
+        if let Some(l) = g.latest() {
+            if l.number != self.live_number {
+                self.live_number = l.number;
+                let (t0, n0, _) = self.live_count;
+                let dt = t0.elapsed().as_secs_f64();
+                if dt >= 1.0 {
+                    self.live_count = (
+                        std::time::Instant::now(),
+                        l.number,
+                        (l.number - n0) as f64 / dt,
+                    );
+                }
+                if self.settings.live_view {
+                    let img = egui::ColorImage::from_rgb(
+                        [l.frame.width() as usize, l.frame.height() as usize],
+                        l.frame.as_raw(),
+                    );
+                    match &mut self.live_texture {
+                        Some(t) => t.set(img, egui::TextureOptions::LINEAR),
+                        None => {
+                            self.live_texture =
+                                Some(ctx.load_texture("live", img, egui::TextureOptions::LINEAR));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn source_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label("Live source");
+        ui.add(
+            egui::TextEdit::singleline(&mut self.settings.source_spec)
+                .hint_text("http://phone:8080/video · webcam:0 · folder/"),
+        );
+        ui.horizontal(|ui| {
+            if self.grabber.is_none() {
+                if ui.button("Open source").clicked() {
+                    self.open_source(ui.ctx());
+                }
+            } else if ui.button("Close source").clicked() {
+                self.grabber = None;
+                self.live_texture = None;
+                self.status = "live source closed".into();
+            }
+            let shutter = ui.input(|i| i.key_pressed(egui::Key::AudioVolumeUp));
+            if ui
+                .add_enabled(self.grabber.is_some(), egui::Button::new("Grab still"))
+                .clicked()
+                || (shutter && self.grabber.is_some())
+            {
+                self.grab_still();
+            }
+        });
+        if self.grabber.is_some() {
+            ui.checkbox(&mut self.settings.live_view, "Show live frames");
+            ui.label(format!(
+                "frame {} · {:.1} fps",
+                self.live_number, self.live_count.2
+            ));
+        }
+    }
+
     fn controls_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("ballboy");
         if ui.button("Open image…").clicked() {
@@ -411,6 +530,8 @@ impl BallboyApp {
                 Err(e) => self.status = e,
             }
         }
+        ui.separator();
+        self.source_ui(ui);
         ui.separator();
         ui.label("Overlays");
         ui.checkbox(&mut self.settings.show_mask, "White-line mask");
@@ -451,7 +572,8 @@ impl BallboyApp {
                     .prefix("y "),
             );
         });
-        let enter = ui.input(|i| i.key_pressed(egui::Key::Enter));
+        // With a live source, Enter takes a still (as the shutter key does); otherwise it plans.
+        let enter = ui.input(|i| i.key_pressed(egui::Key::Enter)) && self.grabber.is_none();
         if ui
             .add_enabled(!self.plan.running, egui::Button::new("Plan path"))
             .clicked()
@@ -500,6 +622,10 @@ impl eframe::App for BallboyApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
         self.drain_events();
         self.drain_vision();
+        self.drain_source(ctx);
+        if self.grabber.is_some() && ctx.input(|i| i.key_pressed(egui::Key::Enter)) {
+            self.grab_still();
+        }
         let dropped: Vec<PathBuf> = ctx.input(|i| {
             i.raw
                 .dropped_files
@@ -550,7 +676,18 @@ impl eframe::App for BallboyApp {
                 &mut self.view,
                 view::Layers {
                     frame: self.frame.as_ref(),
-                    texture: self.texture.as_ref(),
+                    // A fixed camera: the still's overlays fit the live frames of the same size.
+                    texture: self
+                        .live_texture
+                        .as_ref()
+                        .filter(|t| {
+                            self.settings.live_view
+                                && self.grabber.is_some()
+                                && self.frame.as_ref().is_some_and(|f| {
+                                    t.size() == [f.rgb.width() as usize, f.rgb.height() as usize]
+                                })
+                        })
+                        .or(self.texture.as_ref()),
                     mask: self.mask_texture.as_ref(),
                     analysis: self.analysis.as_deref(),
                 },
