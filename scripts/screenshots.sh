@@ -14,13 +14,17 @@ APP=$!
 sleep 4
 import -window root screenshots/demo_court.png
 # "Plan path" sits below the planner controls in the left panel (positions for 1600x1000).
-xdotool mousemove 43 457 click 1
+xdotool mousemove 43 531 click 1
 sleep 1.5
 import -window root screenshots/ga_live.png
 sleep 4
 import -window root screenshots/plan_done.png
 # The white-line mask overlay: its checkbox is the first one under "Overlays".
-xdotool mousemove 15 108 click 1
+xdotool mousemove 15 182 click 1
+sleep 0.5
+xdotool mousemove 600 300
+sleep 0.5
+xdotool mousemove 620 320
 sleep 1
 import -window root screenshots/mask_overlay.png
 echo "wrote screenshots/demo_court.png ga_live.png plan_done.png mask_overlay.png"

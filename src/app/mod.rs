@@ -656,6 +656,29 @@ impl eframe::App for BallboyApp {
                 ));
             }
         }
+        // The white-line mask as a translucent magenta layer, built once per analysis.
+        if self.settings.show_mask && self.mask_texture.is_none() {
+            if let Some(a) = &self.analysis {
+                let m = &a.mask;
+                let pixels: Vec<egui::Color32> = m
+                    .data
+                    .iter()
+                    .map(|&v| {
+                        if v != 0 {
+                            egui::Color32::from_rgba_unmultiplied(255, 0, 200, 170)
+                        } else {
+                            egui::Color32::TRANSPARENT
+                        }
+                    })
+                    .collect();
+                let img = egui::ColorImage::new([m.width as usize, m.height as usize], pixels);
+                self.mask_texture = Some(ui.ctx().load_texture(
+                    "mask",
+                    img,
+                    egui::TextureOptions::NEAREST,
+                ));
+            }
+        }
         egui::Panel::bottom("status").show(ui, |ui| {
             ui.label(&self.status);
         });
