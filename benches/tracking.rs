@@ -45,5 +45,53 @@ fn bench_tracking(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_tracking);
+/// Frames through real HTTP on loopback: an MJPEG server thread sends 1280×720 JPEGs as fast as
+/// the client reads; one iteration is one received and decoded frame.
+fn bench_mjpeg(c: &mut Criterion) {
+    use std::io::{BufRead, BufReader, Write};
+    let scene = Scene::random(2, 1280, 720, RandomSceneOptions::default());
+    let img = render(&scene);
+    let mut jpeg = Vec::new();
+    img.write_with_encoder(image::codecs::jpeg::JpegEncoder::new_with_quality(
+        &mut jpeg, 85,
+    ))
+    .expect("encode");
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
+    let url = format!("http://{}/video", listener.local_addr().expect("addr"));
+    std::thread::Builder::new()
+        .name("mjpeg-server".into())
+        .spawn(move || {
+            let Ok((mut s, _)) = listener.accept() else {
+                return;
+            };
+            let mut r = BufReader::new(s.try_clone().expect("clone"));
+            let mut line = String::new();
+            while r.read_line(&mut line).is_ok_and(|n| n > 2) {
+                line.clear();
+            }
+            let _ = write!(
+                s,
+                "HTTP/1.1 200 OK\r\nContent-Type: multipart/x-mixed-replace; boundary=f\r\n\r\n"
+            );
+            loop {
+                let head = format!(
+                    "--f\r\nContent-Type: image/jpeg\r\nContent-Length: {}\r\n\r\n",
+                    jpeg.len()
+                );
+                if s.write_all(head.as_bytes()).is_err()
+                    || s.write_all(&jpeg).is_err()
+                    || s.write_all(b"\r\n").is_err()
+                {
+                    return;
+                }
+            }
+        })
+        .expect("server thread");
+    let mut src = ballboy::source::mjpeg::MjpegSource::connect(&url).expect("connect");
+    c.bench_function("mjpeg loopback frame 1280x720 (receive + decode)", |b| {
+        b.iter(|| ballboy::source::FrameSource::next_frame(&mut src).expect("frame"));
+    });
+}
+
+criterion_group!(benches, bench_tracking, bench_mjpeg);
 criterion_main!(benches);

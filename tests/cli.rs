@@ -279,3 +279,41 @@ fn analyze_exit_codes() {
     assert!(err.contains("need 4"), "{err}");
     assert_eq!(err.trim().lines().count(), 1);
 }
+
+/// `simulate --json` prints the report; bad faults, sizes and serial paths exit 2 in one line.
+#[test]
+fn simulate_json_and_bad_input() {
+    let (code, out, err) = ballboy(&["simulate", "--seed", "2", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    for key in [
+        "reached",
+        "pickup_error_m",
+        "returned",
+        "min_clearance_m",
+        "duration_s",
+        "frames",
+        "commands_sent",
+        "stops",
+    ] {
+        assert!(v.get(key).is_some(), "{key} in {out}");
+    }
+    assert_eq!(v["reached"], true);
+    assert_eq!(v["returned"], true);
+    for args in [
+        &["simulate", "--faults", "meteor"][..],
+        &["simulate", "--width", "10"][..],
+        &["simulate", "--port", "/dev/ev3-not-here"][..],
+        &["simulate", "--scene", "/no/such.json"][..],
+        &["simulate", "--source", "webcam:9"][..],
+    ] {
+        let (code, _, err) = ballboy(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+    }
+    let (_, _, err) = ballboy(&["simulate", "--port", "/dev/ev3-not-here"]);
+    assert!(
+        err.contains("no serial device at /dev/ev3-not-here"),
+        "{err}"
+    );
+}

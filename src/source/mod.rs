@@ -3,7 +3,8 @@
 //! grabber thread that keeps the newest frame for the app and the robot loop.
 //!
 //! A source is named by one string: a file path, a folder path (optionally `@FPS`), an
-//! `http://` URL, or `webcam:N` (optionally `webcam:N@WxH`).
+//! `http://` URL, or `webcam:N` (optionally `webcam:N@WxH`, and `/mjpg` or `/yuyv` to force the
+//! pixel format).
 
 pub mod grabber;
 pub mod mjpeg;
@@ -56,6 +57,15 @@ pub enum SourceError {
     Camera(String),
 }
 
+/// Pixel formats the webcam source decodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WebcamFormat {
+    /// Motion JPEG (what UVC webcams send at 720p and above at 30 fps).
+    Mjpeg,
+    /// Uncompressed YUYV 4:2:2.
+    Yuyv,
+}
+
 /// A parsed source name.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SourceSpec {
@@ -71,12 +81,14 @@ pub enum SourceSpec {
     },
     /// An MJPEG (or single-JPEG) URL.
     Http(String),
-    /// `/dev/videoN`, optionally at a resolution.
+    /// `/dev/videoN`, optionally at a resolution and in a format.
     Webcam {
         /// N.
         index: u32,
         /// Requested size.
         size: Option<(u32, u32)>,
+        /// Requested pixel format (`MJPG` or `YUYV`; both tried, MJPEG first, when None).
+        format: Option<WebcamFormat>,
     },
 }
 
@@ -96,6 +108,14 @@ impl SourceSpec {
             )));
         }
         if let Some(rest) = s.strip_prefix("webcam:") {
+            let (rest, format) = match rest.split_once('/') {
+                Some((r, f)) => match f.to_ascii_lowercase().as_str() {
+                    "mjpg" | "mjpeg" => (r, Some(WebcamFormat::Mjpeg)),
+                    "yuyv" => (r, Some(WebcamFormat::Yuyv)),
+                    _ => return Err(bad()),
+                },
+                None => (rest, None),
+            };
             let (n, size) = match rest.split_once('@') {
                 Some((n, wh)) => {
                     let (w, h) = wh.split_once('x').ok_or_else(bad)?;
@@ -109,7 +129,11 @@ impl SourceSpec {
                 None => (rest, None),
             };
             let index: u32 = n.parse().map_err(|_| bad())?;
-            return Ok(Self::Webcam { index, size });
+            return Ok(Self::Webcam {
+                index,
+                size,
+                format,
+            });
         }
         let (path, fps) = match s.rsplit_once('@') {
             Some((p, f)) if Path::new(p).is_dir() => {
@@ -152,21 +176,29 @@ pub fn open(spec: &SourceSpec) -> Result<Box<dyn FrameSource>, SourceError> {
         SourceSpec::File(p) => Box::new(FileSource::open(p)?),
         SourceSpec::Folder { path, fps } => Box::new(FolderSource::open(path, *fps)?),
         SourceSpec::Http(url) => Box::new(mjpeg::MjpegSource::connect(url)?),
-        SourceSpec::Webcam { index, size } => open_webcam(*index, *size)?,
+        SourceSpec::Webcam {
+            index,
+            size,
+            format,
+        } => open_webcam(*index, *size, *format)?,
     })
 }
 
-fn open_webcam(index: u32, size: Option<(u32, u32)>) -> Result<Box<dyn FrameSource>, SourceError> {
+fn open_webcam(
+    index: u32,
+    size: Option<(u32, u32)>,
+    format: Option<WebcamFormat>,
+) -> Result<Box<dyn FrameSource>, SourceError> {
     if !Path::new(&format!("/dev/video{index}")).exists() {
         return Err(SourceError::NoCamera(index));
     }
     #[cfg(feature = "webcam")]
     {
-        Ok(Box::new(webcam::Webcam::open(index, size)?))
+        Ok(Box::new(webcam::Webcam::open(index, size, format)?))
     }
     #[cfg(not(feature = "webcam"))]
     {
-        let _ = size;
+        let _ = (size, format);
         Err(SourceError::Camera(format!(
             "/dev/video{index} exists, but this build has no webcam support (build with --features webcam)"
         )))

@@ -2,7 +2,7 @@
 //! sits behind the `webcam` feature). Asks for MJPEG at the requested size (most UVC webcams,
 //! the paper's C930e among them, deliver 1280×720 at 30 fps only as MJPEG) and falls back to YUYV.
 
-use super::{FrameSource, SourceError};
+use super::{FrameSource, SourceError, WebcamFormat};
 use image::RgbImage;
 use v4l::buffer::Type;
 use v4l::io::mmap::Stream;
@@ -22,11 +22,15 @@ pub struct Webcam {
 }
 
 impl Webcam {
-    /// Open `/dev/videoN`, optionally at `size`.
+    /// Open `/dev/videoN`, optionally at `size` and in `format` (MJPEG, then YUYV, when None).
     ///
     /// # Errors
     /// No such camera, or one that does not stream a format we decode.
-    pub fn open(index: u32, size: Option<(u32, u32)>) -> Result<Self, SourceError> {
+    pub fn open(
+        index: u32,
+        size: Option<(u32, u32)>,
+        format: Option<WebcamFormat>,
+    ) -> Result<Self, SourceError> {
         let cam = |why: String| SourceError::Camera(format!("/dev/video{index}: {why}"));
         let dev = Device::new(index as usize).map_err(|_| SourceError::NoCamera(index))?;
         let mut fmt = dev.format().map_err(|e| cam(e.to_string()))?;
@@ -35,7 +39,12 @@ impl Webcam {
             fmt.height = h;
         }
         let mut chosen = None;
-        for fourcc in [FourCC::new(b"MJPG"), FourCC::new(b"YUYV")] {
+        let wanted: Vec<FourCC> = match format {
+            Some(WebcamFormat::Mjpeg) => vec![FourCC::new(b"MJPG")],
+            Some(WebcamFormat::Yuyv) => vec![FourCC::new(b"YUYV")],
+            None => vec![FourCC::new(b"MJPG"), FourCC::new(b"YUYV")],
+        };
+        for fourcc in wanted {
             fmt.fourcc = fourcc;
             if let Ok(f) = dev.set_format(&fmt) {
                 if f.fourcc == fourcc {
@@ -44,7 +53,8 @@ impl Webcam {
                 }
             }
         }
-        let f = chosen.ok_or_else(|| cam("streams neither MJPEG nor YUYV".into()))?;
+        let f =
+            chosen.ok_or_else(|| cam("does not stream the asked format (MJPEG or YUYV)".into()))?;
         let mut stream =
             Stream::with_buffers(&dev, Type::VideoCapture, 4).map_err(|e| cam(e.to_string()))?;
         stream.set_timeout(std::time::Duration::from_secs(2));
