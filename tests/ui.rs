@@ -173,3 +173,41 @@ fn live_source_and_grab_still() {
     h.step();
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Start a retrieval on the demo court with the simulated EV3 (over a pty), watch it drive, press
+/// STOP: the robot thread stops the wheel motors and reports them off.
+#[test]
+fn retrieval_then_stop_stops_the_motors() {
+    let mut h = harness();
+    h.step();
+    h.get_by_label("Start retrieval").click();
+    assert!(
+        step_until(&mut h, 120, |a| a.robot_status.starts_with("t ")),
+        "frames from the robot thread: {}",
+        h.state().robot_status
+    );
+    assert!(h.state().retrieval_running());
+    // Let it drive a little, then STOP.
+    let t0 = Instant::now();
+    while t0.elapsed() < Duration::from_millis(700) {
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    h.get_by_label("STOP").click();
+    assert!(
+        step_until(&mut h, 30, |a| a.motors_after_stop.is_some()),
+        "STOP obeyed: {}",
+        h.state().status
+    );
+    assert_eq!(
+        h.state().motors_after_stop,
+        Some([0, 0]),
+        "wheel motors off"
+    );
+    assert!(step_until(&mut h, 30, |a| !a.retrieval_running()));
+    assert!(
+        h.state().robot_status.contains("stopped by the operator"),
+        "{}",
+        h.state().robot_status
+    );
+}

@@ -6,6 +6,7 @@
 //! directly, bypassing the queue.
 
 pub mod planner_worker;
+pub mod robot_worker;
 mod view;
 pub mod vision_worker;
 
@@ -200,6 +201,13 @@ pub struct BallboyApp {
     live_number: u64,
     live_texture: Option<egui::TextureHandle>,
     live_count: (std::time::Instant, u64, f64),
+    robot: Option<robot_worker::RobotWorker>,
+    /// What the robot panel shows (brick, phase, pose).
+    pub robot_status: String,
+    /// Wheel powers read back after the last STOP (None before any).
+    pub motors_after_stop: Option<[i32; 2]>,
+    robot_frames: bool,
+    ports: Vec<String>,
 }
 
 const SETTINGS_KEY: &str = "ballboy-settings";
@@ -231,7 +239,17 @@ impl BallboyApp {
             live_number: 0,
             live_texture: None,
             live_count: (std::time::Instant::now(), 0, 0.0),
+            robot: None,
+            robot_status: "simulated EV3 (pty), not started".into(),
+            motors_after_stop: None,
+            robot_frames: false,
+            ports: list_ports(),
         };
+        let ctx = cc.egui_ctx.clone();
+        match robot_worker::RobotWorker::spawn(Arc::new(move || ctx.request_repaint())) {
+            Ok(r) => app.robot = Some(r),
+            Err(e) => app.status = format!("cannot start the robot thread: {e}"),
+        }
         match planner {
             Ok(p) => app.planner = Some(p),
             Err(e) => app.status = format!("cannot start the planner thread: {e}"),
@@ -364,6 +382,13 @@ impl BallboyApp {
 
     /// STOP: cancel everything in progress, at once.
     pub fn stop(&mut self) {
+        // The robot first: its flag is read on the robot thread's next frame.
+        if let Some(r) = &self.robot {
+            if r.running() {
+                r.stop();
+                self.status = "STOP: stopping the wheels…".into();
+            }
+        }
         if let Some(w) = &self.planner {
             w.cancel();
         }
@@ -400,6 +425,133 @@ impl BallboyApp {
         }
     }
 
+    /// Start a retrieval with the simulated EV3 on the current scene (it needs the scene's truth:
+    /// the demo court, or an image rendered with `--robot --truth`).
+    pub fn start_retrieval(&mut self) {
+        let Some(r) = &self.robot else { return };
+        if r.running() {
+            self.status = "a retrieval is already running".into();
+            return;
+        }
+        let scene = self
+            .frame
+            .as_ref()
+            .and_then(|f| f.truth.as_ref())
+            .map(crate::sim::Scene::from_truth)
+            .filter(|s| s.robot.is_some() && !s.balls.is_empty());
+        match scene {
+            Some(scene) => {
+                r.send(robot_worker::RobotCmd::Start {
+                    scene: Box::new(scene),
+                    seed: self.settings.ga.seed,
+                    speed: 2.0,
+                });
+                self.motors_after_stop = None;
+                self.status = "retrieval started (simulated EV3 over a pty, 2× real time)".into();
+            }
+            None => {
+                self.status = "a retrieval needs a scene with the robot in it (the demo court, or an image rendered with --robot --truth)".into();
+            }
+        }
+    }
+
+    fn drain_robot(&mut self, ctx: &egui::Context) {
+        let Some(r) = &self.robot else { return };
+        let events: Vec<robot_worker::RobotEvent> = r.rx.try_iter().collect();
+        for e in events {
+            match e {
+                robot_worker::RobotEvent::Connected(p) => {
+                    self.robot_status = format!("simulated EV3 connected on {p}");
+                }
+                robot_worker::RobotEvent::Frame {
+                    t_s,
+                    image,
+                    pose,
+                    tracked,
+                    phase,
+                    ..
+                } => {
+                    self.robot_status = format!(
+                        "t {t_s:.1} s · {phase} · robot ({:.2}, {:.2}) m{}",
+                        pose.x_m,
+                        pose.y_m,
+                        tracked.map_or(" · not tracked".into(), |p| format!(
+                            " · tracked ({:.2}, {:.2})",
+                            p.x_m, p.y_m
+                        ))
+                    );
+                    let img = egui::ColorImage::from_rgb(
+                        [image.width() as usize, image.height() as usize],
+                        image.as_raw(),
+                    );
+                    match &mut self.live_texture {
+                        Some(t) => t.set(img, egui::TextureOptions::LINEAR),
+                        None => {
+                            self.live_texture =
+                                Some(ctx.load_texture("live", img, egui::TextureOptions::LINEAR));
+                        }
+                    }
+                    self.robot_frames = true;
+                }
+                robot_worker::RobotEvent::Stopped { motors } => {
+                    self.motors_after_stop = Some(motors);
+                    self.status =
+                        format!("STOP: wheel motors off (B {}, C {})", motors[0], motors[1]);
+                }
+                robot_worker::RobotEvent::Finished(rep) => {
+                    self.robot_status = match &rep.failure {
+                        Some(f) => format!("retrieval ended: {f}"),
+                        None => format!(
+                            "ball delivered in {:.1} s (pickup error {:.1} cm, {} commands)",
+                            rep.duration_s,
+                            rep.pickup_error_m.unwrap_or(0.0) * 100.0,
+                            rep.commands_sent
+                        ),
+                    };
+                }
+                robot_worker::RobotEvent::Error(e) => {
+                    self.robot_status = format!("robot: {e}");
+                    self.status = self.robot_status.clone();
+                }
+            }
+        }
+    }
+
+    fn robot_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label("Robot");
+        ui.horizontal(|ui| {
+            ui.label(format!(
+                "serial ports: {}",
+                if self.ports.is_empty() {
+                    "none".to_string()
+                } else {
+                    self.ports.join(", ")
+                }
+            ));
+            if ui
+                .small_button("Rescan")
+                .on_hover_text("list the serial ports again")
+                .clicked()
+            {
+                self.ports = list_ports();
+            }
+        });
+        let running = self
+            .robot
+            .as_ref()
+            .is_some_and(robot_worker::RobotWorker::running);
+        let shutter =
+            ui.input(|i| i.key_pressed(egui::Key::AudioVolumeUp)) && self.grabber.is_none();
+        if ui
+            .add_enabled(!running, egui::Button::new("Start retrieval"))
+            .clicked()
+            || (shutter && !running)
+        {
+            self.start_retrieval();
+        }
+        ui.label(&self.robot_status);
+    }
+
     /// Open the live source named in the settings (on the `source` thread).
     pub fn open_source(&mut self, ctx: &egui::Context) {
         match crate::source::SourceSpec::parse(self.settings.source_spec.trim()) {
@@ -413,6 +565,13 @@ impl BallboyApp {
             }
             Err(e) => self.status = e.to_string(),
         }
+    }
+
+    /// The robot is driving (a retrieval runs).
+    pub fn retrieval_running(&self) -> bool {
+        self.robot
+            .as_ref()
+            .is_some_and(robot_worker::RobotWorker::running)
     }
 
     /// Take the live source's newest frame as the still to calibrate and analyse.
@@ -533,6 +692,8 @@ impl BallboyApp {
         ui.separator();
         self.source_ui(ui);
         ui.separator();
+        self.robot_ui(ui);
+        ui.separator();
         ui.label("Overlays");
         ui.checkbox(&mut self.settings.show_mask, "White-line mask");
         ui.checkbox(&mut self.settings.show_lines, "Detected lines");
@@ -623,6 +784,7 @@ impl eframe::App for BallboyApp {
         self.drain_events();
         self.drain_vision();
         self.drain_source(ctx);
+        self.drain_robot(ctx);
         if self.grabber.is_some() && ctx.input(|i| i.key_pressed(egui::Key::Enter)) {
             self.grab_still();
         }
@@ -704,8 +866,8 @@ impl eframe::App for BallboyApp {
                         .live_texture
                         .as_ref()
                         .filter(|t| {
-                            self.settings.live_view
-                                && self.grabber.is_some()
+                            ((self.settings.live_view && self.grabber.is_some())
+                                || self.robot_frames)
                                 && self.frame.as_ref().is_some_and(|f| {
                                     t.size() == [f.rgb.width() as usize, f.rgb.height() as usize]
                                 })
@@ -746,4 +908,11 @@ pub fn run_app(path: Option<PathBuf>) -> Result<(), String> {
         Box::new(move |cc| Ok(Box::new(BallboyApp::new(cc, frame)))),
     )
     .map_err(|e| format!("cannot open the window: {e}"))
+}
+
+/// Serial ports the system lists (sysfs; no libudev needed).
+fn list_ports() -> Vec<String> {
+    serialport::available_ports()
+        .map(|v| v.into_iter().map(|p| p.port_name).collect())
+        .unwrap_or_default()
 }

@@ -456,12 +456,49 @@ pub type Mirror<'a> = &'a mut dyn FnMut(&Action, i32) -> Result<(), BrickError>;
 ///
 /// # Errors
 /// As [`run`].
-#[allow(clippy::too_many_lines)]
 pub fn run_mirrored<T: Read + Write, S: BrickSide>(
     opts: &SimOptions,
     brick: &mut Brick<T>,
     side: &S,
+    mirror: Option<Mirror<'_>>,
+) -> Result<SimReport, SimError> {
+    run_with(opts, brick, side, mirror, None)
+}
+
+/// What a frame observer sees after each frame.
+#[derive(Debug)]
+pub struct FrameInfo<'a> {
+    /// Simulated time, seconds.
+    pub t_s: f64,
+    /// The camera frame.
+    pub image: &'a RgbImage,
+    /// Where the robot really is.
+    pub true_pose: Pose,
+    /// Where the tracker puts it.
+    pub tracked: Option<Pose>,
+    /// The retrieval's phase.
+    pub phase: &'a Phase,
+    /// The current plan.
+    pub path: &'a [CourtPoint],
+    /// Both wheel motors are off on the brick.
+    pub motors_off: bool,
+}
+
+/// Called after every frame; returning false is the operator's STOP: the wheels are stopped at
+/// once and the run ends.
+pub type FrameObserver<'a> = &'a mut dyn FnMut(&FrameInfo<'_>) -> bool;
+
+/// [`run_mirrored`] with a frame observer (the app shows the frames and passes STOP through it).
+///
+/// # Errors
+/// As [`run`].
+#[allow(clippy::too_many_lines)]
+pub fn run_with<T: Read + Write, S: BrickSide>(
+    opts: &SimOptions,
+    brick: &mut Brick<T>,
+    side: &S,
     mut mirror: Option<Mirror<'_>>,
+    mut observer: Option<FrameObserver<'_>>,
 ) -> Result<SimReport, SimError> {
     let sc = match &opts.scene {
         Some(s) => {
@@ -563,6 +600,7 @@ pub fn run_mirrored<T: Read + Write, S: BrickSide>(
     let mut frames = 0u64;
     let mut t = 0.0;
     let mut gripper_closed_at: Option<f64> = None;
+    let mut stopped_by_operator = false;
 
     while t < opts.max_time_s && !mission.finished() {
         // --- faults ---
@@ -630,6 +668,26 @@ pub fn run_mirrored<T: Read + Write, S: BrickSide>(
         };
         frames += 1;
         let est = tracker.track(frame, dt);
+        if let Some(obs) = observer.as_mut() {
+            let out = side.outputs();
+            let info = FrameInfo {
+                t_s: t,
+                image: frame,
+                true_pose: robot.pose,
+                tracked: est,
+                phase: &mission.phase,
+                path: mission.path(),
+                motors_off: out[1] == 0 && out[2] == 0,
+            };
+            if !obs(&info) {
+                // STOP: the wheels first, then the report.
+                let _ = mission.stop_pressed(t);
+                let _ = brick.stop(true);
+                sync(brick, side, side_cut(link_cut_at), &mut expected);
+                stopped_by_operator = true;
+                break;
+            }
+        }
         if let (Some(e), true) = (est, tracker.lost_for_s() == 0.0) {
             track_err.push(e.point().distance(robot.pose.point()));
             head_err.push(
@@ -828,6 +886,7 @@ pub fn run_mirrored<T: Read + Write, S: BrickSide>(
         Some(v[v.len() / 2])
     };
     let failure = match &mission.phase {
+        _ if stopped_by_operator => Some(format!("stopped by the operator at {t:.2} s")),
         Phase::Failed(w) => Some(w.clone()),
         Phase::Done => None,
         _ => Some(format!("not finished after {t:.1} s ({:?})", mission.phase)),

@@ -338,17 +338,25 @@ mod tests {
             SourceSpec::parse("webcam:0").unwrap(),
             SourceSpec::Webcam {
                 index: 0,
-                size: None
+                size: None,
+                format: None
             }
         );
         assert_eq!(
-            SourceSpec::parse("webcam:1@1280x720").unwrap(),
+            SourceSpec::parse("webcam:1@1280x720/yuyv").unwrap(),
             SourceSpec::Webcam {
                 index: 1,
-                size: Some((1280, 720))
+                size: Some((1280, 720)),
+                format: Some(WebcamFormat::Yuyv)
             }
         );
-        for bad in ["webcam:x", "webcam:0@12", "webcam:0@1x1", "https://a"] {
+        for bad in [
+            "webcam:x",
+            "webcam:0@12",
+            "webcam:0@1x1",
+            "webcam:0/h264",
+            "https://a",
+        ] {
             assert!(
                 matches!(SourceSpec::parse(bad), Err(SourceError::BadSpec(_))),
                 "{bad}"
@@ -374,6 +382,7 @@ mod tests {
         let e = open(&SourceSpec::Webcam {
             index: 57,
             size: None,
+            format: None,
         })
         .err()
         .unwrap();
