@@ -1,0 +1,307 @@
+//! Histograms of oriented gradients (Dalal & Triggs) computed exactly as OpenCV's
+//! `HOGDescriptor` does with its defaults, so OpenCV's trained people detector can be used as is:
+//! 64×128 window, 16×16 blocks with stride 8, 8×8 cells, 9 unsigned orientation bins, a Gaussian
+//! block window (σ = 4), L2-Hys normalisation (clip 0.2), gamma correction (square root of the
+//! pixel values), and per pixel the gradient of the colour channel with the largest magnitude.
+//!
+//! Layout (as OpenCV's): blocks column by column (x outer, y inner), in each block the four cells
+//! column by column, in each cell the 9 bins.
+
+use image::RgbImage;
+
+/// Window width, pixels.
+pub const WIN_W: usize = 64;
+/// Window height, pixels.
+pub const WIN_H: usize = 128;
+/// Orientation bins.
+pub const NBINS: usize = 9;
+/// Blocks across and down a window.
+pub const BLOCKS: (usize, usize) = (7, 15);
+/// Values per block.
+pub const BLOCK_LEN: usize = 4 * NBINS;
+/// Descriptor length.
+pub const DESCRIPTOR_LEN: usize = BLOCKS.0 * BLOCKS.1 * BLOCK_LEN;
+
+/// OpenCV's `fastAtan2`-style polynomial arctangent (degrees, 0–360), which its `cartToPolar`
+/// uses; matching it keeps the bin weights identical.
+fn atan2_deg(y: f32, x: f32) -> f32 {
+    const P1: f32 = 0.999_787_84 * (180.0 / std::f32::consts::PI);
+    const P3: f32 = -0.325_808_4 * (180.0 / std::f32::consts::PI);
+    const P5: f32 = 0.155_578_65 * (180.0 / std::f32::consts::PI);
+    const P7: f32 = -0.044_326_556 * (180.0 / std::f32::consts::PI);
+    let (ax, ay) = (x.abs(), y.abs());
+    let eps = f64::EPSILON as f32;
+    let mut a = if ax >= ay {
+        let c = ay / (ax + eps);
+        let c2 = c * c;
+        (((P7 * c2 + P5) * c2 + P3) * c2 + P1) * c
+    } else {
+        let c = ax / (ay + eps);
+        let c2 = c * c;
+        90.0 - (((P7 * c2 + P5) * c2 + P3) * c2 + P1) * c
+    };
+    if x < 0.0 {
+        a = 180.0 - a;
+    }
+    if y < 0.0 {
+        a = 360.0 - a;
+    }
+    a
+}
+
+/// Per-pixel gradient of an image: magnitude split between two orientation bins.
+#[derive(Debug, Clone)]
+pub struct Gradients {
+    /// Width.
+    pub width: usize,
+    /// Height.
+    pub height: usize,
+    /// Per pixel the two weights (magnitude × (1 − f), magnitude × f).
+    pub weights: Vec<[f32; 2]>,
+    /// Per pixel the two bins.
+    pub bins: Vec<[u8; 2]>,
+}
+
+/// Reflect-101 index (…, 2, 1, | 0, 1, …, n−1, | n−2, …).
+fn reflect101(i: isize, n: usize) -> usize {
+    let n = n as isize;
+    if n == 1 {
+        return 0;
+    }
+    let mut i = i;
+    while i < 0 || i >= n {
+        if i < 0 {
+            i = -i;
+        }
+        if i >= n {
+            i = 2 * n - 2 - i;
+        }
+    }
+    i as usize
+}
+
+/// Gradients of the whole image (borders reflected as OpenCV's `BORDER_REFLECT_101`).
+pub fn gradients(img: &RgbImage) -> Gradients {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let mut lut = [0f32; 256];
+    for (i, v) in lut.iter_mut().enumerate() {
+        *v = (i as f32).sqrt();
+    }
+    let raw = img.as_raw();
+    let px = |x: usize, y: usize, c: usize| lut[usize::from(raw[(y * w + x) * 3 + c])];
+    let mut weights = vec![[0f32; 2]; w * h];
+    let mut bins = vec![[0u8; 2]; w * h];
+    let angle_scale = NBINS as f32 / std::f32::consts::PI;
+    for y in 0..h {
+        let (ym, yp) = (reflect101(y as isize - 1, h), reflect101(y as isize + 1, h));
+        for x in 0..w {
+            let (xm, xp) = (reflect101(x as isize - 1, w), reflect101(x as isize + 1, w));
+            // OpenCV looks at blue first, then green, then red (BGR memory order), and replaces
+            // only on a strictly larger magnitude; the order decides ties, and the reference
+            // descriptors match only with it.
+            let (mut dx0, mut dy0, mut mag0) = (0f32, 0f32, -1f32);
+            for c in [2usize, 1, 0] {
+                let dx = px(xp, y, c) - px(xm, y, c);
+                let dy = px(x, yp, c) - px(x, ym, c);
+                let m = dx * dx + dy * dy;
+                if mag0 < m {
+                    dx0 = dx;
+                    dy0 = dy;
+                    mag0 = m;
+                }
+            }
+            let mag = mag0.max(0.0).sqrt();
+            let ang = atan2_deg(dy0, dx0) * (std::f32::consts::PI / 180.0);
+            let a = ang * angle_scale - 0.5;
+            let mut h0 = a.floor() as i32;
+            let f = a - h0 as f32;
+            if h0 < 0 {
+                h0 += NBINS as i32;
+            } else if h0 >= NBINS as i32 {
+                h0 -= NBINS as i32;
+            }
+            let mut h1 = h0 + 1;
+            if h1 >= NBINS as i32 {
+                h1 = 0;
+            }
+            let i = y * w + x;
+            weights[i] = [mag * (1.0 - f), mag * f];
+            bins[i] = [h0 as u8, h1 as u8];
+        }
+    }
+    Gradients {
+        width: w,
+        height: h,
+        weights,
+        bins,
+    }
+}
+
+/// Per-pixel weights of a 16×16 block: for each pixel up to four (cell, weight) pairs, the
+/// Gaussian window times the bilinear cell weights.
+fn block_weights() -> &'static [[(u8, f32); 4]; 256] {
+    use std::sync::OnceLock;
+    static W: OnceLock<[[(u8, f32); 4]; 256]> = OnceLock::new();
+    W.get_or_init(|| {
+        let sigma = 4.0f32;
+        let scale = 1.0 / (sigma * sigma * 2.0);
+        let mut out = [[(0u8, 0f32); 4]; 256];
+        for i in 0..16 {
+            for j in 0..16 {
+                let di = i as f32 - 8.0;
+                let dj = j as f32 - 8.0;
+                let g = (-(di * di + dj * dj) * scale).exp();
+                let cx = (j as f32 + 0.5) / 8.0 - 0.5;
+                let cy = (i as f32 + 0.5) / 8.0 - 0.5;
+                let (x0, y0) = (cx.floor() as i32, cy.floor() as i32);
+                let (fx, fy) = (cx - x0 as f32, cy - y0 as f32);
+                let mut k = 0;
+                for (xi, wx) in [(x0, 1.0 - fx), (x0 + 1, fx)] {
+                    for (yi, wy) in [(y0, 1.0 - fy), (y0 + 1, fy)] {
+                        if (0..2).contains(&xi) && (0..2).contains(&yi) {
+                            // Cells column by column: index x·2 + y.
+                            out[i * 16 + j][k] = ((xi * 2 + yi) as u8, g * wx * wy);
+                            k += 1;
+                        }
+                    }
+                }
+            }
+        }
+        out
+    })
+}
+
+/// The normalised histogram of the 16×16 block whose top-left pixel is `(bx, by)`.
+fn block(g: &Gradients, bx: usize, by: usize, out: &mut [f32]) {
+    let weights = block_weights();
+    out.fill(0.0);
+    for i in 0..16 {
+        for j in 0..16 {
+            let p = (by + i) * g.width + bx + j;
+            let [a0, a1] = g.weights[p];
+            let [h0, h1] = g.bins[p];
+            for &(cell, w) in &weights[i * 16 + j] {
+                if w == 0.0 {
+                    continue;
+                }
+                let base = usize::from(cell) * NBINS;
+                out[base + usize::from(h0)] += a0 * w;
+                out[base + usize::from(h1)] += a1 * w;
+            }
+        }
+    }
+    // L2-Hys: normalise, clip at 0.2, normalise again (OpenCV's epsilons).
+    let sum: f32 = out.iter().map(|v| v * v).sum();
+    let s = 1.0 / (sum.sqrt() + 0.1 * out.len() as f32);
+    let mut sum2 = 0.0;
+    for v in out.iter_mut() {
+        *v = (*v * s).min(0.2);
+        sum2 += *v * *v;
+    }
+    let s2 = 1.0 / (sum2.sqrt() + 1e-3);
+    for v in out.iter_mut() {
+        *v *= s2;
+    }
+}
+
+/// The 3780-value descriptor of the 64×128 window at `(x, y)` of precomputed gradients.
+pub fn window_descriptor(g: &Gradients, x: usize, y: usize) -> Vec<f32> {
+    let mut d = vec![0f32; DESCRIPTOR_LEN];
+    for bxi in 0..BLOCKS.0 {
+        for byi in 0..BLOCKS.1 {
+            let k = (bxi * BLOCKS.1 + byi) * BLOCK_LEN;
+            block(g, x + bxi * 8, y + byi * 8, &mut d[k..k + BLOCK_LEN]);
+        }
+    }
+    d
+}
+
+/// The descriptor of a 64×128 image (OpenCV's `hog.compute(patch)`).
+///
+/// # Panics
+/// Never; an image of another size gives the descriptor of its top-left 64×128 window, or an
+/// empty vector when it is smaller.
+pub fn descriptor(img: &RgbImage) -> Vec<f32> {
+    if (img.width() as usize) < WIN_W || (img.height() as usize) < WIN_H {
+        return Vec::new();
+    }
+    window_descriptor(&gradients(img), 0, 0)
+}
+
+/// A linear SVM over descriptors: `score = w · d + bias` (positive: a person).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearSvm {
+    /// Weights, one per descriptor value.
+    pub weights: Vec<f32>,
+    /// Bias.
+    pub bias: f32,
+}
+
+/// OpenCV's default people detector (Dalal–Triggs, INRIA), shipped in `assets/` (Apache-2.0).
+const PEOPLE_DETECTOR: &str = include_str!("../../assets/opencv_default_people_detector.txt");
+
+impl LinearSvm {
+    /// Parse one coefficient per line: the weights, then the bias.
+    ///
+    /// # Errors
+    /// A line that is not a number, or the wrong count.
+    pub fn parse(text: &str, len: usize) -> Result<Self, String> {
+        let v: Result<Vec<f32>, _> = text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .map(str::parse::<f32>)
+            .collect();
+        let mut v = v.map_err(|e| format!("bad coefficient: {e}"))?;
+        if v.len() != len + 1 {
+            return Err(format!("{} coefficients, expected {}", v.len(), len + 1));
+        }
+        let bias = v.pop().unwrap_or(0.0);
+        Ok(Self { weights: v, bias })
+    }
+
+    /// OpenCV's default people detector.
+    pub fn default_people() -> Self {
+        // The asset is checked by a test; an unparsable one would be a build problem.
+        Self::parse(PEOPLE_DETECTOR, DESCRIPTOR_LEN).unwrap_or(Self {
+            weights: vec![0.0; DESCRIPTOR_LEN],
+            bias: -1.0,
+        })
+    }
+
+    /// The score of a descriptor.
+    pub fn score(&self, d: &[f32]) -> f32 {
+        self.weights.iter().zip(d).map(|(w, x)| w * x).sum::<f32>() + self.bias
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atan_matches_std() {
+        for k in 0..720 {
+            let a = (k as f32 * 0.5).to_radians();
+            let (y, x) = (a.sin() * 3.0, a.cos() * 3.0);
+            let got = atan2_deg(y, x);
+            let want = y.atan2(x).to_degrees().rem_euclid(360.0);
+            let d = (got - want).abs().min(360.0 - (got - want).abs());
+            assert!(d < 0.02, "{k}: {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn reflect() {
+        assert_eq!(reflect101(-1, 5), 1);
+        assert_eq!(reflect101(5, 5), 3);
+        assert_eq!(reflect101(2, 5), 2);
+    }
+
+    #[test]
+    fn detector_asset_parses() {
+        let svm = LinearSvm::default_people();
+        assert_eq!(svm.weights.len(), DESCRIPTOR_LEN);
+        assert!(svm.bias != -1.0 && svm.weights.iter().any(|w| *w != 0.0));
+    }
+}
