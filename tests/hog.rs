@@ -54,3 +54,48 @@ fn matches_opencv_on_the_reference_patches() {
         );
     }
 }
+
+/// The full multi-scale scan finds the player in the shared synthetic scenes where OpenCV's
+/// `detectMultiScale` does (the best box overlaps OpenCV's with IoU ≥ 0.5).
+#[test]
+fn multiscale_matches_opencv_boxes() {
+    use ballboy::vision::hog::{detect_multiscale, DetectOptions};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared");
+    let Ok(text) = std::fs::read_to_string(dir.join("fixtures/hog/hog_reference.json")) else {
+        eprintln!("../shared not present: skipped");
+        return;
+    };
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let svm = LinearSvm::default_people();
+    for (name, boxes) in v["detectMultiScale"]["results"].as_object().unwrap() {
+        let img = image::open(dir.join("scenes/synthetic").join(name))
+            .unwrap()
+            .to_rgb8();
+        let b = &boxes[0];
+        let want = [
+            b["x"].as_f64().unwrap(),
+            b["y"].as_f64().unwrap(),
+            b["w"].as_f64().unwrap(),
+            b["h"].as_f64().unwrap(),
+        ];
+        // Scan the scales around OpenCV's box only, to keep the test quick.
+        let opts = DetectOptions {
+            max_scale: Some(want[3] / 128.0 * 1.12),
+            min_scale: want[3] / 128.0 / 1.12,
+            ..DetectOptions::default()
+        };
+        let found = detect_multiscale(&img, &svm, &opts, &|_, _, _| true);
+        let best = found.first().expect("a person");
+        let x0 = best.bbox_px[0].max(want[0]);
+        let y0 = best.bbox_px[1].max(want[1]);
+        let x1 = (best.bbox_px[0] + best.bbox_px[2]).min(want[0] + want[2]);
+        let y1 = (best.bbox_px[1] + best.bbox_px[3]).min(want[1] + want[3]);
+        let inter = (x1 - x0).max(0.0) * (y1 - y0).max(0.0);
+        let iou = inter / (best.bbox_px[2] * best.bbox_px[3] + want[2] * want[3] - inter);
+        println!(
+            "{name}: best {:?} score {:.2} vs OpenCV {want:?}: IoU {iou:.2}",
+            best.bbox_px, best.score
+        );
+        assert!(iou >= 0.5, "{name}: IoU {iou:.2}");
+    }
+}

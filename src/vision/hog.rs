@@ -305,3 +305,140 @@ mod tests {
         assert!(svm.bias != -1.0 && svm.weights.iter().any(|w| *w != 0.0));
     }
 }
+
+/// A window the detector scored as a person, in image pixels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Detection {
+    /// Box `[x, y, w, h]`, pixels.
+    pub bbox_px: [f64; 4],
+    /// SVM score.
+    pub score: f32,
+}
+
+/// Settings of the sliding-window search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DetectOptions {
+    /// Window step at each scale, pixels of that scale (a multiple of the 8-pixel block stride).
+    pub stride: usize,
+    /// Scale factor between pyramid levels.
+    pub scale_step: f64,
+    /// Smallest score kept.
+    pub threshold: f32,
+    /// Boxes overlapping more than this (intersection over union) are merged into the best.
+    pub nms_iou: f64,
+    /// Largest scale tried (window height 128 × this), or None for the whole image.
+    pub max_scale: Option<f64>,
+    /// Smallest scale tried (1 = the image as it is).
+    pub min_scale: f64,
+}
+
+impl Default for DetectOptions {
+    fn default() -> Self {
+        Self {
+            stride: 8,
+            scale_step: 1.05,
+            threshold: 0.0,
+            nms_iou: 0.3,
+            max_scale: None,
+            min_scale: 1.0,
+        }
+    }
+}
+
+fn iou(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    let x0 = a[0].max(b[0]);
+    let y0 = a[1].max(b[1]);
+    let x1 = (a[0] + a[2]).min(b[0] + b[2]);
+    let y1 = (a[1] + a[3]).min(b[1] + b[3]);
+    let inter = (x1 - x0).max(0.0) * (y1 - y0).max(0.0);
+    inter / (a[2] * a[3] + b[2] * b[3] - inter).max(1e-9)
+}
+
+/// Greedy non-maximum suppression: best first, drop boxes overlapping a kept one.
+pub fn non_max_suppression(mut d: Vec<Detection>, iou_max: f64) -> Vec<Detection> {
+    d.sort_by(|a, b| b.score.total_cmp(&a.score));
+    let mut keep: Vec<Detection> = Vec::new();
+    for x in d {
+        if keep.iter().all(|k| iou(&k.bbox_px, &x.bbox_px) <= iou_max) {
+            keep.push(x);
+        }
+    }
+    keep
+}
+
+/// Multi-scale sliding-window detection over the whole image (the image pyramid of
+/// `detectMultiScale`): `accept(scale, x, y)` may veto a window before it is scored (the
+/// geometry-aware search passes a filter here; `|_, _, _| true` scans everything).
+pub fn detect_multiscale(
+    img: &RgbImage,
+    svm: &LinearSvm,
+    opts: &DetectOptions,
+    accept: &dyn Fn(f64, f64, f64) -> bool,
+) -> Vec<Detection> {
+    let (w, h) = (f64::from(img.width()), f64::from(img.height()));
+    let mut out = Vec::new();
+    let mut scale = 1.0f64;
+    let max_scale = opts
+        .max_scale
+        .unwrap_or(f64::INFINITY)
+        .min((w / WIN_W as f64).min(h / WIN_H as f64));
+    while scale < opts.min_scale {
+        scale *= opts.scale_step;
+    }
+    while scale <= max_scale {
+        let (sw, sh) = ((w / scale).round() as u32, (h / scale).round() as u32);
+        let level = if (scale - 1.0).abs() < 1e-9 {
+            img.clone()
+        } else {
+            image::imageops::resize(img, sw, sh, image::imageops::FilterType::Triangle)
+        };
+        let g = gradients(&level);
+        let (lw, lh) = (level.width() as usize, level.height() as usize);
+        // Every block at a stride of 8 once (windows share them, as OpenCV's block cache does).
+        let (nbx, nby) = ((lw - 16) / 8 + 1, (lh - 16) / 8 + 1);
+        let mut blocks = vec![0f32; nbx * nby * BLOCK_LEN];
+        let mut computed = vec![false; nbx * nby];
+        let step = (opts.stride / 8).max(1);
+        let mut by0 = 0;
+        while by0 * 8 + WIN_H <= lh {
+            let mut bx0 = 0;
+            while bx0 * 8 + WIN_W <= lw {
+                let (x, y) = (bx0 * 8, by0 * 8);
+                if accept(scale, x as f64 * scale, y as f64 * scale) {
+                    let mut sc = svm.bias;
+                    for bxi in 0..BLOCKS.0 {
+                        for byi in 0..BLOCKS.1 {
+                            let b = (bx0 + bxi) * nby + by0 + byi;
+                            let hist = &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN];
+                            if !computed[b] {
+                                block(&g, (bx0 + bxi) * 8, (by0 + byi) * 8, hist);
+                                computed[b] = true;
+                            }
+                            let k = (bxi * BLOCKS.1 + byi) * BLOCK_LEN;
+                            sc += svm.weights[k..k + BLOCK_LEN]
+                                .iter()
+                                .zip(hist.iter())
+                                .map(|(w, v)| w * v)
+                                .sum::<f32>();
+                        }
+                    }
+                    if sc > opts.threshold {
+                        out.push(Detection {
+                            bbox_px: [
+                                x as f64 * scale,
+                                y as f64 * scale,
+                                WIN_W as f64 * scale,
+                                WIN_H as f64 * scale,
+                            ],
+                            score: sc,
+                        });
+                    }
+                }
+                bx0 += step;
+            }
+            by0 += step;
+        }
+        scale *= opts.scale_step;
+    }
+    non_max_suppression(out, opts.nms_iou)
+}
