@@ -6,7 +6,7 @@
 use crate::camera::calibrate::{analyze, CalibrationOptions};
 use crate::court::CourtPoint;
 use crate::robot::brick::Brick;
-use crate::robot::mission::{Action, Mission, MissionConfig, Observation, Phase};
+use crate::robot::mission::{Mission, MissionConfig, Observation, Phase};
 use crate::source::{FrameSource, SourceError};
 use crate::vision::ball::{detect_balls, BallOptions};
 use crate::vision::tracker::RobotTracker;
@@ -162,14 +162,7 @@ pub fn run_live<T: Read + Write>(
             None => Vec::new(),
         };
         for a in actions {
-            let r = match a {
-                Action::Drive { left, right } => brick.drive_for(left, right, opts.dead_man_ms),
-                Action::Stop => brick.stop(true),
-                Action::Gripper(close) => {
-                    brick.gripper(close, opts.mission.gripper_power, opts.mission.gripper_ms)
-                }
-            };
-            if r.is_err() {
+            if a.send(brick, opts.dead_man_ms, &opts.mission).is_err() {
                 link_ok = false;
             }
         }

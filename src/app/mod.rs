@@ -455,6 +455,21 @@ impl BallboyApp {
         }
     }
 
+    /// Upload a frame from the live source or the robot thread into the live texture.
+    fn show_live(&mut self, ctx: &egui::Context, frame: &image::RgbImage) {
+        let img = egui::ColorImage::from_rgb(
+            [frame.width() as usize, frame.height() as usize],
+            frame.as_raw(),
+        );
+        match &mut self.live_texture {
+            Some(t) => t.set(img, egui::TextureOptions::LINEAR),
+            None => {
+                self.live_texture =
+                    Some(ctx.load_texture("live", img, egui::TextureOptions::LINEAR));
+            }
+        }
+    }
+
     fn drain_robot(&mut self, ctx: &egui::Context) {
         let Some(r) = &self.robot else { return };
         let events: Vec<robot_worker::RobotEvent> = r.rx.try_iter().collect();
@@ -480,17 +495,7 @@ impl BallboyApp {
                             p.x_m, p.y_m
                         ))
                     );
-                    let img = egui::ColorImage::from_rgb(
-                        [image.width() as usize, image.height() as usize],
-                        image.as_raw(),
-                    );
-                    match &mut self.live_texture {
-                        Some(t) => t.set(img, egui::TextureOptions::LINEAR),
-                        None => {
-                            self.live_texture =
-                                Some(ctx.load_texture("live", img, egui::TextureOptions::LINEAR));
-                        }
-                    }
+                    self.show_live(ctx, &image);
                     self.robot_frames = true;
                 }
                 robot_worker::RobotEvent::Stopped { motors } => {
@@ -618,17 +623,7 @@ impl BallboyApp {
                     );
                 }
                 if self.settings.live_view {
-                    let img = egui::ColorImage::from_rgb(
-                        [l.frame.width() as usize, l.frame.height() as usize],
-                        l.frame.as_raw(),
-                    );
-                    match &mut self.live_texture {
-                        Some(t) => t.set(img, egui::TextureOptions::LINEAR),
-                        None => {
-                            self.live_texture =
-                                Some(ctx.load_texture("live", img, egui::TextureOptions::LINEAR));
-                        }
-                    }
+                    self.show_live(ctx, &l.frame);
                 }
             }
         }

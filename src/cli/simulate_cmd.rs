@@ -106,15 +106,12 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     let link = open_serial(sim.path(), Duration::from_millis(100))
         .map_err(|e| CliError::bad_input(e.to_string()))?;
     let mut brick = Brick::new(link);
+    let mission = opts.mission;
     let mut send = |a: &Action, dead_man_ms: i32| -> Result<(), BrickError> {
         let Some(b) = bench.as_mut() else {
             return Ok(());
         };
-        match *a {
-            Action::Drive { left, right } => b.drive_for(left, right, dead_man_ms),
-            Action::Stop => b.stop(true),
-            Action::Gripper(close) => b.gripper(close, 40, 400),
-        }
+        a.send(b, dead_man_ms, &mission)
     };
     let report = run_mirrored(&opts, &mut brick, &sim, Some(&mut send)).map_err(|e| CliError {
         code: 3,

@@ -3,6 +3,7 @@
 //! the players and the link state come in; actions for the brick go out. The closed-loop
 //! simulator and the app's robot worker both run it.
 
+use super::brick::{Brick, BrickError};
 use super::drive::{DriveCommand, FollowerConfig, PathFollower, Pose};
 use crate::court::CourtPoint;
 use crate::planning::{check_path, plan, Disc, GaConfig, Path, Problem, DEFAULT_KEEP_OUT_M};
@@ -116,6 +117,26 @@ pub enum Action {
     Stop,
     /// Close (true) or open the gripper.
     Gripper(bool),
+}
+
+impl Action {
+    /// Send it to a brick: a drive as a dead-man timed move of `dead_man_ms`, a braking stop, or
+    /// the gripper with the configured power and time.
+    ///
+    /// # Errors
+    /// The brick's link errors.
+    pub fn send<T: std::io::Read + std::io::Write>(
+        &self,
+        brick: &mut Brick<T>,
+        dead_man_ms: i32,
+        cfg: &MissionConfig,
+    ) -> Result<(), BrickError> {
+        match *self {
+            Self::Drive { left, right } => brick.drive_for(left, right, dead_man_ms),
+            Self::Stop => brick.stop(true),
+            Self::Gripper(close) => brick.gripper(close, cfg.gripper_power, cfg.gripper_ms),
+        }
+    }
 }
 
 /// A halt as it happened.

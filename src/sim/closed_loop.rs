@@ -683,7 +683,7 @@ pub fn run_with<T: Read + Write, S: BrickSide>(
                 // STOP: the wheels first, then the report.
                 let _ = mission.stop_pressed(t);
                 let _ = brick.stop(true);
-                sync(brick, side, side_cut(link_cut_at), &mut expected);
+                sync(brick, side, link_cut_at.is_some(), &mut expected);
                 stopped_by_operator = true;
                 break;
             }
@@ -697,7 +697,7 @@ pub fn run_with<T: Read + Write, S: BrickSide>(
             );
         }
         // --- link supervision: a replied poll every few frames; reconnect with back-off ---
-        let cut = side_cut(link_cut_at);
+        let cut = link_cut_at.is_some();
         if link_ok {
             if frames.is_multiple_of(u64::from(opts.poll_every.max(1))) {
                 match brick.battery() {
@@ -754,33 +754,30 @@ pub fn run_with<T: Read + Write, S: BrickSide>(
                     link_ok = false;
                 }
             }
-            // Sending to a dead link fails or is lost; the dead-man time stops the wheels.
-            let _ = match a {
-                Action::Drive { left, right } => brick.drive_for(left, right, opts.dead_man_ms),
-                Action::Stop => brick.stop(true),
-                Action::Gripper(close) => {
-                    if close {
-                        gripper_closed_at = Some(t);
-                        let e = robot.pose.point().distance(ball_pos);
-                        pickup_error_m = Some(e);
-                        carried = e < 0.10;
-                        if carried {
-                            // The ball leaves the ground: re-render the background without it.
-                            let mut s = maker.scene.clone();
-                            s.balls.clear();
-                            maker.set_static(s, ball_pos);
-                        }
-                    } else if carried {
-                        carried = false;
-                        ball_pos = front_of(&robot.pose);
-                        returned = robot.pose.point().distance(sc.start.point()) < 0.15;
+            // The world's side of the gripper: the ball is picked up or put down.
+            if let Action::Gripper(close) = a {
+                if close {
+                    gripper_closed_at = Some(t);
+                    let e = robot.pose.point().distance(ball_pos);
+                    pickup_error_m = Some(e);
+                    carried = e < 0.10;
+                    if carried {
+                        // The ball leaves the ground: re-render the background without it.
                         let mut s = maker.scene.clone();
-                        s.balls = vec![ball_pos];
+                        s.balls.clear();
                         maker.set_static(s, ball_pos);
                     }
-                    brick.gripper(close, mcfg.gripper_power, mcfg.gripper_ms)
+                } else if carried {
+                    carried = false;
+                    ball_pos = front_of(&robot.pose);
+                    returned = robot.pose.point().distance(sc.start.point()) < 0.15;
+                    let mut s = maker.scene.clone();
+                    s.balls = vec![ball_pos];
+                    maker.set_static(s, ball_pos);
                 }
-            };
+            }
+            // Sending to a dead link fails or is lost; the dead-man time stops the wheels.
+            let _ = a.send(brick, opts.dead_man_ms, &mcfg);
             sync(brick, side, cut, &mut expected);
         }
         // --- the world for one frame period ---
@@ -909,10 +906,6 @@ pub fn run_with<T: Read + Write, S: BrickSide>(
 
 fn reason_matches(fault: &str, halt: &str) -> bool {
     fault == halt || (fault == "player_in_path" && halt == "player_too_close")
-}
-
-fn side_cut(cut_at: Option<f64>) -> bool {
-    cut_at.is_some()
 }
 
 /// Where a carried ball sits: in the gripper, in front of the robot.
