@@ -202,7 +202,9 @@ fn analyze_json_and_overlay() {
         "paper",
         "calibration",
         "ball",
+        "balls",
         "player",
+        "players",
         "timings_ms",
     ] {
         assert!(v.get(k).is_some(), "missing {k}");
@@ -263,6 +265,40 @@ fn analyze_json_and_overlay() {
 }
 
 /// `analyze`: a corrupt image exits 2; an image with no court exits 3 with the reason.
+/// A rendered scene with a player: `analyze --json` places the player's feet on the court.
+#[test]
+fn analyze_reports_the_player() {
+    let (img, truth) = (tmp("p.png"), tmp("p.json"));
+    let (code, _, err) = ballboy(&[
+        "render",
+        "--seed",
+        "3",
+        "--width",
+        "1280",
+        "--height",
+        "720",
+        "--out",
+        img.to_str().unwrap(),
+        "--truth",
+        truth.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = ballboy(&["analyze", img.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&truth).unwrap()).unwrap();
+    let want = &t["players"][0]["feet_court_m"];
+    let got = &v["player"]["feet_court_m"];
+    let e = (got[0].as_f64().unwrap() - want[0].as_f64().unwrap())
+        .hypot(got[1].as_f64().unwrap() - want[1].as_f64().unwrap());
+    assert!(e < 0.5, "player feet {got} vs truth {want}");
+    for k in ["bbox_px", "feet_px", "score"] {
+        assert!(v["player"].get(k).is_some(), "player missing {k}");
+    }
+    assert!(v["timings_ms"]["players"].as_f64().is_some());
+}
+
 #[test]
 fn analyze_exit_codes() {
     let bad = tmp("bad.jpg");

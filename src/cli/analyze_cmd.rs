@@ -6,6 +6,8 @@ use crate::camera::calibrate::{analyze, Analysis, CalibrationOptions};
 use crate::camera::{Camera, ImagePoint};
 use crate::court::CourtPoint;
 use crate::vision::ball::{detect_balls, Ball, BallOptions};
+use crate::vision::hog::LinearSvm;
+use crate::vision::people::{detect_players, Player, PlayerOptions};
 use clap::Args;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -83,8 +85,17 @@ fn ball_json(b: &Ball) -> Value {
     json!({"pixel": b.pixel, "court_m": b.court_m, "radius_px": b.radius_px, "score": b.score})
 }
 
+/// A player as JSON.
+fn player_json(p: &Player) -> Value {
+    json!({
+        "bbox_px": p.bbox_px, "window_px": p.window_px, "feet_px": p.feet_px,
+        "feet_court_m": p.feet_court_m, "height_m": p.height_m, "score": p.score,
+        "support": p.support,
+    })
+}
+
 /// The analysis as the JSON object of the issue.
-pub fn analysis_json(a: &Analysis, balls: &[Ball], timings: Value) -> Value {
+pub fn analysis_json(a: &Analysis, balls: &[Ball], players: &[Player], timings: Value) -> Value {
     let lines: Vec<Value> = a
         .lines
         .iter()
@@ -128,8 +139,8 @@ pub fn analysis_json(a: &Analysis, balls: &[Ball], timings: Value) -> Value {
         "error": a.calibration.as_ref().err().map(ToString::to_string),
         "ball": balls.first().map(ball_json),
         "balls": balls.iter().map(ball_json).collect::<Vec<_>>(),
-        "player": null,
-        "players": [],
+        "player": players.first().map(player_json),
+        "players": players.iter().map(player_json).collect::<Vec<_>>(),
         "timings_ms": timings,
     })
 }
@@ -158,19 +169,26 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
     let camera = a.calibration.as_ref().ok().map(|c| c.camera);
     let balls = detect_balls(&img, camera.as_ref(), &BallOptions::default());
     let t_ball = t2.elapsed().as_secs_f64() * 1e3;
+    let t3 = Instant::now();
+    let players = detect_players(
+        &img,
+        camera.as_ref(),
+        &LinearSvm::default_people(),
+        &PlayerOptions::default(),
+    );
+    let t_players = t3.elapsed().as_secs_f64() * 1e3;
     if let Some(out) = &args.overlay {
         let mut o = img.clone();
         super::overlay::draw_analysis(&mut o, &a);
-        for b in &balls {
-            super::overlay::circle(&mut o, b.pixel, b.radius_px + 6.0, [255, 255, 0], 2.0);
-        }
+        super::overlay::draw_detections(&mut o, &balls, &players);
         o.save(out)
             .map_err(|e| CliError::bad_input(format!("cannot write {}: {e}", out.display())))?;
     }
     let v = analysis_json(
         &a,
         &balls,
-        json!({"decode": t_decode, "calibration": t_cal, "ball": t_ball}),
+        &players,
+        json!({"decode": t_decode, "calibration": t_cal, "ball": t_ball, "players": t_players}),
     );
     if args.json {
         println!("{v}");

@@ -136,3 +136,128 @@ pub fn draw_court_model(img: &mut RgbImage, cam: &Camera, th: f64) {
         }
     }
 }
+
+/// 3×5 glyphs for the labels (digits, sign, point, comma, space, `m`, brackets), one row per
+/// 3-bit number, top first.
+fn glyph(c: char) -> Option<[u8; 5]> {
+    Some(match c {
+        '0' => [7, 5, 5, 5, 7],
+        '1' => [2, 6, 2, 2, 7],
+        '2' => [7, 1, 7, 4, 7],
+        '3' => [7, 1, 3, 1, 7],
+        '4' => [5, 5, 7, 1, 1],
+        '5' => [7, 4, 7, 1, 7],
+        '6' => [7, 4, 7, 5, 7],
+        '7' => [7, 1, 1, 2, 2],
+        '8' => [7, 5, 7, 5, 7],
+        '9' => [7, 5, 7, 1, 7],
+        '-' => [0, 0, 7, 0, 0],
+        '.' => [0, 0, 0, 0, 2],
+        ',' => [0, 0, 0, 2, 4],
+        '(' => [1, 2, 2, 2, 1],
+        ')' => [4, 2, 2, 2, 4],
+        'm' => [0, 0, 7, 7, 5],
+        ' ' => [0; 5],
+        _ => return None,
+    })
+}
+
+/// Text at `pos` (top-left), each glyph pixel a `scale`×`scale` square, on a dark backing so it
+/// reads on any surface. Characters without a glyph are skipped.
+pub fn text(img: &mut RgbImage, pos: [f64; 2], s: &str, col: [u8; 3], scale: u32) {
+    let sc = i64::from(scale.max(1));
+    let n = s.chars().filter(|c| glyph(*c).is_some()).count() as i64;
+    let (x0, y0) = (pos[0].round() as i64, pos[1].round() as i64);
+    for y in y0 - sc..y0 + 6 * sc {
+        for x in x0 - sc..x0 + n * 4 * sc {
+            blend(img, x, y, [0, 0, 0], 0.55);
+        }
+    }
+    for (k, g) in s.chars().filter_map(glyph).enumerate() {
+        for (r, bits) in g.iter().enumerate() {
+            for cbit in 0..3 {
+                if bits & (4 >> cbit) != 0 {
+                    for dy in 0..sc {
+                        for dx in 0..sc {
+                            blend(
+                                img,
+                                x0 + (k as i64 * 4 + cbit) * sc + dx,
+                                y0 + r as i64 * sc + dy,
+                                col,
+                                1.0,
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A rectangle outline `[x, y, w, h]`.
+pub fn rect(img: &mut RgbImage, b: [f64; 4], col: [u8; 3], thickness: f64) {
+    let [x, y, w, h] = b;
+    for (a, e) in [
+        ([x, y], [x + w, y]),
+        ([x + w, y], [x + w, y + h]),
+        ([x + w, y + h], [x, y + h]),
+        ([x, y + h], [x, y]),
+    ] {
+        line(img, a, e, col, thickness);
+    }
+}
+
+fn court_label(p: Option<[f64; 2]>) -> Option<String> {
+    p.map(|g| format!("({:.2}, {:.2}) m", g[0], g[1]))
+}
+
+/// Balls (circle, court position) and players (box, feet, court position).
+pub fn draw_detections(
+    img: &mut RgbImage,
+    balls: &[crate::vision::ball::Ball],
+    players: &[crate::vision::people::Player],
+) {
+    let scale = (img.width() / 640).max(2);
+    for b in balls {
+        circle(img, b.pixel, b.radius_px + 6.0, [255, 255, 0], 2.0);
+        if let Some(t) = court_label(b.court_m) {
+            text(
+                img,
+                [
+                    b.pixel[0] + b.radius_px + 10.0,
+                    b.pixel[1] - 3.0 * f64::from(scale),
+                ],
+                &t,
+                [255, 255, 0],
+                scale,
+            );
+        }
+    }
+    for p in players {
+        rect(img, p.bbox_px, [255, 0, 255], 2.0);
+        circle(img, p.feet_px, 4.0, [255, 0, 255], 2.0);
+        if let Some(t) = court_label(p.feet_court_m) {
+            text(
+                img,
+                [p.bbox_px[0], p.feet_px[1] + 8.0],
+                &t,
+                [255, 120, 255],
+                scale,
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_draws_its_glyphs_and_skips_unknown_characters() {
+        let mut img = RgbImage::new(60, 20);
+        text(&mut img, [2.0, 2.0], "1.5 m?", [255, 255, 255], 2);
+        let lit = img.pixels().filter(|p| p.0 == [255, 255, 255]).count();
+        // '1' 7 cells, '.' 1, ' ' 0, 'm' 8: 16 cells of 2×2 pixels.
+        assert_eq!(lit, 16 * 4);
+    }
+}

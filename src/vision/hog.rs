@@ -345,7 +345,8 @@ impl Default for DetectOptions {
     }
 }
 
-fn iou(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+/// Intersection over union of two `[x, y, w, h]` boxes.
+pub fn iou(a: &[f64; 4], b: &[f64; 4]) -> f64 {
     let x0 = a[0].max(b[0]);
     let y0 = a[1].max(b[1]);
     let x1 = (a[0] + a[2]).min(b[0] + b[2]);
@@ -366,9 +367,63 @@ pub fn non_max_suppression(mut d: Vec<Detection>, iou_max: f64) -> Vec<Detection
     keep
 }
 
+/// Score the 64×128 windows of one image at a stride of `stride` pixels (a multiple of 8), the
+/// windows `accept(x, y)` lets through only, each block computed once however many windows share
+/// it (OpenCV's block cache). Returns `(x, y, score)` of the windows scoring above `threshold`.
+pub fn scan_windows(
+    level: &RgbImage,
+    svm: &LinearSvm,
+    stride: usize,
+    threshold: f32,
+    accept: &mut dyn FnMut(usize, usize) -> bool,
+) -> Vec<(usize, usize, f32)> {
+    let (lw, lh) = (level.width() as usize, level.height() as usize);
+    let mut out = Vec::new();
+    if lw < WIN_W || lh < WIN_H {
+        return out;
+    }
+    let g = gradients(level);
+    let (nbx, nby) = ((lw - 16) / 8 + 1, (lh - 16) / 8 + 1);
+    let mut blocks = vec![0f32; nbx * nby * BLOCK_LEN];
+    let mut computed = vec![false; nbx * nby];
+    let step = (stride / 8).max(1);
+    let mut by0 = 0;
+    while by0 * 8 + WIN_H <= lh {
+        let mut bx0 = 0;
+        while bx0 * 8 + WIN_W <= lw {
+            let (x, y) = (bx0 * 8, by0 * 8);
+            if accept(x, y) {
+                let mut sc = svm.bias;
+                for bxi in 0..BLOCKS.0 {
+                    for byi in 0..BLOCKS.1 {
+                        let b = (bx0 + bxi) * nby + by0 + byi;
+                        let hist = &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN];
+                        if !computed[b] {
+                            block(&g, (bx0 + bxi) * 8, (by0 + byi) * 8, hist);
+                            computed[b] = true;
+                        }
+                        let k = (bxi * BLOCKS.1 + byi) * BLOCK_LEN;
+                        sc += svm.weights[k..k + BLOCK_LEN]
+                            .iter()
+                            .zip(hist.iter())
+                            .map(|(w, v)| w * v)
+                            .sum::<f32>();
+                    }
+                }
+                if sc > threshold {
+                    out.push((x, y, sc));
+                }
+            }
+            bx0 += step;
+        }
+        by0 += step;
+    }
+    out
+}
+
 /// Multi-scale sliding-window detection over the whole image (the image pyramid of
-/// `detectMultiScale`): `accept(scale, x, y)` may veto a window before it is scored (the
-/// geometry-aware search passes a filter here; `|_, _, _| true` scans everything).
+/// `detectMultiScale`): `accept(scale, x, y)` may veto a window before it is scored
+/// (`|_, _, _| true` scans everything).
 pub fn detect_multiscale(
     img: &RgbImage,
     svm: &LinearSvm,
@@ -392,52 +447,18 @@ pub fn detect_multiscale(
         } else {
             image::imageops::resize(img, sw, sh, image::imageops::FilterType::Triangle)
         };
-        let g = gradients(&level);
-        let (lw, lh) = (level.width() as usize, level.height() as usize);
-        // Every block at a stride of 8 once (windows share them, as OpenCV's block cache does).
-        let (nbx, nby) = ((lw - 16) / 8 + 1, (lh - 16) / 8 + 1);
-        let mut blocks = vec![0f32; nbx * nby * BLOCK_LEN];
-        let mut computed = vec![false; nbx * nby];
-        let step = (opts.stride / 8).max(1);
-        let mut by0 = 0;
-        while by0 * 8 + WIN_H <= lh {
-            let mut bx0 = 0;
-            while bx0 * 8 + WIN_W <= lw {
-                let (x, y) = (bx0 * 8, by0 * 8);
-                if accept(scale, x as f64 * scale, y as f64 * scale) {
-                    let mut sc = svm.bias;
-                    for bxi in 0..BLOCKS.0 {
-                        for byi in 0..BLOCKS.1 {
-                            let b = (bx0 + bxi) * nby + by0 + byi;
-                            let hist = &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN];
-                            if !computed[b] {
-                                block(&g, (bx0 + bxi) * 8, (by0 + byi) * 8, hist);
-                                computed[b] = true;
-                            }
-                            let k = (bxi * BLOCKS.1 + byi) * BLOCK_LEN;
-                            sc += svm.weights[k..k + BLOCK_LEN]
-                                .iter()
-                                .zip(hist.iter())
-                                .map(|(w, v)| w * v)
-                                .sum::<f32>();
-                        }
-                    }
-                    if sc > opts.threshold {
-                        out.push(Detection {
-                            bbox_px: [
-                                x as f64 * scale,
-                                y as f64 * scale,
-                                WIN_W as f64 * scale,
-                                WIN_H as f64 * scale,
-                            ],
-                            score: sc,
-                        });
-                    }
-                }
-                bx0 += step;
-            }
-            by0 += step;
-        }
+        let hits = scan_windows(&level, svm, opts.stride, opts.threshold, &mut |x, y| {
+            accept(scale, x as f64 * scale, y as f64 * scale)
+        });
+        out.extend(hits.into_iter().map(|(x, y, score)| Detection {
+            bbox_px: [
+                x as f64 * scale,
+                y as f64 * scale,
+                WIN_W as f64 * scale,
+                WIN_H as f64 * scale,
+            ],
+            score,
+        }));
         scale *= opts.scale_step;
     }
     non_max_suppression(out, opts.nms_iou)

@@ -1,7 +1,8 @@
-//! Image analysis: colour masks, court lines and the ball, and the robot's marker tracker (player detection comes later).
+//! Image analysis: colour masks, court lines, the ball, the players (HOG) and the robot's marker tracker.
 
 pub mod ball;
 pub mod hog;
 pub mod lines;
 pub mod mask;
+pub mod people;
 pub mod tracker;

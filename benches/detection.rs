@@ -1,0 +1,40 @@
+//! Ball and player detection on a 2304×1536 rendered scene with a player, the calibration given
+//! (issue targets: ball ≤ 15 ms, geometry-aware player detection ≤ 100 ms), and the whole-image
+//! HOG scan it replaces.
+
+use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::sim::{render, RandomSceneOptions, Scene};
+use ballboy::vision::ball::{detect_balls, BallOptions};
+use ballboy::vision::hog::LinearSvm;
+use ballboy::vision::people::{detect_players, PlayerOptions};
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+
+fn bench_detection(c: &mut Criterion) {
+    let mut g = c.benchmark_group("detection");
+    g.sample_size(10);
+    let opts = RandomSceneOptions {
+        net_and_player: Some(true),
+        ..Default::default()
+    };
+    let scene = Scene::random(7 + 301, 2304, 1536, opts);
+    let img = render(&scene);
+    let cam = analyze(&img, &CalibrationOptions::default())
+        .calibration
+        .ok()
+        .map(|c| c.camera);
+    let svm = LinearSvm::default_people();
+    g.bench_function("ball_2304x1536", |b| {
+        b.iter(|| detect_balls(black_box(&img), cam.as_ref(), &BallOptions::default()));
+    });
+    g.bench_function("players_geometry_2304x1536", |b| {
+        b.iter(|| detect_players(black_box(&img), cam.as_ref(), &svm, &PlayerOptions::default()));
+    });
+    g.bench_function("players_whole_image_2304x1536", |b| {
+        b.iter(|| detect_players(black_box(&img), None, &svm, &PlayerOptions::default()));
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_detection);
+criterion_main!(benches);

@@ -1,0 +1,535 @@
+//! Players: the HOG people detector ([`super::hog`]) searched where the court's geometry says a
+//! person can stand, the feet found below the window, and the feet placed on the court.
+//!
+//! With a calibrated camera only windows whose foot point lies on the court or its run-off and
+//! whose height fits a 1.5–2.1 m person standing there are scored: at each pyramid scale this is a
+//! band of rows, and only that band is resized and its gradients computed. That is what makes the
+//! search fast, and it rejects people-shaped clutter in the stands, on fences and in the sky.
+//! Without a camera the whole image is scanned (the pixels are still reported).
+//!
+//! The people detector's window has a margin round the person (the training crops put a 96-pixel
+//! person in a 128-pixel window); the feet are refined from the image: the lowest row below the
+//! legs that still differs from the ground colour under the window, a shadow (the ground colour,
+//! only darker) not counting.
+
+use super::hog::{non_max_suppression, scan_windows, Detection, LinearSvm, WIN_H, WIN_W};
+use crate::camera::{Camera, ImagePoint};
+use crate::court::{self, CourtPoint};
+use image::RgbImage;
+use serde::{Deserialize, Serialize};
+
+/// Where the person's top lies in the detector window, as a fraction of its height.
+pub const HEAD_FRAC: f64 = 0.125;
+/// Where the person's feet lie in the detector window, as a fraction of its height.
+pub const FEET_FRAC: f64 = 0.875;
+
+/// Knobs of [`detect_players`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PlayerOptions {
+    /// Range of standing heights searched, metres.
+    pub height_m: [f64; 2],
+    /// Slack on the window's height beyond the height range (pyramid steps, posture), factor.
+    pub height_slack: f64,
+    /// Scale factor between pyramid levels.
+    pub scale_step: f64,
+    /// Window stride, pixels of each level (a multiple of 8).
+    pub stride: usize,
+    /// Smallest SVM score of a window counted at all.
+    pub threshold: f32,
+    /// A detection scoring below this…
+    pub confident_score: f32,
+    /// …needs at least this many overlapping windows above `threshold` (a person fires the
+    /// detector over several shifts and scales; clutter mostly once).
+    pub min_support: usize,
+    /// Boxes overlapping more than this (intersection over union) merge into the best.
+    pub nms_iou: f64,
+    /// Smallest pyramid scale (below 1 the image is enlarged, for people under 96 px tall).
+    pub min_scale: f64,
+    /// How far beyond the run-off's edge a foot point may lie, metres (negative: inside it; the
+    /// back and side fences stand on that edge and nobody stands in a fence).
+    pub area_margin_m: f64,
+    /// Most players returned.
+    pub max_players: usize,
+}
+
+impl Default for PlayerOptions {
+    fn default() -> Self {
+        Self {
+            height_m: [1.5, 2.1],
+            height_slack: 1.12,
+            scale_step: 1.05,
+            stride: 8,
+            threshold: -0.6,
+            confident_score: 0.0,
+            min_support: 4,
+            nms_iou: 0.3,
+            min_scale: 0.5,
+            area_margin_m: -0.3,
+            max_players: 8,
+        }
+    }
+}
+
+/// A detected player.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Player {
+    /// The detector's window `[x, y, w, h]`, pixels.
+    pub window_px: [f64; 4],
+    /// The person's box `[x, y, w, h]`, pixels (top of the window's person to the refined feet).
+    pub bbox_px: [f64; 4],
+    /// The ground point between the feet, pixels.
+    pub feet_px: [f64; 2],
+    /// The feet on the court, metres (None without a calibration).
+    pub feet_court_m: Option<[f64; 2]>,
+    /// Standing height from the box and the calibration, metres.
+    pub height_m: Option<f64>,
+    /// SVM score.
+    pub score: f32,
+    /// Windows above the threshold that overlap this one (other scales and shifts).
+    pub support: usize,
+}
+
+/// Coarse map of where a person's feet may be and how tall such a person looks there.
+struct Geometry {
+    cell_px: f64,
+    cols: usize,
+    rows: usize,
+    /// Per cell: (smallest, largest) person height in pixels, or None off the play area.
+    span: Vec<Option<(f64, f64)>>,
+}
+
+impl Geometry {
+    fn new(cam: &Camera, opts: &PlayerOptions) -> Self {
+        let cell_px = 8.0;
+        let (w, h) = (f64::from(cam.width), f64::from(cam.height));
+        let cols = (w / cell_px).ceil() as usize + 1;
+        let rows = (h / cell_px).ceil() as usize + 1;
+        let mut span = Vec::with_capacity(cols * rows);
+        let (hx, hy) = (
+            court::HALF_LENGTH_M + court::RUNOFF_BEHIND_M + opts.area_margin_m,
+            court::HALF_WIDTH_DOUBLES_M + court::RUNOFF_SIDE_M + opts.area_margin_m,
+        );
+        for r in 0..rows {
+            for c in 0..cols {
+                let px = ImagePoint::new(c as f64 * cell_px, r as f64 * cell_px);
+                span.push(cam.court_from_image(px).and_then(|g| {
+                    if g.x.abs() > hx || g.y.abs() > hy {
+                        return None;
+                    }
+                    let lo = pixel_height(cam, g, px, opts.height_m[0])?;
+                    let hi = pixel_height(cam, g, px, opts.height_m[1])?;
+                    Some((lo.min(hi), lo.max(hi)))
+                }));
+            }
+        }
+        Self {
+            cell_px,
+            cols,
+            rows,
+            span,
+        }
+    }
+
+    fn at(&self, u: f64, v: f64) -> Option<(f64, f64)> {
+        let c = (u / self.cell_px).round();
+        let r = (v / self.cell_px).round();
+        if c < 0.0 || r < 0.0 || c as usize >= self.cols || r as usize >= self.rows {
+            return None;
+        }
+        self.span[r as usize * self.cols + c as usize]
+    }
+}
+
+/// Image height in pixels of a person `height_m` tall standing at `g` (feet at pixel `feet`).
+fn pixel_height(cam: &Camera, g: CourtPoint, feet: ImagePoint, height_m: f64) -> Option<f64> {
+    let head = cam.project([g.x, g.y, height_m])?;
+    let d = head.distance(feet);
+    (head.v < feet.v && d > 1.0).then_some(d)
+}
+
+/// Standing height of a person whose feet are at `g` and whose top is at image row `top_v`,
+/// metres (the height whose projection reaches that row).
+fn standing_height(cam: &Camera, g: CourtPoint, top_v: f64) -> Option<f64> {
+    let feet = cam.project_ground(g)?;
+    let (mut lo, mut hi) = (0.2, 4.0);
+    let v_at = |h: f64| cam.project([g.x, g.y, h]).map(|p| p.v);
+    let (vlo, vhi) = (v_at(lo)?, v_at(hi)?);
+    if !(vhi < top_v && top_v < vlo) || feet.v <= top_v {
+        return None;
+    }
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if v_at(mid)? > top_v {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
+/// Resize the part `[x0, y0, x0 + w·s, y0 + h·s]` of `img` to `w × h` bilinearly (OpenCV's
+/// `INTER_LINEAR` convention: output pixel centres map to `(x + 0.5)·s − 0.5`).
+fn resize_region(img: &RgbImage, x0: f64, y0: f64, s: f64, w: usize, h: usize) -> RgbImage {
+    let (iw, ih) = (img.width() as usize, img.height() as usize);
+    let raw = img.as_raw();
+    let mut out = vec![0u8; w * h * 3];
+    let xs: Vec<(usize, usize, f32)> = (0..w)
+        .map(|x| {
+            let fx = (x0 + (x as f64 + 0.5) * s - 0.5).clamp(0.0, (iw - 1) as f64);
+            let i = (fx.floor() as usize).min(iw - 1);
+            (i, (i + 1).min(iw - 1), (fx - i as f64) as f32)
+        })
+        .collect();
+    for y in 0..h {
+        let fy = (y0 + (y as f64 + 0.5) * s - 0.5).clamp(0.0, (ih - 1) as f64);
+        let j = (fy.floor() as usize).min(ih - 1);
+        let (j1, ty) = ((j + 1).min(ih - 1), (fy - j as f64) as f32);
+        let (r0, r1) = (
+            &raw[j * iw * 3..(j + 1) * iw * 3],
+            &raw[j1 * iw * 3..(j1 + 1) * iw * 3],
+        );
+        let row = &mut out[y * w * 3..(y + 1) * w * 3];
+        for (x, &(i, i1, tx)) in xs.iter().enumerate() {
+            for c in 0..3 {
+                let a = f32::from(r0[i * 3 + c]) * (1.0 - tx) + f32::from(r0[i1 * 3 + c]) * tx;
+                let b = f32::from(r1[i * 3 + c]) * (1.0 - tx) + f32::from(r1[i1 * 3 + c]) * tx;
+                row[x * 3 + c] = (a * (1.0 - ty) + b * ty + 0.5) as u8;
+            }
+        }
+    }
+    RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
+}
+
+/// Windows the geometry accepts at one scale, as a grid over the level (8-pixel steps).
+fn accepted_windows(
+    geo: &Geometry,
+    scale: f64,
+    level_w: usize,
+    level_h: usize,
+    opts: &PlayerOptions,
+) -> Vec<(usize, usize)> {
+    let person_px = (FEET_FRAC - HEAD_FRAC) * WIN_H as f64 * scale;
+    let step = opts.stride.max(8);
+    let mut out = Vec::new();
+    let mut y = 0;
+    while y + WIN_H <= level_h {
+        let mut x = 0;
+        while x + WIN_W <= level_w {
+            let fu = (x as f64 + WIN_W as f64 / 2.0) * scale;
+            let fv = (y as f64 + FEET_FRAC * WIN_H as f64) * scale;
+            if let Some((lo, hi)) = geo.at(fu, fv) {
+                if person_px >= lo / opts.height_slack && person_px <= hi * opts.height_slack {
+                    out.push((x, y));
+                }
+            }
+            x += step;
+        }
+        y += step;
+    }
+    out
+}
+
+/// Find the players: the geometry-aware search with a camera, the whole image without.
+pub fn detect_players(
+    img: &RgbImage,
+    camera: Option<&Camera>,
+    svm: &LinearSvm,
+    opts: &PlayerOptions,
+) -> Vec<Player> {
+    let (w, h) = (f64::from(img.width()), f64::from(img.height()));
+    if w < WIN_W as f64 || h < WIN_H as f64 {
+        return Vec::new();
+    }
+    let geo = camera
+        .filter(|c| c.width == img.width() && c.height == img.height())
+        .map(|c| Geometry::new(c, opts));
+    let max_scale = (w / WIN_W as f64).min(h / WIN_H as f64);
+    let mut found = Vec::new();
+    let mut scale = opts.min_scale.clamp(0.1, 1.0);
+    if geo.is_none() {
+        scale = 1.0;
+    }
+    while scale <= max_scale {
+        let (lw, lh) = ((w / scale).floor() as usize, (h / scale).floor() as usize);
+        let windows = match &geo {
+            Some(g) => accepted_windows(g, scale, lw, lh, opts),
+            None => {
+                let mut all = Vec::new();
+                for y in (0..=lh.saturating_sub(WIN_H)).step_by(opts.stride.max(8)) {
+                    for x in (0..=lw.saturating_sub(WIN_W)).step_by(opts.stride.max(8)) {
+                        all.push((x, y));
+                    }
+                }
+                all
+            }
+        };
+        if !windows.is_empty() {
+            // The band of the level these windows cover, resized on its own.
+            let x0 = windows.iter().map(|p| p.0).min().unwrap_or(0);
+            let y0 = windows.iter().map(|p| p.1).min().unwrap_or(0);
+            let x1 = windows.iter().map(|p| p.0).max().unwrap_or(0) + WIN_W;
+            let y1 = windows.iter().map(|p| p.1).max().unwrap_or(0) + WIN_H;
+            let region = resize_region(
+                img,
+                x0 as f64 * scale,
+                y0 as f64 * scale,
+                scale,
+                x1 - x0,
+                y1 - y0,
+            );
+            let cols = (x1 - x0 - WIN_W) / 8 + 1;
+            let rows = (y1 - y0 - WIN_H) / 8 + 1;
+            let mut wanted = vec![false; cols * rows];
+            for &(x, y) in &windows {
+                wanted[(y - y0) / 8 * cols + (x - x0) / 8] = true;
+            }
+            let hits = scan_windows(&region, svm, 8, opts.threshold, &mut |x, y| {
+                x % opts.stride.max(8) == 0
+                    && y % opts.stride.max(8) == 0
+                    && wanted.get(y / 8 * cols + x / 8).copied().unwrap_or(false)
+            });
+            found.extend(hits.into_iter().map(|(x, y, score)| Detection {
+                bbox_px: [
+                    (x0 + x) as f64 * scale,
+                    (y0 + y) as f64 * scale,
+                    WIN_W as f64 * scale,
+                    WIN_H as f64 * scale,
+                ],
+                score,
+            }));
+        }
+        scale *= opts.scale_step;
+    }
+    let cam = geo.as_ref().and(camera);
+    let mut players: Vec<Player> = Vec::new();
+    let kept = non_max_suppression(found.clone(), opts.nms_iou);
+    for d in kept {
+        let Some(mut p) = place(img, cam, d) else {
+            continue;
+        };
+        p.support = found
+            .iter()
+            .filter(|o| super::hog::iou(&o.bbox_px, &d.bbox_px) > 0.5)
+            .count();
+        if p.score < opts.confident_score && p.support < opts.min_support {
+            continue;
+        }
+        // With a calibration, the refined person must stand 1.3–2.3 m tall (the search range
+        // with a margin for posture and the box).
+        let in_area = |g: [f64; 2]| {
+            g[0].abs() <= court::HALF_LENGTH_M + court::RUNOFF_BEHIND_M + opts.area_margin_m
+                && g[1].abs()
+                    <= court::HALF_WIDTH_DOUBLES_M + court::RUNOFF_SIDE_M + opts.area_margin_m
+        };
+        if cam.is_some() && !p.feet_court_m.is_some_and(in_area) {
+            continue;
+        }
+        // A net post with the net's tape running down from it is person-shaped to HOG.
+        if let Some(c) = cam {
+            // Its whole height inside the middle of the window.
+            let [bx, by, bw, bh] = p.window_px;
+            let on_post = court::Court::net_posts().iter().any(|post| {
+                [0.0, court::NET_HEIGHT_POST_M].iter().all(|&z| {
+                    c.project([post.x, post.y, z]).is_some_and(|q| {
+                        (q.u - (bx + bw / 2.0)).abs() < 0.25 * bw && q.v >= by && q.v <= by + bh
+                    })
+                })
+            });
+            if on_post {
+                continue;
+            }
+        }
+        if cam.is_some()
+            && !p.height_m.is_some_and(|h| {
+                h >= opts.height_m[0] / opts.height_slack
+                    && h <= opts.height_m[1] * opts.height_slack
+            })
+        {
+            continue;
+        }
+        // Two windows on one person (head to knees, head to feet) share the refined feet.
+        // A smaller window inside a found person is a part of that person.
+        let dup = players.iter().any(|q| {
+            let same_feet = (q.feet_px[0] - p.feet_px[0]).abs()
+                < 0.5 * q.bbox_px[2].max(p.bbox_px[2])
+                && (q.feet_px[1] - p.feet_px[1]).abs() < 0.1 * q.bbox_px[3].max(p.bbox_px[3]);
+            let [x, y, w, h] = p.window_px;
+            let (cu, cv) = (x + w / 2.0, y + h / 2.0);
+            let [qx, qy, qw, qh] = q.bbox_px;
+            let inside = cu >= qx && cu <= qx + qw && cv >= qy && cv <= qy + qh;
+            same_feet || inside
+        });
+        if !dup {
+            players.push(p);
+        }
+    }
+    players.truncate(opts.max_players);
+    players
+}
+
+/// Refine the feet of a detection and place it on the court.
+///
+/// None when no legs are found below the window's person.
+fn place(img: &RgbImage, camera: Option<&Camera>, d: Detection) -> Option<Player> {
+    let [x, y, bw, bh] = d.bbox_px;
+    let top_v = y + HEAD_FRAC * bh;
+    let (fu, fv) = refine_feet(img, [x, y, bw, bh])?;
+    let feet_court = camera.and_then(|c| c.court_from_image(ImagePoint::new(fu, fv)));
+    let height_m = camera
+        .zip(feet_court)
+        .and_then(|(c, g)| standing_height(c, g, top_v));
+    let ph = (fv - top_v).max(1.0);
+    let pw = ph * 0.35;
+    Some(Player {
+        window_px: d.bbox_px,
+        bbox_px: [fu - pw / 2.0, top_v, pw, ph],
+        feet_px: [fu, fv],
+        feet_court_m: feet_court.map(|g| [g.x, g.y]),
+        height_m,
+        score: d.score,
+        support: 0,
+    })
+}
+
+/// Per-channel median of a row segment of `img` (every second pixel).
+fn row_median(img: &RgbImage, v: u32, u0: u32, u1: u32, buf: &mut [Vec<u8>; 3]) -> [f64; 3] {
+    for b in buf.iter_mut() {
+        b.clear();
+    }
+    for u in (u0..=u1).step_by(2) {
+        let p = img.get_pixel(u, v).0;
+        for c in 0..3 {
+            buf[c].push(p[c]);
+        }
+    }
+    let mut out = [0.0; 3];
+    for c in 0..3 {
+        buf[c].sort_unstable();
+        out[c] = f64::from(buf[c].get(buf[c].len() / 2).copied().unwrap_or(0));
+    }
+    out
+}
+
+/// True when pixel `p` is neither the ground colour `g` nor its shadow (darker, about the same
+/// colour: the sky light in a shadow shifts the chromaticity a little).
+fn differs_from_ground(p: [u8; 3], g: [f64; 3]) -> bool {
+    let p = [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])];
+    let (psum, gsum) = (p.iter().sum::<f64>(), g.iter().sum::<f64>().max(1.0));
+    let chroma = (0..3)
+        .map(|c| (p[c] / psum.max(1.0) - g[c] / gsum).abs())
+        .sum::<f64>();
+    let shadow = psum < 0.92 * gsum && psum > 0.2 * gsum && chroma < 0.16;
+    !shadow && (chroma > 0.08 || psum - gsum > 60.0 || psum < 0.2 * gsum)
+}
+
+/// The feet of the person found by window `b`: from the knees down, the pixels of the window's
+/// middle that differ from their row's ground colour (the median of a row segment twice the
+/// window's width) and are not its shadow belong to the legs; they are followed down as long as
+/// they stay connected, through short gaps, past the window's bottom if the legs go on (the
+/// detector often frames head to knees). Returns the pixel between the feet at the lowest row.
+fn refine_feet(img: &RgbImage, b: [f64; 4]) -> Option<(f64, f64)> {
+    let (iw, ih) = (i64::from(img.width()), i64::from(img.height()));
+    let [x, y, bw, bh] = b;
+    let c0 = (x + bw * 0.15).round().max(0.0) as i64;
+    let c1 = ((x + bw * 0.85).round() as i64).min(iw - 1);
+    let (g0, g1) = (
+        (x - bw * 0.5).round().max(0.0) as u32,
+        ((x + bw * 1.5).round() as i64).min(iw - 1) as u32,
+    );
+    let knee = (y + bh * 0.62).round().max(0.0) as i64;
+    let end = ((y + bh * 1.6).round() as i64).min(ih - 1);
+    if c1 <= c0 || knee >= end {
+        return None;
+    }
+    let width = (c1 - c0 + 1) as usize;
+    let min_px = ((bw * 0.02).round() as usize).max(1);
+    let max_gap = ((bh * 0.03).round() as i64).max(2);
+    let grow = ((bw * 0.01).round() as usize).max(1);
+    let mut buf: [Vec<u8>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    let mut prev: Option<Vec<bool>> = None;
+    let mut lowest: Option<i64> = None;
+    let mut spans: Vec<(i64, usize, usize)> = Vec::new();
+    let mut gap = 0;
+    for v in knee..=end {
+        let ground = row_median(img, v as u32, g0, g1, &mut buf);
+        let row: Vec<bool> = (c0..=c1)
+            .map(|u| differs_from_ground(img.get_pixel(u as u32, v as u32).0, ground))
+            .collect();
+        // Legs only narrow or widen slowly downwards; a court line or a shadow leaving the feet
+        // sideways is cut off where it leaves the legs' span.
+        let row: Vec<bool> = match &prev {
+            None => row,
+            Some(p) => {
+                let lo = p.iter().position(|b| *b).unwrap_or(0).saturating_sub(grow);
+                let hi = (p.iter().rposition(|b| *b).unwrap_or(width - 1) + grow).min(width - 1);
+                (0..width)
+                    .map(|i| {
+                        row[i]
+                            && i >= lo
+                            && i <= hi
+                            && (i.saturating_sub(2)..=(i + 2).min(width - 1)).any(|j| p[j])
+                    })
+                    .collect()
+            }
+        };
+        let cols: Vec<usize> = (0..width).filter(|i| row[*i]).collect();
+        // A row lit almost all across is a court line or a ground edge, not legs: step over it.
+        if cols.len() * 10 > width * 7 {
+            continue;
+        }
+        if cols.len() < min_px {
+            if prev.is_some() {
+                gap += 1;
+                if gap > max_gap {
+                    break;
+                }
+            }
+            continue;
+        }
+        gap = 0;
+        spans.push((v, cols[0], cols[cols.len() - 1]));
+        lowest = Some(v);
+        prev = Some(row);
+    }
+    let lowest = lowest?;
+    // Between the feet: the middle of the legs' extent over the last few rows.
+    let foot_rows = ((bh * 0.04).round() as i64).max(2);
+    let (mut lo, mut hi) = (usize::MAX, 0);
+    for &(v, a, b) in &spans {
+        if v > lowest - foot_rows {
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+    }
+    Some((c0 as f64 + 0.5 * (lo + hi) as f64, lowest as f64 + 0.5))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bilinear_region_of_scale_one_is_a_crop() {
+        let img = RgbImage::from_fn(40, 30, |x, y| image::Rgb([x as u8, y as u8, (x + y) as u8]));
+        let r = resize_region(&img, 5.0, 7.0, 1.0, 10, 8);
+        for y in 0..8 {
+            for x in 0..10 {
+                assert_eq!(r.get_pixel(x, y), img.get_pixel(x + 5, y + 7));
+            }
+        }
+    }
+
+    #[test]
+    fn tiny_images_have_no_players() {
+        let img = RgbImage::new(50, 60);
+        assert!(detect_players(
+            &img,
+            None,
+            &LinearSvm::default_people(),
+            &PlayerOptions::default()
+        )
+        .is_empty());
+    }
+}
