@@ -87,46 +87,64 @@ pub fn gradients(img: &RgbImage) -> Gradients {
     for (i, v) in lut.iter_mut().enumerate() {
         *v = (i as f32).sqrt();
     }
+    // Gamma-corrected planes, blue first (OpenCV's order decides ties between channels).
     let raw = img.as_raw();
-    let px = |x: usize, y: usize, c: usize| lut[usize::from(raw[(y * w + x) * 3 + c])];
+    let planes: [Vec<f32>; 3] = [2usize, 1, 0].map(|c| {
+        raw.chunks_exact(3)
+            .map(|p| lut[usize::from(p[c])])
+            .collect::<Vec<f32>>()
+    });
     let mut weights = vec![[0f32; 2]; w * h];
     let mut bins = vec![[0u8; 2]; w * h];
-    let angle_scale = NBINS as f32 / std::f32::consts::PI;
+    let angle_scale = NBINS as f32 / 180.0;
+    let (mut dxs, mut dys) = (vec![0f32; w], vec![0f32; w]);
+    let (mut bdx, mut bdy, mut bmag) = (vec![0f32; w], vec![0f32; w], vec![0f32; w]);
     for y in 0..h {
         let (ym, yp) = (reflect101(y as isize - 1, h), reflect101(y as isize + 1, h));
-        for x in 0..w {
-            let (xm, xp) = (reflect101(x as isize - 1, w), reflect101(x as isize + 1, w));
-            // OpenCV looks at blue first, then green, then red (BGR memory order), and replaces
-            // only on a strictly larger magnitude; the order decides ties, and the reference
-            // descriptors match only with it.
-            let (mut dx0, mut dy0, mut mag0) = (0f32, 0f32, -1f32);
-            for c in [2usize, 1, 0] {
-                let dx = px(xp, y, c) - px(xm, y, c);
-                let dy = px(x, yp, c) - px(x, ym, c);
-                let m = dx * dx + dy * dy;
-                if mag0 < m {
-                    dx0 = dx;
-                    dy0 = dy;
-                    mag0 = m;
+        bmag.fill(-1.0);
+        for plane in &planes {
+            let (row, up, down) = (
+                &plane[y * w..(y + 1) * w],
+                &plane[ym * w..(ym + 1) * w],
+                &plane[yp * w..(yp + 1) * w],
+            );
+            if w > 1 {
+                dxs[0] = row[1] - row[1];
+                dxs[w - 1] = row[w - 2] - row[w - 2];
+                for x in 1..w - 1 {
+                    dxs[x] = row[x + 1] - row[x - 1];
+                }
+            } else {
+                dxs[0] = 0.0;
+            }
+            for x in 0..w {
+                dys[x] = down[x] - up[x];
+            }
+            for x in 0..w {
+                let m = dxs[x] * dxs[x] + dys[x] * dys[x];
+                // Replace only on a strictly larger magnitude (ties keep the earlier channel).
+                if bmag[x] < m {
+                    bmag[x] = m;
+                    bdx[x] = dxs[x];
+                    bdy[x] = dys[x];
                 }
             }
-            let mag = mag0.max(0.0).sqrt();
-            let ang = atan2_deg(dy0, dx0) * (std::f32::consts::PI / 180.0);
-            let a = ang * angle_scale - 0.5;
-            let mut h0 = a.floor() as i32;
+        }
+        let (wrow, brow) = (&mut weights[y * w..(y + 1) * w], &mut bins[y * w..(y + 1) * w]);
+        for x in 0..w {
+            let mag = bmag[x].max(0.0).sqrt();
+            let a = atan2_deg(bdy[x], bdx[x]) * angle_scale - 0.5;
+            // floor() for a ≥ −0.5.
+            let mut h0 = if a < 0.0 { -1 } else { a as i32 };
             let f = a - h0 as f32;
             if h0 < 0 {
                 h0 += NBINS as i32;
             } else if h0 >= NBINS as i32 {
                 h0 -= NBINS as i32;
             }
-            let mut h1 = h0 + 1;
-            if h1 >= NBINS as i32 {
-                h1 = 0;
-            }
-            let i = y * w + x;
-            weights[i] = [mag * (1.0 - f), mag * f];
-            bins[i] = [h0 as u8, h1 as u8];
+            let h1 = if h0 + 1 >= NBINS as i32 { 0 } else { h0 + 1 };
+            wrow[x] = [mag * (1.0 - f), mag * f];
+            brow[x] = [h0 as u8, h1 as u8];
         }
     }
     Gradients {
@@ -171,25 +189,39 @@ fn block_weights() -> &'static [[(u8, f32); 4]; 256] {
     })
 }
 
+/// The block weights as four dense per-cell weights per pixel (zeros where a cell gets none).
+fn dense_block_weights() -> &'static [[f32; 4]; 256] {
+    use std::sync::OnceLock;
+    static W: OnceLock<[[f32; 4]; 256]> = OnceLock::new();
+    W.get_or_init(|| {
+        let mut out = [[0f32; 4]; 256];
+        for (o, pairs) in out.iter_mut().zip(block_weights().iter()) {
+            for &(cell, w) in pairs {
+                o[usize::from(cell)] += w;
+            }
+        }
+        out
+    })
+}
+
 /// The normalised histogram of the 16×16 block whose top-left pixel is `(bx, by)`.
 fn block(g: &Gradients, bx: usize, by: usize, out: &mut [f32]) {
-    let weights = block_weights();
-    out.fill(0.0);
+    let weights = dense_block_weights();
+    let mut hist = [0f32; BLOCK_LEN];
     for i in 0..16 {
+        let p0 = (by + i) * g.width + bx;
+        let (wrow, brow) = (&g.weights[p0..p0 + 16], &g.bins[p0..p0 + 16]);
         for j in 0..16 {
-            let p = (by + i) * g.width + bx + j;
-            let [a0, a1] = g.weights[p];
-            let [h0, h1] = g.bins[p];
-            for &(cell, w) in &weights[i * 16 + j] {
-                if w == 0.0 {
-                    continue;
-                }
-                let base = usize::from(cell) * NBINS;
-                out[base + usize::from(h0)] += a0 * w;
-                out[base + usize::from(h1)] += a1 * w;
+            let [a0, a1] = wrow[j];
+            let (h0, h1) = (usize::from(brow[j][0]), usize::from(brow[j][1]));
+            let cw = &weights[i * 16 + j];
+            for (cell, &w) in cw.iter().enumerate() {
+                hist[cell * NBINS + h0] += a0 * w;
+                hist[cell * NBINS + h1] += a1 * w;
             }
         }
     }
+    out.copy_from_slice(&hist);
     // L2-Hys: normalise, clip at 0.2, normalise again (OpenCV's epsilons).
     let sum: f32 = out.iter().map(|v| v * v).sum();
     let s = 1.0 / (sum.sqrt() + 0.1 * out.len() as f32);
