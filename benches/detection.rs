@@ -28,7 +28,14 @@ fn bench_detection(c: &mut Criterion) {
         b.iter(|| detect_balls(black_box(&img), cam.as_ref(), &BallOptions::default()));
     });
     g.bench_function("players_geometry_2304x1536", |b| {
-        b.iter(|| detect_players(black_box(&img), cam.as_ref(), &svm, &PlayerOptions::default()));
+        b.iter(|| {
+            detect_players(
+                black_box(&img),
+                cam.as_ref(),
+                &svm,
+                &PlayerOptions::default(),
+            )
+        });
     });
     g.bench_function("players_whole_image_2304x1536", |b| {
         b.iter(|| detect_players(black_box(&img), None, &svm, &PlayerOptions::default()));

@@ -12,9 +12,11 @@ fn main() {
         let img = image::open(&p).unwrap().to_rgb8();
         let a = analyze(&img, &CalibrationOptions::default());
         let cam = a.calibration.as_ref().ok().map(|c| c.camera);
-        let mut o = PlayerOptions::default();
-        o.min_support = 0;
-        o.confident_score = -10.0;
+        let o = PlayerOptions {
+            min_support: 0,
+            confident_score: -10.0,
+            ..Default::default()
+        };
         let ps = detect_players(&img, cam.as_ref(), &svm, &o);
         println!("dev{k:03} truth {:?}", t["player_feet_court_m"]);
         for p in ps {

@@ -9,7 +9,10 @@ fn main() {
         ..Default::default()
     };
     let img = render(&Scene::random(308, 2304, 1536, opts));
-    let cam = analyze(&img, &CalibrationOptions::default()).calibration.ok().map(|c| c.camera);
+    let cam = analyze(&img, &CalibrationOptions::default())
+        .calibration
+        .ok()
+        .map(|c| c.camera);
     let svm = LinearSvm::default_people();
     let t = std::time::Instant::now();
     let n = 5;
@@ -17,5 +20,9 @@ fn main() {
     for _ in 0..n {
         found += detect_players(&img, cam.as_ref(), &svm, &PlayerOptions::default()).len();
     }
-    println!("{:.1} ms per search, {} players", t.elapsed().as_secs_f64() * 1e3 / f64::from(n), found / n as usize);
+    println!(
+        "{:.1} ms per search, {} players",
+        t.elapsed().as_secs_f64() * 1e3 / f64::from(n),
+        found / n as usize
+    );
 }

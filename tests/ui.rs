@@ -73,6 +73,17 @@ fn demo_is_calibrated_in_the_background() {
         d < 0.1,
         "calibrated camera within 10 cm of the truth, got {d}"
     );
+    // The player is now the detected one, placed with the fitted camera.
+    let want = frame.truth.as_ref().unwrap().players[0].feet_court_m;
+    let got = frame.players();
+    assert_eq!(got.len(), 1, "one player detected");
+    assert!(
+        (got[0].x - want[0]).hypot(got[0].y - want[1]) < 0.5,
+        "player at {:?}, truth {want:?}",
+        got[0]
+    );
+    assert!(frame.detected_players.is_some());
+    h.get_by_label_contains("1 player(s)");
     h.get_by_label("White-line mask").click();
     h.step();
     assert!(h.state().settings.show_mask, "mask overlay toggles");

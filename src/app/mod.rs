@@ -90,6 +90,8 @@ pub struct Frame {
     pub truth: Option<Truth>,
     /// Balls found by the vision thread (None until it has run).
     pub detected_balls: Option<Vec<crate::vision::ball::Ball>>,
+    /// Players the vision thread found (None until it has run).
+    pub detected_players: Option<Vec<crate::vision::people::Player>>,
 }
 
 impl Frame {
@@ -109,6 +111,7 @@ impl Frame {
             camera: Some(truth.camera),
             truth: Some(truth),
             detected_balls: None,
+            detected_players: None,
         })
     }
 
@@ -130,6 +133,7 @@ impl Frame {
             camera: truth.as_ref().map(|t| t.camera),
             truth,
             detected_balls: None,
+            detected_players: None,
         })
     }
 
@@ -152,8 +156,15 @@ impl Frame {
             .collect()
     }
 
-    /// Player positions on the court, metres.
+    /// Player positions on the court, metres: the detected players once the frame is analysed,
+    /// the truth file's until then.
     pub fn players(&self) -> Vec<CourtPoint> {
+        if let Some(d) = &self.detected_players {
+            return d
+                .iter()
+                .filter_map(|p| p.feet_court_m.map(|g| CourtPoint::new(g[0], g[1])))
+                .collect();
+        }
         self.truth
             .iter()
             .flat_map(|t| {
@@ -303,6 +314,7 @@ impl BallboyApp {
             id,
             analysis,
             balls,
+            players,
             elapsed_ms,
         }) = v.rx.try_recv()
         {
@@ -334,7 +346,10 @@ impl BallboyApp {
                         ))
                     ));
                 }
+                self.status
+                    .push_str(&format!("; {} player(s)", players.len()));
                 f.detected_balls = Some(balls);
+                f.detected_players = Some(players);
             }
             self.mask_texture = None;
             self.analysis = Some(analysis);
@@ -593,6 +608,7 @@ impl BallboyApp {
                     camera: None,
                     truth: None,
                     detected_balls: None,
+                    detected_players: None,
                 };
                 self.set_frame(f);
             }

@@ -213,45 +213,65 @@ pub fn image_view_ui(
             Color32::YELLOW,
         );
     }
-    if let Some(t) = &frame.truth {
-        for p in &t.players {
-            let bb = p.bbox_px;
-            painter.rect_stroke(
-                Rect::from_min_max(screen(bb[0], bb[1]), screen(bb[0] + bb[2], bb[1] + bb[3])),
-                0.0,
-                Stroke::new(2.0, Color32::from_rgb(80, 160, 255)),
-                egui::StrokeKind::Outside,
-            );
-            painter.text(
-                screen(bb[0], bb[1]) - Vec2::new(0.0, 4.0),
-                egui::Align2::LEFT_BOTTOM,
-                format!(
-                    "player (truth) ({:.2}, {:.2}) m",
-                    p.feet_court_m[0], p.feet_court_m[1]
-                ),
-                egui::FontId::proportional(14.0),
-                Color32::from_rgb(80, 160, 255),
-            );
-            let c = CourtPoint::new(p.feet_court_m[0], p.feet_court_m[1]);
-            let disc: Vec<CourtPoint> = (0..=48)
-                .map(|k| {
-                    let a = f64::from(k) / 48.0 * std::f64::consts::TAU;
-                    CourtPoint::new(
-                        c.x + settings.radius_m * a.cos(),
-                        c.y + settings.radius_m * a.sin(),
-                    )
-                })
-                .collect();
-            painter.line(
-                project_polyline(cam, &disc, &screen),
-                Stroke::new(1.5, Color32::from_rgb(255, 120, 60)),
-            );
-        }
+    // Players: the detected ones once the vision thread has run, else the truth file's.
+    let players: Vec<PlayerMark> = match &frame.detected_players {
+        Some(d) => d
+            .iter()
+            .map(|p| (p.bbox_px, p.feet_court_m, "player"))
+            .collect(),
+        None => frame
+            .truth
+            .iter()
+            .flat_map(|t| {
+                t.players
+                    .iter()
+                    .map(|p| (p.bbox_px, Some(p.feet_court_m), "player (truth)"))
+            })
+            .collect(),
+    };
+    for (bb, feet, label) in players {
+        painter.rect_stroke(
+            Rect::from_min_max(screen(bb[0], bb[1]), screen(bb[0] + bb[2], bb[1] + bb[3])),
+            0.0,
+            Stroke::new(2.0, Color32::from_rgb(80, 160, 255)),
+            egui::StrokeKind::Outside,
+        );
+        let text = match feet {
+            Some(g) => format!("{label} ({:.2}, {:.2}) m", g[0], g[1]),
+            None => label.to_string(),
+        };
+        painter.text(
+            screen(bb[0], bb[1]) - Vec2::new(0.0, 4.0),
+            egui::Align2::LEFT_BOTTOM,
+            text,
+            egui::FontId::proportional(14.0),
+            Color32::from_rgb(80, 160, 255),
+        );
+        let Some(g) = feet else {
+            continue;
+        };
+        let c = CourtPoint::new(g[0], g[1]);
+        let disc: Vec<CourtPoint> = (0..=48)
+            .map(|k| {
+                let a = f64::from(k) / 48.0 * std::f64::consts::TAU;
+                CourtPoint::new(
+                    c.x + settings.radius_m * a.cos(),
+                    c.y + settings.radius_m * a.sin(),
+                )
+            })
+            .collect();
+        painter.line(
+            project_polyline(cam, &disc, &screen),
+            Stroke::new(1.5, Color32::from_rgb(255, 120, 60)),
+        );
     }
     draw_plan(plan, settings, |pts, stroke| {
         painter.line(project_polyline(cam, pts, &screen), stroke);
     });
 }
+
+/// A player to draw: box, feet on the court (when placed), label.
+type PlayerMark<'a> = ([f64; 4], Option<[f64; 2]>, &'a str);
 
 /// Vanishing points: a ring when on screen, an arrow at the edge pointing towards it otherwise.
 fn vanishing_ui(

@@ -1,8 +1,11 @@
-//! The vision worker thread: calibrates each new frame and finds the ball, off the UI thread.
+//! The vision worker thread: calibrates each new frame and finds the ball and the players, off
+//! the UI thread.
 
 use super::planner_worker::Waker;
 use crate::camera::calibrate::{analyze, Analysis, CalibrationOptions};
 use crate::vision::ball::{detect_balls, Ball, BallOptions};
+use crate::vision::hog::LinearSvm;
+use crate::vision::people::{detect_players, Player, PlayerOptions};
 use image::RgbImage;
 use std::sync::mpsc::{self, Receiver, Sender};
 use std::sync::Arc;
@@ -36,6 +39,8 @@ pub enum VisionEvent {
         analysis: Arc<Analysis>,
         /// Balls found, best first, placed with the fitted camera when there is one.
         balls: Vec<Ball>,
+        /// Players found (the geometry-aware search when the court was found).
+        players: Vec<Player>,
         /// Time taken, milliseconds.
         elapsed_ms: f64,
     },
@@ -84,6 +89,7 @@ impl Drop for VisionWorker {
 }
 
 fn run(rx: &Receiver<VisionCmd>, tx: &Sender<VisionEvent>, wake: &Waker) {
+    let svm = LinearSvm::default_people();
     while let Ok(mut cmd) = rx.recv() {
         // Skip to the newest queued command.
         while let Ok(next) = rx.try_recv() {
@@ -96,12 +102,14 @@ fn run(rx: &Receiver<VisionCmd>, tx: &Sender<VisionEvent>, wake: &Waker) {
         let analysis = Arc::new(analyze(&image, &opts));
         let camera = analysis.calibration.as_ref().ok().map(|c| c.camera);
         let balls = detect_balls(&image, camera.as_ref(), &BallOptions::default());
+        let players = detect_players(&image, camera.as_ref(), &svm, &PlayerOptions::default());
         let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
         if tx
             .send(VisionEvent::FrameAnalyzed {
                 id,
                 analysis,
                 balls,
+                players,
                 elapsed_ms,
             })
             .is_err()

@@ -102,20 +102,17 @@ pub fn gradients(img: &RgbImage) -> Gradients {
     for y in 0..h {
         let (ym, yp) = (reflect101(y as isize - 1, h), reflect101(y as isize + 1, h));
         bmag.fill(-1.0);
-        for plane in &planes {
+        for plane in planes.iter().filter(|_| w > 0) {
             let (row, up, down) = (
                 &plane[y * w..(y + 1) * w],
                 &plane[ym * w..(ym + 1) * w],
                 &plane[yp * w..(yp + 1) * w],
             );
-            if w > 1 {
-                dxs[0] = row[1] - row[1];
-                dxs[w - 1] = row[w - 2] - row[w - 2];
-                for x in 1..w - 1 {
-                    dxs[x] = row[x + 1] - row[x - 1];
-                }
-            } else {
-                dxs[0] = 0.0;
+            // Reflect-101 makes both neighbours of a border pixel the same pixel: dx = 0 there.
+            dxs[0] = 0.0;
+            dxs[w - 1] = 0.0;
+            for x in 1..w.saturating_sub(1) {
+                dxs[x] = row[x + 1] - row[x - 1];
             }
             for x in 0..w {
                 dys[x] = down[x] - up[x];
@@ -130,7 +127,10 @@ pub fn gradients(img: &RgbImage) -> Gradients {
                 }
             }
         }
-        let (wrow, brow) = (&mut weights[y * w..(y + 1) * w], &mut bins[y * w..(y + 1) * w]);
+        let (wrow, brow) = (
+            &mut weights[y * w..(y + 1) * w],
+            &mut bins[y * w..(y + 1) * w],
+        );
         for x in 0..w {
             let mag = bmag[x].max(0.0).sqrt();
             let a = atan2_deg(bdy[x], bdx[x]) * angle_scale - 0.5;
@@ -328,6 +328,15 @@ mod tests {
         assert_eq!(reflect101(-1, 5), 1);
         assert_eq!(reflect101(5, 5), 3);
         assert_eq!(reflect101(2, 5), 2);
+    }
+
+    #[test]
+    fn gradients_of_degenerate_images() {
+        for (w, h) in [(0, 0), (1, 1), (1, 5), (5, 1)] {
+            let g = gradients(&RgbImage::from_pixel(w, h, image::Rgb([9, 200, 40])));
+            assert_eq!(g.weights.len(), (w * h) as usize);
+            assert!(g.weights.iter().all(|p| p[0] == 0.0 && p[1] == 0.0));
+        }
     }
 
     #[test]
