@@ -36,7 +36,16 @@ fn main() {
         if let Some(v) = std::env::var("THR").ok().and_then(|s| s.parse().ok()) {
             po.threshold = v;
         }
-        let ps = detect_players(&img, if std::env::var("NOCAM").is_ok() { None } else { cam.as_ref() }, &svm, &po);
+        let ps = detect_players(
+            &img,
+            if std::env::var("NOCAM").is_ok() {
+                None
+            } else {
+                cam.as_ref()
+            },
+            &svm,
+            &po,
+        );
         let ms = t.elapsed().as_secs_f64() * 1e3;
         if std::env::var("DUMP").is_ok() {
             let mut im = img.clone();

@@ -222,3 +222,94 @@ fn retrieval_then_stop_stops_the_motors() {
         h.state().robot_status
     );
 }
+
+/// Calibrating by clicking on the demo court: the app names each keypoint, the clicks (the true
+/// projections here, and one real pointer click on the image) re-fit the camera live, Undo takes a
+/// click back, and the calibration saves to JSON and loads again.
+#[test]
+fn click_to_calibrate_undo_save_and_load() {
+    let mut h = harness();
+    h.step();
+    h.get_by_label("Click to calibrate").click();
+    h.step();
+    assert!(h.state().manual.is_some(), "manual mode on");
+    h.get_by_label_contains("Click: near baseline, left doubles corner");
+    let truth = h
+        .state()
+        .frame
+        .as_ref()
+        .unwrap()
+        .truth
+        .as_ref()
+        .unwrap()
+        .camera;
+    let mut clicked = 0;
+    while clicked < 6 {
+        let Some(k) = h.state().manual.as_ref().unwrap().next() else {
+            break;
+        };
+        match truth
+            .project_ground(k.court_m)
+            .filter(|q| truth.contains(*q))
+        {
+            Some(q) => {
+                h.state_mut().manual_click([q.u, q.v]);
+                clicked += 1;
+            }
+            None => {
+                h.get_by_label("Skip").click();
+                h.step();
+            }
+        }
+    }
+    h.step();
+    h.get_by_label_contains("fitted to 6 clicks");
+    let cam = h.state().frame.as_ref().unwrap().camera.unwrap();
+    let d: f64 = (0..3)
+        .map(|k| (cam.position_m[k] - truth.position_m[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(d < 0.01, "clicked camera {d} m from the truth");
+    assert!(h.state().camera_by_hand);
+    // A real click on the image adds the next keypoint (wherever it lands, the fit still runs).
+    let pos = egui::pos2(750.0, 200.0);
+    h.input_mut().events.push(egui::Event::PointerMoved(pos));
+    h.step();
+    for pressed in [true, false] {
+        h.input_mut().events.push(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.step();
+    }
+    h.step();
+    assert_eq!(
+        h.state().manual.as_ref().unwrap().points.len(),
+        7,
+        "the click became point 7"
+    );
+    h.get_by_label("Undo").click();
+    h.step();
+    assert_eq!(h.state().manual.as_ref().unwrap().points.len(), 6, "undone");
+    let path = std::env::temp_dir().join(format!("ballboy-ui-cal-{}.json", std::process::id()));
+    h.state().save_calibration(&path).unwrap();
+    let saved =
+        ballboy::cli::analyze_cmd::camera_from_json(&std::fs::read_to_string(&path).unwrap())
+            .unwrap();
+    assert!((saved.focal_px - cam.focal_px).abs() < 1e-6);
+    h.get_by_label("Done clicking").click();
+    h.step();
+    assert!(h.state().manual.is_none());
+    h.state_mut().load_calibration(&path).unwrap();
+    h.step();
+    h.get_by_label_contains("calibration loaded from");
+    let wrong =
+        std::env::temp_dir().join(format!("ballboy-ui-cal-bad-{}.json", std::process::id()));
+    std::fs::write(&wrong, "{\"calibration\": 3}").unwrap();
+    let e = h.state_mut().load_calibration(&wrong).unwrap_err();
+    assert!(e.contains("holds no calibration"), "{e}");
+    std::fs::remove_file(&path).ok();
+    std::fs::remove_file(&wrong).ok();
+}

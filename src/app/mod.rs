@@ -219,6 +219,10 @@ pub struct BallboyApp {
     pub motors_after_stop: Option<[i32; 2]>,
     robot_frames: bool,
     ports: Vec<String>,
+    /// Calibration by clicking, while that mode is on.
+    pub manual: Option<crate::camera::manual::ManualCalibration>,
+    /// The camera was set by hand (clicked or loaded): new analyses keep it.
+    pub camera_by_hand: bool,
 }
 
 const SETTINGS_KEY: &str = "ballboy-settings";
@@ -255,6 +259,8 @@ impl BallboyApp {
             motors_after_stop: None,
             robot_frames: false,
             ports: list_ports(),
+            manual: None,
+            camera_by_hand: false,
         };
         let ctx = cc.egui_ctx.clone();
         match robot_worker::RobotWorker::spawn(Arc::new(move || ctx.request_repaint())) {
@@ -294,6 +300,8 @@ impl BallboyApp {
         };
         self.texture = None;
         self.mask_texture = None;
+        self.manual = None;
+        self.camera_by_hand = false;
         self.analysis = None;
         self.plan = PlanView::default();
         self.frame_id += 1;
@@ -302,6 +310,7 @@ impl BallboyApp {
                 id: self.frame_id,
                 image: Arc::clone(&f.rgb),
                 opts: CalibrationOptions::default(),
+                camera: None,
             });
             self.status.push_str("; calibrating…");
         }
@@ -322,6 +331,16 @@ impl BallboyApp {
                 continue;
             }
             match &analysis.calibration {
+                Ok(_) if self.camera_by_hand => {
+                    self.status = format!(
+                        "analysed in {elapsed_ms:.0} ms; detections placed with the camera set by hand"
+                    );
+                }
+                Err(_) if self.camera_by_hand => {
+                    self.status = format!(
+                        "analysed in {elapsed_ms:.0} ms (no court found automatically); detections placed with the camera set by hand"
+                    );
+                }
                 Ok(cal) => {
                     let p = cal.camera.position_m;
                     self.status = format!(
@@ -679,6 +698,202 @@ impl BallboyApp {
         }
     }
 
+    /// Re-run detection on the current frame, placing it with `camera`.
+    fn reanalyze_with(&mut self, camera: Option<crate::camera::Camera>) {
+        let (Some(f), Some(v)) = (&self.frame, &self.vision) else {
+            return;
+        };
+        self.frame_id += 1;
+        v.send(VisionCmd::Analyze {
+            id: self.frame_id,
+            image: Arc::clone(&f.rgb),
+            opts: CalibrationOptions::default(),
+            camera,
+        });
+    }
+
+    /// Turn calibration by clicking on (fresh clicks) or off (keeping the fitted camera).
+    pub fn toggle_manual(&mut self) {
+        if self.manual.take().is_none() {
+            self.manual = Some(crate::camera::manual::ManualCalibration::default());
+            self.status = self.manual_prompt();
+        } else if self.camera_by_hand {
+            let cam = self.frame.as_ref().and_then(|f| f.camera);
+            self.reanalyze_with(cam);
+        }
+    }
+
+    /// What to click next, in words.
+    pub fn manual_prompt(&self) -> String {
+        let Some(m) = &self.manual else {
+            return String::new();
+        };
+        let (done, all) = m.progress();
+        match m.next() {
+            Some(k) => format!(
+                "click: {} ({} of {all}; Skip when it is out of view)",
+                crate::camera::manual::describe(k.name),
+                done + 1
+            ),
+            None => "every keypoint clicked or skipped: Done keeps the fit".into(),
+        }
+    }
+
+    /// Re-fit the camera to the clicks (called after every click, skip, undo and drag).
+    pub fn manual_refit(&mut self) {
+        let prompt = self.manual_prompt();
+        let (Some(m), Some(f)) = (&self.manual, &mut self.frame) else {
+            return;
+        };
+        match m.fit(f.rgb.width(), f.rgb.height()) {
+            Ok(fit) => {
+                f.camera = Some(fit.camera);
+                self.camera_by_hand = true;
+                let p = fit.camera.position_m;
+                self.status = format!(
+                    "fitted to {} clicks: camera at ({:.2}, {:.2}, {:.2}) m, focal {:.0} px, rms {:.2} px; {prompt}",
+                    m.points.len(), p[0], p[1], p[2], fit.camera.focal_px, fit.rms_px
+                );
+            }
+            Err(e) => self.status = format!("{e}; {prompt}"),
+        }
+    }
+
+    /// The next keypoint is at this image pixel.
+    pub fn manual_click(&mut self, pixel: [f64; 2]) {
+        if let Some(m) = &mut self.manual {
+            m.click(pixel);
+        }
+        self.manual_refit();
+    }
+
+    /// Save the current camera as `{"calibration": …}`, the shape `ballboy analyze --json`
+    /// writes and `ballboy map --calibration` reads.
+    ///
+    /// # Errors
+    /// No camera yet, or the file cannot be written.
+    pub fn save_calibration(&self, path: &std::path::Path) -> Result<(), String> {
+        let cam = self
+            .frame
+            .as_ref()
+            .and_then(|f| f.camera)
+            .ok_or("no calibration to save yet")?;
+        let rms = self
+            .manual
+            .as_ref()
+            .and_then(|m| m.fit(cam.width, cam.height).ok())
+            .map(|f| f.rms_px)
+            .or_else(|| {
+                self.analysis
+                    .as_ref()
+                    .and_then(|a| a.calibration.as_ref().ok())
+                    .map(|c| c.reprojection_rms_px)
+            })
+            .unwrap_or(0.0);
+        let v = serde_json::json!({ "calibration": crate::cli::analyze_cmd::calibration_value(&cam, rms, 0) });
+        let text = serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?;
+        std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    }
+
+    /// Load a calibration written by [`Self::save_calibration`] or `ballboy analyze --json`;
+    /// it must be for an image of the current frame's size.
+    ///
+    /// # Errors
+    /// Unreadable file, no calibration in it, or another image size.
+    pub fn load_calibration(&mut self, path: &std::path::Path) -> Result<(), String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let cam = crate::cli::analyze_cmd::camera_from_json(&text)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let f = self.frame.as_mut().ok_or("open an image first")?;
+        if (cam.width, cam.height) != (f.rgb.width(), f.rgb.height()) {
+            return Err(format!(
+                "{} is for a {}×{} image, this one is {}×{}",
+                path.display(),
+                cam.width,
+                cam.height,
+                f.rgb.width(),
+                f.rgb.height()
+            ));
+        }
+        f.camera = Some(cam);
+        self.camera_by_hand = true;
+        self.manual = None;
+        self.reanalyze_with(Some(cam));
+        let p = cam.position_m;
+        self.status = format!(
+            "calibration loaded from {}: camera at ({:.2}, {:.2}, {:.2}) m",
+            path.display(),
+            p[0],
+            p[1],
+            p[2]
+        );
+        Ok(())
+    }
+
+    fn calibration_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label("Calibration");
+        ui.horizontal(|ui| {
+            let label = if self.manual.is_some() {
+                "Done clicking"
+            } else {
+                "Click to calibrate"
+            };
+            if ui.button(label).clicked() {
+                self.toggle_manual();
+            }
+            if ui.button("Save…").clicked() {
+                if let Some(p) = rfd::FileDialog::new()
+                    .add_filter("json", &["json"])
+                    .set_file_name("calibration.json")
+                    .save_file()
+                {
+                    self.status = match self.save_calibration(&p) {
+                        Ok(()) => format!("calibration saved to {}", p.display()),
+                        Err(e) => e,
+                    };
+                }
+            }
+            if ui.button("Load…").clicked() {
+                if let Some(p) = rfd::FileDialog::new()
+                    .add_filter("json", &["json"])
+                    .pick_file()
+                {
+                    if let Err(e) = self.load_calibration(&p) {
+                        self.status = e;
+                    }
+                }
+            }
+        });
+        let Some(m) = &self.manual else { return };
+        let next = m.next();
+        let (done, all) = m.progress();
+        ui.label(match next {
+            Some(k) => format!(
+                "Click: {} ({}/{all})",
+                crate::camera::manual::describe(k.name),
+                done + 1
+            ),
+            None => "All keypoints done".into(),
+        });
+        view::keypoint_diagram_ui(ui, next.map(|k| k.court_m), &m.points);
+        ui.horizontal(|ui| {
+            if ui.button("Skip").clicked() {
+                if let Some(m) = &mut self.manual {
+                    m.skip();
+                }
+                self.manual_refit();
+            }
+            if ui.button("Undo").clicked() {
+                if let Some(m) = &mut self.manual {
+                    m.undo();
+                }
+                self.manual_refit();
+            }
+        });
+        ui.label("Drag a clicked point to move it.");
+    }
+
     fn controls_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("ballboy");
         if ui.button("Open image…").clicked() {
@@ -700,6 +915,8 @@ impl BallboyApp {
                 Err(e) => self.status = e,
             }
         }
+        ui.separator();
+        self.calibration_ui(ui);
         ui.separator();
         self.source_ui(ui);
         ui.separator();
@@ -867,9 +1084,10 @@ impl eframe::App for BallboyApp {
                 view::court_map_ui(ui, self.frame.as_ref(), &self.plan, &self.settings);
             });
         egui::CentralPanel::default().show(ui, |ui| {
-            view::image_view_ui(
+            let action = view::image_view_ui(
                 ui,
                 &mut self.view,
+                self.manual.as_mut(),
                 view::Layers {
                     frame: self.frame.as_ref(),
                     // A fixed camera: the still's overlays fit the live frames of the same size.
@@ -890,6 +1108,11 @@ impl eframe::App for BallboyApp {
                 &self.plan,
                 &self.settings,
             );
+            match action {
+                view::ImageAction::Click(px) => self.manual_click(px),
+                view::ImageAction::Moved => self.manual_refit(),
+                view::ImageAction::None => {}
+            }
         });
     }
 

@@ -2,15 +2,17 @@
 
 use super::{Frame, PlanView, Settings};
 use crate::camera::calibrate::Analysis;
+use crate::camera::manual::{ClickedPoint, ManualCalibration};
 use crate::camera::Camera;
 use crate::court::{self, Court, CourtPoint};
 use crate::planning::post_discs;
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 
-/// Zoom and pan of the image view.
+/// Zoom and pan of the image view, and the clicked point being dragged.
 pub struct ViewState {
     zoom: f32,
     pan: Vec2,
+    dragging: Option<usize>,
 }
 
 impl Default for ViewState {
@@ -18,8 +20,20 @@ impl Default for ViewState {
         Self {
             zoom: 1.0,
             pan: Vec2::ZERO,
+            dragging: None,
         }
     }
+}
+
+/// What the pointer did in the image view while calibrating by clicking.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ImageAction {
+    /// Nothing for the calibration.
+    None,
+    /// A click at this image pixel (the next keypoint).
+    Click([f64; 2]),
+    /// A clicked point was dragged.
+    Moved,
 }
 
 const BEST: Color32 = Color32::from_rgb(255, 40, 40);
@@ -73,22 +87,59 @@ const FAMILY: [Color32; 2] = [
     Color32::from_rgb(60, 140, 255),
 ];
 
-/// The frame with zoom (scroll) and pan (drag), and its overlays.
+/// The frame with zoom (scroll) and pan (drag), and its overlays. While calibrating by clicking
+/// (`manual`), a click is the next keypoint and dragging a clicked point moves it.
 pub fn image_view_ui(
     ui: &mut egui::Ui,
     view: &mut ViewState,
+    mut manual: Option<&mut ManualCalibration>,
     layers: Layers<'_>,
     plan: &PlanView,
     settings: &Settings,
-) {
+) -> ImageAction {
     let (Some(frame), Some(tex)) = (layers.frame, layers.texture) else {
         ui.label("No image loaded.");
-        return;
+        return ImageAction::None;
     };
     let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
     let (w, h) = (frame.rgb.width() as f32, frame.rgb.height() as f32);
     let fit = (rect.width() / w).min(rect.height() / h);
-    if resp.dragged() {
+    let mut action = ImageAction::None;
+    {
+        let s = fit * view.zoom;
+        let origin = rect.min + view.pan;
+        let to_image = |p: Pos2| {
+            [
+                f64::from((p.x - origin.x) / s - 0.5),
+                f64::from((p.y - origin.y) / s - 0.5),
+            ]
+        };
+        if let Some(m) = manual.as_deref_mut() {
+            if resp.drag_started() {
+                if let Some(p) = resp.interact_pointer_pos() {
+                    view.dragging = m.nearest(to_image(p), f64::from(10.0 / s));
+                    if let Some(i) = view.dragging {
+                        m.begin_drag(i);
+                    }
+                }
+            }
+            if let (Some(i), Some(p)) = (view.dragging, resp.interact_pointer_pos()) {
+                if resp.dragged() {
+                    m.drag_to(i, to_image(p));
+                    action = ImageAction::Moved;
+                }
+            }
+            if resp.drag_stopped() && view.dragging.take().is_some() {
+                action = ImageAction::Moved;
+            }
+            if resp.clicked() {
+                if let Some(p) = resp.interact_pointer_pos() {
+                    action = ImageAction::Click(to_image(p));
+                }
+            }
+        }
+    }
+    if resp.dragged() && view.dragging.is_none() {
         view.pan += resp.drag_delta();
     }
     if resp.hovered() {
@@ -146,7 +197,44 @@ pub fn image_view_ui(
             vanishing_ui(&painter, a, rect, &screen);
         }
     }
-    let Some(cam) = &frame.camera else { return };
+    if let Some(m) = manual.as_deref() {
+        for (i, p) in m.points.iter().enumerate() {
+            let q = screen(p.pixel[0], p.pixel[1]);
+            let col = if view.dragging == Some(i) {
+                Color32::from_rgb(255, 80, 80)
+            } else {
+                Color32::from_rgb(0, 255, 120)
+            };
+            painter.circle_stroke(q, 7.0, Stroke::new(2.0, col));
+            painter.line_segment(
+                [q - Vec2::new(4.0, 0.0), q + Vec2::new(4.0, 0.0)],
+                Stroke::new(1.0, col),
+            );
+            painter.line_segment(
+                [q - Vec2::new(0.0, 4.0), q + Vec2::new(0.0, 4.0)],
+                Stroke::new(1.0, col),
+            );
+            painter.text(
+                q + Vec2::new(9.0, -9.0),
+                egui::Align2::LEFT_BOTTOM,
+                format!("{}", i + 1),
+                egui::FontId::proportional(13.0),
+                col,
+            );
+        }
+        if let (Some(k), Some(hover)) = (m.next(), resp.hover_pos()) {
+            painter.text(
+                hover + Vec2::new(14.0, 14.0),
+                egui::Align2::LEFT_TOP,
+                crate::camera::manual::describe(k.name),
+                egui::FontId::proportional(14.0),
+                Color32::from_rgb(0, 255, 120),
+            );
+        }
+    }
+    let Some(cam) = &frame.camera else {
+        return action;
+    };
     if settings.show_vanishing {
         let hz = cam.horizon();
         if hz[1].abs() > 1e-9 {
@@ -268,6 +356,49 @@ pub fn image_view_ui(
     draw_plan(plan, settings, |pts, stroke| {
         painter.line(project_polyline(cam, pts, &screen), stroke);
     });
+    action
+}
+
+/// A small court diagram for calibrating by clicking: the keypoint to click next (red ring),
+/// the ones clicked (green), the rest (grey).
+pub fn keypoint_diagram_ui(ui: &mut egui::Ui, next: Option<CourtPoint>, clicked: &[ClickedPoint]) {
+    let (rect, _) = ui.allocate_exact_size(Vec2::new(220.0, 110.0), Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, Color32::from_rgb(30, 70, 120));
+    // Court x (length) across, y down; the near half (x > 0, the camera's side) on the right.
+    let (hx, hy) = (
+        court::HALF_LENGTH_M + 1.0,
+        court::HALF_WIDTH_DOUBLES_M + 1.0,
+    );
+    let sc = (rect.width() / (2.0 * hx as f32)).min(rect.height() / (2.0 * hy as f32));
+    let map = |p: CourtPoint| rect.center() + Vec2::new(p.x as f32 * sc, p.y as f32 * sc);
+    for l in Court::default().lines() {
+        let (a, b) = l.centre_segment();
+        painter.line_segment([map(a), map(b)], Stroke::new(1.0, Color32::WHITE));
+    }
+    for k in Court::keypoints() {
+        let done = clicked.iter().any(|c| c.name == k.name);
+        let col = if done {
+            Color32::from_rgb(0, 255, 120)
+        } else {
+            Color32::GRAY
+        };
+        painter.circle_filled(map(k.court_m), 2.5, col);
+    }
+    if let Some(n) = next {
+        painter.circle_stroke(
+            map(n),
+            6.0,
+            Stroke::new(2.0, Color32::from_rgb(255, 60, 60)),
+        );
+    }
+    painter.text(
+        rect.right_bottom() - Vec2::new(4.0, 2.0),
+        egui::Align2::RIGHT_BOTTOM,
+        "camera side",
+        egui::FontId::proportional(11.0),
+        Color32::LIGHT_GRAY,
+    );
 }
 
 /// A player to draw: box, feet on the court (when placed), label.

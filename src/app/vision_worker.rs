@@ -23,6 +23,9 @@ pub enum VisionCmd {
         image: Arc<RgbImage>,
         /// Mask and line options.
         opts: CalibrationOptions,
+        /// A camera set by hand (clicked or loaded): detections are placed with it instead of
+        /// the automatic fit.
+        camera: Option<crate::camera::Camera>,
     },
     /// End the thread.
     Shutdown,
@@ -95,12 +98,18 @@ fn run(rx: &Receiver<VisionCmd>, tx: &Sender<VisionEvent>, wake: &Waker) {
         while let Ok(next) = rx.try_recv() {
             cmd = next;
         }
-        let VisionCmd::Analyze { id, image, opts } = cmd else {
+        let VisionCmd::Analyze {
+            id,
+            image,
+            opts,
+            camera: given,
+        } = cmd
+        else {
             return;
         };
         let t0 = Instant::now();
         let analysis = Arc::new(analyze(&image, &opts));
-        let camera = analysis.calibration.as_ref().ok().map(|c| c.camera);
+        let camera = given.or_else(|| analysis.calibration.as_ref().ok().map(|c| c.camera));
         let balls = detect_balls(&image, camera.as_ref(), &BallOptions::default());
         let players = detect_players(&image, camera.as_ref(), &svm, &PlayerOptions::default());
         let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -135,6 +144,7 @@ mod tests {
             id: 7,
             image: Arc::new(render(&scene)),
             opts: CalibrationOptions::default(),
+            camera: None,
         });
         let VisionEvent::FrameAnalyzed { id, analysis, .. } =
             w.rx.recv_timeout(Duration::from_secs(60)).unwrap();

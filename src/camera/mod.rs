@@ -13,6 +13,7 @@
 
 pub mod calibrate;
 mod homography;
+pub mod manual;
 pub mod paper;
 
 pub use homography::Homography;

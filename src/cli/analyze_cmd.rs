@@ -64,6 +64,38 @@ pub struct CalibrationJson {
     pub height: u32,
 }
 
+/// The `calibration` object of `analyze --json` for a camera.
+pub fn calibration_value(cam: &Camera, rms_px: f64, lines_used: usize) -> Value {
+    serde_json::to_value(CalibrationJson {
+        image_from_court: cam.image_from_court().rows(),
+        focal_px: cam.focal_px,
+        principal_px: cam.principal_px,
+        distortion_k1: cam.k1,
+        position_m: cam.position_m,
+        pan_deg: cam.pan_deg,
+        tilt_deg: cam.tilt_deg,
+        roll_deg: cam.roll_deg,
+        reprojection_rms_px: rms_px,
+        lines_used,
+        width: cam.width,
+        height: cam.height,
+    })
+    .unwrap_or(Value::Null)
+}
+
+/// The camera of a JSON text holding a `calibration` object (`analyze --json`'s output or a
+/// calibration saved by the app).
+///
+/// # Errors
+/// Not JSON, or no calibration in it.
+pub fn camera_from_json(text: &str) -> Result<Camera, String> {
+    let v: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+    let cal: CalibrationJson =
+        serde_json::from_value(v.get("calibration").cloned().unwrap_or(Value::Null))
+            .map_err(|_| "holds no calibration".to_string())?;
+    Ok(cal.camera())
+}
+
 impl CalibrationJson {
     fn camera(&self) -> Camera {
         Camera {

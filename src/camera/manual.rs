@@ -1,0 +1,289 @@
+//! Calibration by clicking: the user is asked for named court keypoints one at a time (points
+//! out of view are skipped), may undo and drag points, and from four points on the camera is
+//! re-fitted (ground homography by DLT, then focal length and pose from it).
+
+use super::calibrate::camera_from_homography;
+use super::homography::Homography;
+use super::{Camera, ImagePoint};
+use crate::court::{Court, CourtPoint, Keypoint};
+use serde::{Deserialize, Serialize};
+
+/// The order in which the keypoints are asked for: the near half's outer corners first (they
+/// pin the homography best), then the inner points, then the far half.
+pub const CLICK_ORDER: [&str; 21] = [
+    "near_baseline_left_doubles",
+    "near_baseline_right_doubles",
+    "net_right_doubles",
+    "net_left_doubles",
+    "near_service_left_singles",
+    "near_service_right_singles",
+    "near_service_centre",
+    "near_baseline_left_singles",
+    "near_baseline_right_singles",
+    "near_baseline_centre",
+    "net_left_singles",
+    "net_centre",
+    "net_right_singles",
+    "far_service_left_singles",
+    "far_service_centre",
+    "far_service_right_singles",
+    "far_baseline_left_doubles",
+    "far_baseline_left_singles",
+    "far_baseline_centre",
+    "far_baseline_right_singles",
+    "far_baseline_right_doubles",
+];
+
+/// Words for a keypoint name, e.g. "near baseline, left doubles corner".
+pub fn describe(name: &str) -> String {
+    let (part, rest) = if let Some(r) = name.strip_prefix("near_baseline_") {
+        ("near baseline", r)
+    } else if let Some(r) = name.strip_prefix("far_baseline_") {
+        ("far baseline", r)
+    } else if let Some(r) = name.strip_prefix("near_service_") {
+        ("near service line", r)
+    } else if let Some(r) = name.strip_prefix("far_service_") {
+        ("far service line", r)
+    } else if let Some(r) = name.strip_prefix("net_") {
+        ("net line", r)
+    } else {
+        return name.replace('_', " ");
+    };
+    let what = match rest {
+        "centre" => "centre mark / T".to_string(),
+        r => format!("{} corner", r.replace('_', " ")),
+    };
+    format!("{part}, {what}")
+}
+
+/// One clicked keypoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClickedPoint {
+    /// Keypoint name.
+    pub name: String,
+    /// Its court position, metres.
+    pub court_m: CourtPoint,
+    /// Where it was clicked, pixels.
+    pub pixel: [f64; 2],
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Step {
+    Clicked,
+    Skipped(&'static str),
+    Moved(usize, [f64; 2]),
+}
+
+/// The clicks so far.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ManualCalibration {
+    /// Clicked points in click order.
+    pub points: Vec<ClickedPoint>,
+    skipped: Vec<&'static str>,
+    history: Vec<Step>,
+}
+
+/// The camera fitted to the clicks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ManualFit {
+    /// The camera (no lens distortion).
+    pub camera: Camera,
+    /// RMS distance between the clicks and the camera's projections of their keypoints, pixels.
+    pub rms_px: f64,
+}
+
+impl ManualCalibration {
+    /// The keypoint to click next, or None when every one is clicked or skipped.
+    pub fn next(&self) -> Option<Keypoint> {
+        CLICK_ORDER
+            .iter()
+            .find(|n| !self.skipped.contains(n) && !self.points.iter().any(|p| p.name == **n))
+            .and_then(|n| Court::keypoint(n))
+    }
+
+    /// How many keypoints are clicked or skipped, of how many.
+    pub fn progress(&self) -> (usize, usize) {
+        (self.points.len() + self.skipped.len(), CLICK_ORDER.len())
+    }
+
+    /// The next keypoint is at `pixel`. Returns its name, or None when all are done.
+    pub fn click(&mut self, pixel: [f64; 2]) -> Option<&'static str> {
+        let k = self.next()?;
+        self.points.push(ClickedPoint {
+            name: k.name.to_string(),
+            court_m: k.court_m,
+            pixel,
+        });
+        self.history.push(Step::Clicked);
+        Some(k.name)
+    }
+
+    /// The next keypoint is not in view.
+    pub fn skip(&mut self) {
+        if let Some(k) = self.next() {
+            self.skipped.push(k.name);
+            self.history.push(Step::Skipped(k.name));
+        }
+    }
+
+    /// Undo the last click, skip or drag. Returns false when there is nothing to undo.
+    pub fn undo(&mut self) -> bool {
+        match self.history.pop() {
+            Some(Step::Clicked) => {
+                self.points.pop();
+            }
+            Some(Step::Skipped(n)) => self.skipped.retain(|s| *s != n),
+            Some(Step::Moved(i, from)) => {
+                if let Some(p) = self.points.get_mut(i) {
+                    p.pixel = from;
+                }
+            }
+            None => return false,
+        }
+        true
+    }
+
+    /// The clicked point within `radius_px` of `pixel`, nearest first.
+    pub fn nearest(&self, pixel: [f64; 2], radius_px: f64) -> Option<usize> {
+        self.points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (i, (p.pixel[0] - pixel[0]).hypot(p.pixel[1] - pixel[1])))
+            .filter(|(_, d)| *d <= radius_px)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i)
+    }
+
+    /// Start dragging point `i` (one undo step restores where the drag began).
+    pub fn begin_drag(&mut self, i: usize) {
+        if let Some(p) = self.points.get(i) {
+            self.history.push(Step::Moved(i, p.pixel));
+        }
+    }
+
+    /// Move point `i` to `pixel`.
+    pub fn drag_to(&mut self, i: usize, pixel: [f64; 2]) {
+        if let Some(p) = self.points.get_mut(i) {
+            p.pixel = pixel;
+        }
+    }
+
+    /// Fit the camera to the clicks of a `width × height` image.
+    ///
+    /// # Errors
+    /// A sentence when fewer than four points are clicked or they give no camera (three on one
+    /// line, a click far off).
+    pub fn fit(&self, width: u32, height: u32) -> Result<ManualFit, String> {
+        if self.points.len() < 4 {
+            return Err(format!("{} point(s) clicked, need 4", self.points.len()));
+        }
+        let src: Vec<[f64; 2]> = self
+            .points
+            .iter()
+            .map(|p| [p.court_m.x, p.court_m.y])
+            .collect();
+        let dst: Vec<[f64; 2]> = self.points.iter().map(|p| p.pixel).collect();
+        let h = Homography::from_points(&src, &dst)
+            .ok_or("the clicked points are degenerate (three on one line?)")?;
+        let camera = camera_from_homography(&h.matrix(), width, height)
+            .ok_or("no camera fits these points: check the clicks")?;
+        let mut sum = 0.0;
+        for p in &self.points {
+            let q = camera
+                .project_ground(p.court_m)
+                .ok_or("a clicked point lies behind the fitted camera")?;
+            sum += q.distance(ImagePoint::new(p.pixel[0], p.pixel[1])).powi(2);
+        }
+        Ok(ManualFit {
+            camera,
+            rms_px: (sum / self.points.len() as f64).sqrt(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn truth_camera() -> Camera {
+        Camera::looking_at(1600, 900, [17.0, 6.5, 4.0], [2.0, 0.0, 0.0], 1100.0)
+    }
+
+    #[test]
+    fn every_keypoint_is_asked_once() {
+        let mut names: Vec<&str> = CLICK_ORDER.to_vec();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), Court::keypoints().len());
+        assert!(CLICK_ORDER.iter().all(|n| Court::keypoint(n).is_some()));
+        assert_eq!(
+            describe("near_baseline_left_doubles"),
+            "near baseline, left doubles corner"
+        );
+        assert_eq!(describe("net_centre"), "net line, centre mark / T");
+    }
+
+    /// Clicking the true projections of the near half's keypoints recovers the camera.
+    #[test]
+    fn clicks_on_true_projections_recover_the_camera() {
+        let cam = truth_camera();
+        let mut m = ManualCalibration::default();
+        assert!(m.fit(1600, 900).is_err());
+        let mut n = 0;
+        while let Some(k) = m.next() {
+            match cam.project_ground(k.court_m).filter(|q| cam.contains(*q)) {
+                Some(q) if k.court_m.x >= 0.0 => {
+                    m.click([q.u, q.v]);
+                    n += 1;
+                }
+                _ => m.skip(),
+            }
+        }
+        assert!(n >= 8, "{n} near-half points in view");
+        let fit = m.fit(1600, 900).unwrap();
+        assert!(fit.rms_px < 1e-6, "rms {}", fit.rms_px);
+        let d: f64 = (0..3)
+            .map(|i| (fit.camera.position_m[i] - cam.position_m[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(d < 1e-4, "camera {d} m off");
+        assert!((fit.camera.focal_px - cam.focal_px).abs() < 0.1);
+    }
+
+    /// Undo takes back clicks, skips and drags; a dragged point changes the fit.
+    #[test]
+    fn undo_skip_and_drag() {
+        let cam = truth_camera();
+        let mut m = ManualCalibration::default();
+        let first = m.next().unwrap().name;
+        m.skip();
+        assert_ne!(m.next().unwrap().name, first);
+        assert!(m.undo());
+        assert_eq!(m.next().unwrap().name, first);
+        for _ in 0..5 {
+            let k = m.next().unwrap();
+            let q = cam.project_ground(k.court_m).unwrap();
+            m.click([q.u, q.v]);
+        }
+        let good = m.fit(1600, 900).unwrap();
+        let i = m.nearest(m.points[2].pixel, 3.0).unwrap();
+        assert_eq!(i, 2);
+        let at = m.points[2].pixel;
+        m.begin_drag(2);
+        m.drag_to(2, [at[0] + 40.0, at[1] - 25.0]);
+        let bad = m.fit(1600, 900).unwrap();
+        assert!(
+            bad.rms_px > good.rms_px + 1.0,
+            "{} vs {}",
+            bad.rms_px,
+            good.rms_px
+        );
+        assert!(m.undo());
+        assert_eq!(m.points[2].pixel, at);
+        assert!(m.undo());
+        assert_eq!(m.points.len(), 4);
+        assert_eq!(m.progress(), (4, 21));
+        while m.undo() {}
+        assert!(m.points.is_empty());
+    }
+}
