@@ -176,6 +176,36 @@ impl Frame {
     }
 }
 
+/// The robot as the UI knows it during a retrieval.
+#[derive(Debug, Clone, Default)]
+pub struct RobotTrack {
+    /// Its pose as the camera tracks it (None while unseen).
+    pub tracked: Option<crate::robot::drive::Pose>,
+    /// The tracked positions so far (at most [`RobotTrack::MAX_TRAIL`]).
+    pub trail: Vec<CourtPoint>,
+    /// The path it follows.
+    pub path: Vec<CourtPoint>,
+}
+
+impl RobotTrack {
+    /// Most trail points kept (the oldest go first).
+    pub const MAX_TRAIL: usize = 4000;
+
+    fn update(&mut self, tracked: Option<crate::robot::drive::Pose>, path: Vec<CourtPoint>) {
+        self.tracked = tracked;
+        if let Some(p) = tracked {
+            let q = CourtPoint::new(p.x_m, p.y_m);
+            if self.trail.last().is_none_or(|l| l.distance(q) > 0.01) {
+                self.trail.push(q);
+            }
+            if self.trail.len() > Self::MAX_TRAIL {
+                self.trail.drain(..self.trail.len() - Self::MAX_TRAIL);
+            }
+        }
+        self.path = path;
+    }
+}
+
 /// Live state of the planner as the UI knows it.
 #[derive(Default)]
 pub struct PlanView {
@@ -219,6 +249,8 @@ pub struct BallboyApp {
     pub motors_after_stop: Option<[i32; 2]>,
     robot_frames: bool,
     ports: Vec<String>,
+    /// The robot's pose, trail and plan during a retrieval.
+    pub robot_track: RobotTrack,
     /// Calibration by clicking, while that mode is on.
     pub manual: Option<crate::camera::manual::ManualCalibration>,
     /// The camera was set by hand (clicked or loaded): new analyses keep it.
@@ -261,6 +293,7 @@ impl BallboyApp {
             ports: list_ports(),
             manual: None,
             camera_by_hand: false,
+            robot_track: RobotTrack::default(),
         };
         let ctx = cc.egui_ctx.clone();
         match robot_worker::RobotWorker::spawn(Arc::new(move || ctx.request_repaint())) {
@@ -475,6 +508,7 @@ impl BallboyApp {
             .filter(|s| s.robot.is_some() && !s.balls.is_empty());
         match scene {
             Some(scene) => {
+                self.robot_track = RobotTrack::default();
                 r.send(robot_worker::RobotCmd::Start {
                     scene: Box::new(scene),
                     seed: self.settings.ga.seed,
@@ -518,8 +552,9 @@ impl BallboyApp {
                     pose,
                     tracked,
                     phase,
-                    ..
+                    path,
                 } => {
+                    self.robot_track.update(tracked, path);
                     self.robot_status = format!(
                         "t {t_s:.1} s · {phase} · robot ({:.2}, {:.2}) m{}",
                         pose.x_m,
@@ -970,17 +1005,6 @@ impl BallboyApp {
         {
             self.start_plan();
         }
-        let stop = egui::Button::new(
-            egui::RichText::new("STOP")
-                .size(28.0)
-                .strong()
-                .color(egui::Color32::WHITE),
-        )
-        .fill(egui::Color32::from_rgb(190, 30, 30))
-        .min_size(egui::vec2(ui.available_width(), 48.0));
-        if ui.add(stop).clicked() || ui.input(|i| i.key_pressed(egui::Key::Space)) {
-            self.stop();
-        }
         ui.separator();
         if let Some(r) = &self.plan.latest {
             ui.label(format!("Generation {} / {}", r.generation, r.generations));
@@ -1069,8 +1093,22 @@ impl eframe::App for BallboyApp {
                 ));
             }
         }
+        // STOP lives in the bottom bar, always in view whatever the side panel scrolls to.
         egui::Panel::bottom("status").show(ui, |ui| {
-            ui.label(&self.status);
+            ui.horizontal(|ui| {
+                let stop = egui::Button::new(
+                    egui::RichText::new("STOP")
+                        .size(28.0)
+                        .strong()
+                        .color(egui::Color32::WHITE),
+                )
+                .fill(egui::Color32::from_rgb(190, 30, 30))
+                .min_size(egui::vec2(240.0, 48.0));
+                if ui.add(stop).clicked() || ui.input(|i| i.key_pressed(egui::Key::Space)) {
+                    self.stop();
+                }
+                ui.label(&self.status);
+            });
         });
         egui::Panel::left("controls")
             .default_size(300.0)
@@ -1081,7 +1119,13 @@ impl eframe::App for BallboyApp {
             .default_size(360.0)
             .show(ui, |ui| {
                 ui.label("Court map (metres, top-down)");
-                view::court_map_ui(ui, self.frame.as_ref(), &self.plan, &self.settings);
+                view::court_map_ui(
+                    ui,
+                    self.frame.as_ref(),
+                    &self.plan,
+                    &self.robot_track,
+                    &self.settings,
+                );
             });
         egui::CentralPanel::default().show(ui, |ui| {
             let action = view::image_view_ui(
@@ -1104,6 +1148,7 @@ impl eframe::App for BallboyApp {
                         .or(self.texture.as_ref()),
                     mask: self.mask_texture.as_ref(),
                     analysis: self.analysis.as_deref(),
+                    robot: &self.robot_track,
                 },
                 &self.plan,
                 &self.settings,

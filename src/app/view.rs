@@ -1,6 +1,6 @@
 //! Drawing: the image view with overlays, the top-down court map, the fitness plot.
 
-use super::{Frame, PlanView, Settings};
+use super::{Frame, PlanView, RobotTrack, Settings};
 use crate::camera::calibrate::Analysis;
 use crate::camera::manual::{ClickedPoint, ManualCalibration};
 use crate::camera::Camera;
@@ -80,6 +80,39 @@ pub struct Layers<'a> {
     pub mask: Option<&'a egui::TextureHandle>,
     /// The analysis.
     pub analysis: Option<&'a Analysis>,
+    /// The robot during a retrieval.
+    pub robot: &'a RobotTrack,
+}
+
+const ROBOT: Color32 = Color32::from_rgb(255, 150, 0);
+const TRAIL: Color32 = Color32::from_rgb(255, 230, 120);
+
+/// The robot's trail (thin), the path it follows (dashed look: thin orange) and its tracked pose
+/// (a disc with a heading tick), drawn through `map` from court metres to the screen.
+fn draw_robot(
+    painter: &egui::Painter,
+    robot: &RobotTrack,
+    metres_px: f32,
+    point: impl Fn(CourtPoint) -> Option<Pos2>,
+    polyline: impl Fn(&[CourtPoint]) -> Vec<Pos2>,
+) {
+    if robot.path.len() >= 2 {
+        painter.line(polyline(&robot.path), Stroke::new(1.5, ROBOT));
+    }
+    if robot.trail.len() >= 2 {
+        painter.line(polyline(&robot.trail), Stroke::new(2.5, TRAIL));
+    }
+    if let Some(p) = robot.tracked {
+        let c = CourtPoint::new(p.x_m, p.y_m);
+        let ahead = CourtPoint::new(
+            p.x_m + 0.3 * p.heading_rad.cos(),
+            p.y_m + 0.3 * p.heading_rad.sin(),
+        );
+        if let (Some(a), Some(b)) = (point(c), point(ahead)) {
+            painter.circle_stroke(a, (0.15 * metres_px).max(5.0), Stroke::new(2.5, ROBOT));
+            painter.line_segment([a, b], Stroke::new(2.5, ROBOT));
+        }
+    }
 }
 
 const FAMILY: [Color32; 2] = [
@@ -356,6 +389,13 @@ pub fn image_view_ui(
     draw_plan(plan, settings, |pts, stroke| {
         painter.line(project_polyline(cam, pts, &screen), stroke);
     });
+    draw_robot(
+        &painter,
+        layers.robot,
+        s * 20.0,
+        |p| cam.project_ground(p).map(|q| screen(q.u, q.v)),
+        |pts| project_polyline(cam, pts, &screen),
+    );
     action
 }
 
@@ -393,9 +433,9 @@ pub fn keypoint_diagram_ui(ui: &mut egui::Ui, next: Option<CourtPoint>, clicked:
         );
     }
     painter.text(
-        rect.right_bottom() - Vec2::new(4.0, 2.0),
-        egui::Align2::RIGHT_BOTTOM,
-        "camera side",
+        rect.right_center() - Vec2::new(2.0, 0.0),
+        egui::Align2::RIGHT_CENTER,
+        "camera side >",
         egui::FontId::proportional(11.0),
         Color32::LIGHT_GRAY,
     );
@@ -453,6 +493,7 @@ pub fn court_map_ui(
     ui: &mut egui::Ui,
     frame: Option<&Frame>,
     plan: &PlanView,
+    robot: &RobotTrack,
     settings: &Settings,
 ) {
     let size = Vec2::new(ui.available_width(), ui.available_width() * 1.9);
@@ -516,6 +557,13 @@ pub fn court_map_ui(
     draw_plan(plan, settings, |pts, stroke| {
         painter.line(pts.iter().map(|p| map(*p)).collect(), stroke);
     });
+    draw_robot(
+        &painter,
+        robot,
+        s,
+        |p| Some(map(p)),
+        |pts| pts.iter().map(|p| map(*p)).collect(),
+    );
 }
 
 /// Best and mean cost per generation.
