@@ -207,7 +207,11 @@ fn retrieval_then_stop_stops_the_motors() {
     // The tracked robot leaves a trail along the path it follows (drawn on image and map).
     let track = &h.state().robot_track;
     assert!(track.tracked.is_some(), "robot tracked");
-    assert!(track.trail.len() >= 2, "trail of {} points", track.trail.len());
+    assert!(
+        track.trail.len() >= 2,
+        "trail of {} points",
+        track.trail.len()
+    );
     assert!(track.path.len() >= 2, "path shown");
     h.get_by_label("STOP").click();
     assert!(

@@ -176,6 +176,35 @@ impl Frame {
     }
 }
 
+/// The time of the last UI frames (the frame-time log), milliseconds.
+#[derive(Debug, Clone, Default)]
+pub struct FrameTimes {
+    /// Newest last, at most [`FrameTimes::KEEP`].
+    pub ms: std::collections::VecDeque<f64>,
+}
+
+impl FrameTimes {
+    /// Frames kept.
+    pub const KEEP: usize = 240;
+
+    fn push(&mut self, ms: f64) {
+        self.ms.push_back(ms);
+        if self.ms.len() > Self::KEEP {
+            self.ms.pop_front();
+        }
+    }
+
+    /// Median and worst of the frames kept (0 before any).
+    pub fn stats(&self) -> (f64, f64) {
+        let mut v: Vec<f64> = self.ms.iter().copied().collect();
+        if v.is_empty() {
+            return (0.0, 0.0);
+        }
+        v.sort_by(f64::total_cmp);
+        (v[v.len() / 2], v[v.len() - 1])
+    }
+}
+
 /// The robot as the UI knows it during a retrieval.
 #[derive(Debug, Clone, Default)]
 pub struct RobotTrack {
@@ -251,6 +280,8 @@ pub struct BallboyApp {
     ports: Vec<String>,
     /// The robot's pose, trail and plan during a retrieval.
     pub robot_track: RobotTrack,
+    /// How long the last UI frames took.
+    pub frame_times: FrameTimes,
     /// Calibration by clicking, while that mode is on.
     pub manual: Option<crate::camera::manual::ManualCalibration>,
     /// The camera was set by hand (clicked or loaded): new analyses keep it.
@@ -294,6 +325,7 @@ impl BallboyApp {
             manual: None,
             camera_by_hand: false,
             robot_track: RobotTrack::default(),
+            frame_times: FrameTimes::default(),
         };
         let ctx = cc.egui_ctx.clone();
         match robot_worker::RobotWorker::spawn(Arc::new(move || ctx.request_repaint())) {
@@ -1056,7 +1088,20 @@ impl eframe::App for BallboyApp {
         }
     }
 
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let t0 = std::time::Instant::now();
+        self.ui_frame(ui, frame);
+        self.frame_times.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, SETTINGS_KEY, &self.settings);
+    }
+}
+
+impl BallboyApp {
+    /// One frame of the UI (timed by `ui`).
+    fn ui_frame(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         if self.texture.is_none() {
             if let Some(f) = &self.frame {
                 let img = egui::ColorImage::from_rgb(
@@ -1108,6 +1153,10 @@ impl eframe::App for BallboyApp {
                     self.stop();
                 }
                 ui.label(&self.status);
+                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                    let (median, worst) = self.frame_times.stats();
+                    ui.label(format!("UI {median:.1} ms/frame (worst {worst:.1})"));
+                });
             });
         });
         egui::Panel::left("controls")
@@ -1159,10 +1208,6 @@ impl eframe::App for BallboyApp {
                 view::ImageAction::None => {}
             }
         });
-    }
-
-    fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, SETTINGS_KEY, &self.settings);
     }
 }
 
