@@ -11,7 +11,10 @@ use egui_kittest::Harness;
 use std::time::{Duration, Instant};
 
 fn main() {
-    let secs: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(10);
+    let secs: u64 = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10);
     let mut h = Harness::builder()
         .with_size(egui::vec2(1560.0, 900.0))
         .with_max_steps(1_000_000)

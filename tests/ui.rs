@@ -322,3 +322,39 @@ fn click_to_calibrate_undo_save_and_load() {
     std::fs::remove_file(&path).ok();
     std::fs::remove_file(&wrong).ok();
 }
+
+/// The vision parameters act at once: restoring the paper's thresholds from changed ones
+/// re-analyses the frame and shows the mask they give.
+#[test]
+fn vision_parameters_reanalyse_at_once() {
+    // Tall enough for the parameter panels at the end of the side panel to be on screen.
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1560.0, 2000.0))
+        .with_max_steps(10_000)
+        .build_eframe(|cc| BallboyApp::new(cc, None));
+    h.step();
+    assert!(
+        step_until(&mut h, 120, |a| a.analysis.is_some()),
+        "first analysis"
+    );
+    h.state_mut().settings.vision.mask.s_max = 0.2;
+    h.state_mut().settings.show_mask = false;
+    h.get_by_label("Vision parameters").click_accesskit();
+    h.step();
+    h.get_by_label("Paper defaults").click_accesskit();
+    assert!(
+        step_until(&mut h, 5, |a| a.settings.vision.mask.s_max == 0.55),
+        "defaults restored"
+    );
+    h.step();
+    assert!(h.state().settings.show_mask, "mask preview shown");
+    h.get_by_label_contains("re-analysing with the new parameters");
+    assert!(
+        step_until(&mut h, 120, |a| a.status.starts_with("calibrated in")),
+        "re-analysed: {}",
+        h.state().status
+    );
+    h.get_by_label("PID follower").click_accesskit();
+    h.step();
+    h.get_by_label_contains("Used by the next retrieval");
+}

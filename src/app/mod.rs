@@ -56,6 +56,12 @@ pub struct Settings {
     pub source_spec: String,
     /// Show the live source's frames as they come (a still is taken for calibration).
     pub live_view: bool,
+    /// White-line mask and Hough line options.
+    pub vision: CalibrationOptions,
+    /// Ball detector options.
+    pub ball: crate::vision::ball::BallOptions,
+    /// Path follower PID gains and powers.
+    pub follower: crate::robot::drive::FollowerConfig,
 }
 
 impl Default for Settings {
@@ -74,6 +80,9 @@ impl Default for Settings {
             show_vanishing: true,
             source_spec: String::new(),
             live_view: true,
+            vision: CalibrationOptions::default(),
+            ball: crate::vision::ball::BallOptions::default(),
+            follower: crate::robot::drive::FollowerConfig::default(),
         }
     }
 }
@@ -374,7 +383,8 @@ impl BallboyApp {
             v.send(VisionCmd::Analyze {
                 id: self.frame_id,
                 image: Arc::clone(&f.rgb),
-                opts: CalibrationOptions::default(),
+                opts: self.settings.vision,
+                ball: self.settings.ball,
                 camera: None,
             });
             self.status.push_str("; calibrating…");
@@ -545,6 +555,7 @@ impl BallboyApp {
                     scene: Box::new(scene),
                     seed: self.settings.ga.seed,
                     speed: 2.0,
+                    follower: self.settings.follower,
                 });
                 self.motors_after_stop = None;
                 self.status = "retrieval started (simulated EV3 over a pty, 2× real time)".into();
@@ -774,7 +785,8 @@ impl BallboyApp {
         v.send(VisionCmd::Analyze {
             id: self.frame_id,
             image: Arc::clone(&f.rgb),
-            opts: CalibrationOptions::default(),
+            opts: self.settings.vision,
+            ball: self.settings.ball,
             camera,
         });
     }
@@ -961,6 +973,58 @@ impl BallboyApp {
         ui.label("Drag a clicked point to move it.");
     }
 
+    /// HSV, Hough, ball and PID parameters; vision changes re-analyse the frame at once.
+    fn parameters_ui(&mut self, ui: &mut egui::Ui) {
+        let before = (self.settings.vision, self.settings.ball);
+        egui::CollapsingHeader::new("Vision parameters").show(ui, |ui| {
+            let m = &mut self.settings.vision.mask;
+            ui.label("White-line mask (HSV, paper: S < 0.55, V > 0.78)");
+            ui.add(egui::Slider::new(&mut m.s_max, 0.05..=1.0).text("S max"));
+            ui.add(egui::Slider::new(&mut m.v_min, 0.3..=1.0).text("V min"));
+            ui.add(egui::Slider::new(&mut m.contrast_min, 0.0..=0.3).text("contrast"));
+            let l = &mut self.settings.vision.lines;
+            ui.label("Hough lines");
+            ui.add(egui::Slider::new(&mut l.theta_step_deg, 0.1..=2.0).text("θ step °"));
+            ui.add(
+                egui::Slider::new(&mut l.min_points_frac, 0.005..=0.1)
+                    .text("min points (× diagonal)"),
+            );
+            ui.add(egui::Slider::new(&mut l.inlier_px, 0.5..=6.0).text("inlier px"));
+            let b = &mut self.settings.ball;
+            ui.label("Ball (HSV, paper: H 0.16–0.20, S > 0.85, V > 0.7)");
+            ui.add(egui::Slider::new(&mut b.hue[0], 0.0..=0.5).text("H from"));
+            ui.add(egui::Slider::new(&mut b.hue[1], 0.0..=0.5).text("H to"));
+            ui.add(egui::Slider::new(&mut b.s_min, 0.0..=1.0).text("S min"));
+            ui.add(egui::Slider::new(&mut b.v_min, 0.0..=1.0).text("V min"));
+            if ui.button("Paper defaults").clicked() {
+                self.settings.vision = CalibrationOptions::default();
+                self.settings.ball = crate::vision::ball::BallOptions::default();
+            }
+        });
+        if (self.settings.vision, self.settings.ball) != before {
+            // Show the mask the new thresholds give.
+            self.settings.show_mask |= self.settings.vision.mask != before.0.mask;
+            let cam = if self.camera_by_hand {
+                self.frame.as_ref().and_then(|f| f.camera)
+            } else {
+                None
+            };
+            self.reanalyze_with(cam);
+            self.status = "re-analysing with the new parameters…".into();
+        }
+        egui::CollapsingHeader::new("PID follower").show(ui, |ui| {
+            let f = &mut self.settings.follower;
+            ui.add(egui::Slider::new(&mut f.kp, 0.0..=200.0).text("Kp (power/rad)"));
+            ui.add(egui::Slider::new(&mut f.ki, 0.0..=20.0).text("Ki"));
+            ui.add(egui::Slider::new(&mut f.kd, 0.0..=40.0).text("Kd"));
+            ui.add(egui::Slider::new(&mut f.cruise_power, 10.0..=100.0).text("cruise power"));
+            ui.label("Used by the next retrieval.");
+            if ui.button("Defaults").clicked() {
+                *f = crate::robot::drive::FollowerConfig::default();
+            }
+        });
+    }
+
     fn controls_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("ballboy");
         if ui.button("Open image…").clicked() {
@@ -1060,6 +1124,8 @@ impl BallboyApp {
         }
         ui.separator();
         view::fitness_plot_ui(ui, &self.plan.history);
+        ui.separator();
+        self.parameters_ui(ui);
     }
 }
 

@@ -26,6 +26,8 @@ pub enum RobotCmd {
         seed: u64,
         /// Play at this many times real time (1 = real time).
         speed: f64,
+        /// PID gains and powers of the path follower.
+        follower: crate::robot::drive::FollowerConfig,
     },
 }
 
@@ -85,10 +87,15 @@ impl RobotWorker {
             .spawn(move || {
                 while let Ok(cmd) = cmd_rx.recv() {
                     match cmd {
-                        RobotCmd::Start { scene, seed, speed } => {
+                        RobotCmd::Start {
+                            scene,
+                            seed,
+                            speed,
+                            follower,
+                        } => {
                             st.store(false, Ordering::SeqCst);
                             rn.store(true, Ordering::SeqCst);
-                            retrieve(&scene, seed, speed, &st, &ev_tx, &*wake);
+                            retrieve(&scene, seed, speed, follower, &st, &ev_tx, &*wake);
                             rn.store(false, Ordering::SeqCst);
                             wake();
                         }
@@ -123,6 +130,7 @@ fn retrieve(
     scene: &Scene,
     seed: u64,
     speed: f64,
+    follower: crate::robot::drive::FollowerConfig,
     stop: &AtomicBool,
     tx: &Sender<RobotEvent>,
     wake: &(dyn Fn() + Send + Sync),
@@ -145,11 +153,12 @@ fn retrieve(
     };
     send(RobotEvent::Connected(sim.path().to_string()));
     let mut brick = Brick::new(link);
-    let opts = SimOptions {
+    let mut opts = SimOptions {
         seed,
         scene: Some(scene.clone()),
         ..SimOptions::default()
     };
+    opts.mission.follower = follower;
     let t0 = Instant::now();
     let mut last_sent = f64::NEG_INFINITY;
     let mut observer = |f: &FrameInfo<'_>| -> bool {

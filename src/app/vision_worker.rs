@@ -23,6 +23,8 @@ pub enum VisionCmd {
         image: Arc<RgbImage>,
         /// Mask and line options.
         opts: CalibrationOptions,
+        /// Ball detector options.
+        ball: BallOptions,
         /// A camera set by hand (clicked or loaded): detections are placed with it instead of
         /// the automatic fit.
         camera: Option<crate::camera::Camera>,
@@ -102,6 +104,7 @@ fn run(rx: &Receiver<VisionCmd>, tx: &Sender<VisionEvent>, wake: &Waker) {
             id,
             image,
             opts,
+            ball,
             camera: given,
         } = cmd
         else {
@@ -110,7 +113,7 @@ fn run(rx: &Receiver<VisionCmd>, tx: &Sender<VisionEvent>, wake: &Waker) {
         let t0 = Instant::now();
         let analysis = Arc::new(analyze(&image, &opts));
         let camera = given.or_else(|| analysis.calibration.as_ref().ok().map(|c| c.camera));
-        let balls = detect_balls(&image, camera.as_ref(), &BallOptions::default());
+        let balls = detect_balls(&image, camera.as_ref(), &ball);
         let players = detect_players(&image, camera.as_ref(), &svm, &PlayerOptions::default());
         let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
         if tx
@@ -144,6 +147,7 @@ mod tests {
             id: 7,
             image: Arc::new(render(&scene)),
             opts: CalibrationOptions::default(),
+            ball: BallOptions::default(),
             camera: None,
         });
         let VisionEvent::FrameAnalyzed { id, analysis, .. } =
