@@ -14,6 +14,8 @@ use std::time::Instant;
 
 /// Commands to the vision thread.
 #[derive(Debug, Clone)]
+// One command per analysed frame; boxing it would buy nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum VisionCmd {
     /// Analyse this frame (the newest request wins: older queued ones are skipped).
     Analyze {
