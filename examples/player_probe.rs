@@ -6,6 +6,17 @@ use ballboy::vision::hog::LinearSvm;
 use ballboy::vision::people::{detect_players, PlayerOptions};
 use std::time::Instant;
 
+/// Save the part `[x, y, w, h]` of `img` (clipped to it).
+fn save_crop(img: &image::RgbImage, b: [f64; 4], path: &str) {
+    let (cx, cy) = (b[0].max(0.0) as u32, b[1].max(0.0) as u32);
+    let cw = (b[2] as u32).min(img.width().saturating_sub(cx));
+    let ch = (b[3] as u32).min(img.height().saturating_sub(cy));
+    image::imageops::crop_imm(img, cx, cy, cw, ch)
+        .to_image()
+        .save(path)
+        .unwrap();
+}
+
 fn main() {
     let n: u32 = std::env::args()
         .nth(1)
@@ -64,13 +75,11 @@ fn main() {
             for tp in &truth.players {
                 ballboy::cli::overlay::circle(&mut im, tp.feet_px, 3.0, [0, 255, 0], 1.0);
                 let [x, y, bw, bh] = tp.bbox_px;
-                let (cx, cy) = ((x - bw).max(0.0) as u32, (y - bh * 0.3).max(0.0) as u32);
-                let cw = ((bw * 3.0) as u32).min(im.width() - cx);
-                let ch = ((bh * 1.6) as u32).min(im.height() - cy);
-                image::imageops::crop_imm(&im, cx, cy, cw, ch)
-                    .to_image()
-                    .save(format!("/tmp/pp_{k}.png"))
-                    .unwrap();
+                save_crop(
+                    &im,
+                    [x - bw, y - bh * 0.3, bw * 3.0, bh * 1.6],
+                    &format!("/tmp/pp_{k}.png"),
+                );
             }
         }
         for tp in &truth.players {
@@ -128,13 +137,11 @@ fn main() {
                     continue;
                 }
                 let [x, y, bw, bh] = p.window_px;
-                let (cx, cy) = ((x - bw * 0.2).max(0.0) as u32, (y).max(0.0) as u32);
-                let cw = ((bw * 1.4) as u32).min(img.width() - cx);
-                let ch = ((bh * 1.5) as u32).min(img.height() - cy);
-                image::imageops::crop_imm(&img, cx, cy, cw, ch)
-                    .to_image()
-                    .save(format!("/tmp/pf_{k}_{i}.png"))
-                    .unwrap();
+                save_crop(
+                    &img,
+                    [x - bw * 0.2, y, bw * 1.4, bh * 1.5],
+                    &format!("/tmp/pf_{k}_{i}.png"),
+                );
             }
         }
         if f > 0 {

@@ -168,14 +168,13 @@ fn app_bad_image_exits_2() {
     assert_eq!(err.trim().lines().count(), 1, "{err:?}");
 }
 
-/// `analyze --json` on a rendered scene: calibration fields, lines with families, an overlay.
-#[test]
-fn analyze_json_and_overlay() {
-    let (img, truth, ov) = (tmp("a.png"), tmp("a.json"), tmp("a_overlay.png"));
+/// Render scene `seed` at 1280×720 with its truth file.
+fn render_1280(seed: u32, img: &std::path::Path, truth: &std::path::Path) {
+    let seed = seed.to_string();
     let (code, _, err) = ballboy(&[
         "render",
         "--seed",
-        "5",
+        &seed,
         "--width",
         "1280",
         "--height",
@@ -186,6 +185,13 @@ fn analyze_json_and_overlay() {
         truth.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
+}
+
+/// `analyze --json` on a rendered scene: calibration fields, lines with families, an overlay.
+#[test]
+fn analyze_json_and_overlay() {
+    let (img, truth, ov) = (tmp("a.png"), tmp("a.json"), tmp("a_overlay.png"));
+    render_1280(5, &img, &truth);
     let (code, out, err) = ballboy(&[
         "analyze",
         img.to_str().unwrap(),
@@ -269,20 +275,7 @@ fn analyze_json_and_overlay() {
 #[test]
 fn analyze_reports_the_player() {
     let (img, truth) = (tmp("p.png"), tmp("p.json"));
-    let (code, _, err) = ballboy(&[
-        "render",
-        "--seed",
-        "3",
-        "--width",
-        "1280",
-        "--height",
-        "720",
-        "--out",
-        img.to_str().unwrap(),
-        "--truth",
-        truth.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    render_1280(3, &img, &truth);
     let (code, out, err) = ballboy(&["analyze", img.to_str().unwrap(), "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();

@@ -64,10 +64,15 @@ pub struct CalibrationJson {
     pub height: u32,
 }
 
-/// The `calibration` object of `analyze --json` for a camera.
-pub fn calibration_value(cam: &Camera, rms_px: f64, lines_used: usize) -> Value {
+/// The `calibration` object of `analyze --json` for a camera and its ground homography.
+pub fn calibration_value(
+    cam: &Camera,
+    image_from_court: [[f64; 3]; 3],
+    rms_px: f64,
+    lines_used: usize,
+) -> Value {
     serde_json::to_value(CalibrationJson {
-        image_from_court: cam.image_from_court().rows(),
+        image_from_court,
         focal_px: cam.focal_px,
         principal_px: cam.principal_px,
         distortion_k1: cam.k1,
@@ -141,22 +146,12 @@ pub fn analysis_json(a: &Analysis, balls: &[Ball], players: &[Player], timings: 
         })
         .collect();
     let calibration = a.calibration.as_ref().ok().map(|c| {
-        let cam = &c.camera;
-        serde_json::to_value(CalibrationJson {
-            image_from_court: c.image_from_court.rows(),
-            focal_px: cam.focal_px,
-            principal_px: cam.principal_px,
-            distortion_k1: cam.k1,
-            position_m: cam.position_m,
-            pan_deg: cam.pan_deg,
-            tilt_deg: cam.tilt_deg,
-            roll_deg: cam.roll_deg,
-            reprojection_rms_px: c.reprojection_rms_px,
-            lines_used: c.lines_used,
-            width: cam.width,
-            height: cam.height,
-        })
-        .unwrap_or(Value::Null)
+        calibration_value(
+            &c.camera,
+            c.image_from_court.rows(),
+            c.reprojection_rms_px,
+            c.lines_used,
+        )
     });
     json!({
         "image": {"width": a.mask.width, "height": a.mask.height},
