@@ -358,3 +358,60 @@ fn vision_parameters_reanalyse_at_once() {
     h.step();
     h.get_by_label_contains("Used by the next retrieval");
 }
+
+/// The simulated brick's wheel powers (B, C), read under one lock.
+fn wheels(sim: &ballboy::link::PtyBrick) -> [i32; 2] {
+    let b = sim.brick();
+    [b.output_power(1), b.output_power(2)]
+}
+
+/// A brick on a serial port (the simulated EV3 on a pty, opened like /dev/rfcomm0): a port with
+/// nothing there is an error in words; then connect, battery shown, motor check, STOP stops the
+/// motors, disconnect.
+#[test]
+fn connect_a_brick_check_motors_stop_and_disconnect() {
+    let sim = ballboy::link::PtyBrick::spawn().unwrap();
+    let mut h = harness();
+    h.step();
+    h.state_mut().settings.brick_port = "/dev/ballboy-no-such-ev3".into();
+    h.get_by_label("Connect EV3").click();
+    assert!(
+        step_until(&mut h, 10, |a| a
+            .status
+            .contains("/dev/ballboy-no-such-ev3")
+            && a.status.starts_with("robot:")),
+        "error in words: {}",
+        h.state().status
+    );
+    assert!(h.state().brick_link.is_none());
+    h.state_mut().settings.brick_port = sim.path().to_string();
+    h.get_by_label("Connect EV3").click();
+    assert!(
+        step_until(&mut h, 10, |a| a
+            .brick_link
+            .as_ref()
+            .is_some_and(|l| l.battery.is_some())),
+        "connected: {}",
+        h.state().status
+    );
+    h.step();
+    h.get_by_label_contains(" · battery ");
+    h.get_by_label("Test motors").click();
+    let t0 = Instant::now();
+    while sim.brick().output_power(1) == 0 && t0.elapsed() < Duration::from_secs(10) {
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert_eq!(wheels(&sim), [30, 30], "motor check drives both wheels");
+    h.get_by_label("STOP").click();
+    assert!(
+        step_until(&mut h, 10, |a| a.status == "STOP: EV3 motors stopped"),
+        "{}",
+        h.state().status
+    );
+    assert_eq!(wheels(&sim), [0, 0], "STOP reached the brick");
+    h.get_by_label("Disconnect").click();
+    assert!(step_until(&mut h, 10, |a| a.brick_link.is_none()));
+    h.step();
+    h.get_by_label_contains("EV3: not connected");
+}

@@ -62,6 +62,8 @@ pub struct Settings {
     pub ball: crate::vision::ball::BallOptions,
     /// Path follower PID gains and powers.
     pub follower: crate::robot::drive::FollowerConfig,
+    /// Serial port of the real EV3 (`/dev/rfcomm0` for Bluetooth).
+    pub brick_port: String,
 }
 
 impl Default for Settings {
@@ -83,6 +85,7 @@ impl Default for Settings {
             vision: CalibrationOptions::default(),
             ball: crate::vision::ball::BallOptions::default(),
             follower: crate::robot::drive::FollowerConfig::default(),
+            brick_port: "/dev/rfcomm0".into(),
         }
     }
 }
@@ -183,6 +186,15 @@ impl Frame {
             })
             .collect()
     }
+}
+
+/// A real EV3 held by the robot thread.
+#[derive(Debug, Clone)]
+pub struct BrickLink {
+    /// Its serial port.
+    pub port: String,
+    /// Its battery, last read.
+    pub battery: Option<crate::robot::brick::Battery>,
 }
 
 /// The time of the last UI frames (the frame-time log), milliseconds.
@@ -291,6 +303,8 @@ pub struct BallboyApp {
     pub robot_track: RobotTrack,
     /// How long the last UI frames took.
     pub frame_times: FrameTimes,
+    /// The EV3 connected on a serial port, when one is.
+    pub brick_link: Option<BrickLink>,
     /// Calibration by clicking, while that mode is on.
     pub manual: Option<crate::camera::manual::ManualCalibration>,
     /// The camera was set by hand (clicked or loaded): new analyses keep it.
@@ -335,6 +349,7 @@ impl BallboyApp {
             camera_by_hand: false,
             robot_track: RobotTrack::default(),
             frame_times: FrameTimes::default(),
+            brick_link: None,
         };
         let ctx = cc.egui_ctx.clone();
         match robot_worker::RobotWorker::spawn(Arc::new(move || ctx.request_repaint())) {
@@ -497,6 +512,10 @@ impl BallboyApp {
                 r.stop();
                 self.status = "STOP: stopping the wheels…".into();
             }
+            if self.brick_link.is_some() {
+                r.send(robot_worker::RobotCmd::StopMotors);
+                self.status = "STOP: stopping the EV3's motors…".into();
+            }
         }
         if let Some(w) = &self.planner {
             w.cancel();
@@ -630,6 +649,28 @@ impl BallboyApp {
                     self.robot_status = format!("robot: {e}");
                     self.status = self.robot_status.clone();
                 }
+                robot_worker::RobotEvent::BrickConnected { port, battery } => {
+                    self.status = format!("EV3 connected on {port}");
+                    self.brick_link = Some(BrickLink {
+                        port,
+                        battery: Some(battery),
+                    });
+                }
+                robot_worker::RobotEvent::BrickBattery(b) => {
+                    if let Some(l) = &mut self.brick_link {
+                        l.battery = Some(b);
+                    }
+                }
+                robot_worker::RobotEvent::BrickStopped(r) => {
+                    self.status = match r {
+                        Ok(()) => "STOP: EV3 motors stopped".into(),
+                        Err(e) => format!("STOP: the EV3 did not take the stop: {e}"),
+                    };
+                }
+                robot_worker::RobotEvent::BrickDisconnected { port, reason } => {
+                    self.status = format!("EV3 on {port}: {reason}");
+                    self.brick_link = None;
+                }
             }
         }
     }
@@ -653,6 +694,57 @@ impl BallboyApp {
                 self.ports = list_ports();
             }
         });
+        ui.horizontal(|ui| {
+            egui::ComboBox::from_label("EV3 port")
+                .selected_text("listed")
+                .show_ui(ui, |ui| {
+                    for p in &self.ports {
+                        ui.selectable_value(&mut self.settings.brick_port, p.clone(), p);
+                    }
+                });
+            ui.add(
+                egui::TextEdit::singleline(&mut self.settings.brick_port)
+                    .desired_width(120.0)
+                    .hint_text("/dev/rfcomm0"),
+            );
+        });
+        ui.horizontal(|ui| {
+            let connected = self.brick_link.is_some();
+            if ui
+                .add_enabled(!connected, egui::Button::new("Connect EV3"))
+                .clicked()
+            {
+                self.connect_brick();
+            }
+            if ui
+                .add_enabled(connected, egui::Button::new("Disconnect"))
+                .clicked()
+            {
+                if let Some(r) = &self.robot {
+                    r.send(robot_worker::RobotCmd::Disconnect);
+                }
+            }
+            if ui
+                .add_enabled(connected, egui::Button::new("Test motors"))
+                .on_hover_text("both wheels at power 30 for half a second")
+                .clicked()
+            {
+                if let Some(r) = &self.robot {
+                    r.send(robot_worker::RobotCmd::TestDrive { power: 30, ms: 500 });
+                }
+            }
+        });
+        ui.label(match &self.brick_link {
+            Some(l) => format!(
+                "EV3 on {}{}",
+                l.port,
+                l.battery.map_or(String::new(), |b| format!(
+                    " · battery {:.2} V ({} %)",
+                    b.volts, b.percent
+                ))
+            ),
+            None => "EV3: not connected".into(),
+        });
         let running = self
             .robot
             .as_ref()
@@ -667,6 +759,22 @@ impl BallboyApp {
             self.start_retrieval();
         }
         ui.label(&self.robot_status);
+    }
+
+    /// Connect to the EV3 on the port in the settings (on the robot thread).
+    pub fn connect_brick(&mut self) {
+        let port = self.settings.brick_port.trim().to_string();
+        if port.is_empty() {
+            self.status = "give the EV3's serial port (e.g. /dev/rfcomm0)".into();
+            return;
+        }
+        match &self.robot {
+            Some(r) => {
+                r.send(robot_worker::RobotCmd::Connect { port: port.clone() });
+                self.status = format!("connecting to the EV3 on {port}…");
+            }
+            None => self.status = "the robot thread is not running".into(),
+        }
     }
 
     /// Open the live source named in the settings (on the `source` thread).

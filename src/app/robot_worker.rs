@@ -1,17 +1,19 @@
 //! The robot thread: runs a retrieval with the simulated EV3 on a pty (through the same serial
 //! code as a real brick), the scene rendered and tracked in real time, and streams frames and the
 //! robot's state to the UI. STOP is an atomic flag, bypassing the command queue; the thread stops
-//! the wheels first, then reports.
+//! the wheels first, then reports. It also holds a connection to a real EV3 on a serial port
+//! (Bluetooth `/dev/rfcomm0`, USB serial): connect, battery every two seconds (which also keeps
+//! the brick awake and notices a lost link), a short motor check, stop, disconnect.
 
 use crate::court::CourtPoint;
-use crate::link::{open_serial, PtyBrick};
-use crate::robot::brick::Brick;
+use crate::link::{open_serial, PtyBrick, SerialLink};
+use crate::robot::brick::{Battery, Brick};
 use crate::robot::drive::Pose;
 use crate::sim::closed_loop::{run_with, BrickSide, FrameInfo, SimOptions, SimReport};
 use crate::sim::scene::Scene;
 use image::RgbImage;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{channel, Receiver, Sender};
+use std::sync::mpsc::{channel, Receiver, RecvTimeoutError, Sender};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -29,6 +31,22 @@ pub enum RobotCmd {
         /// PID gains and powers of the path follower.
         follower: crate::robot::drive::FollowerConfig,
     },
+    /// Open a serial port to an EV3 (closing the one held).
+    Connect {
+        /// Device path, e.g. `/dev/rfcomm0`.
+        port: String,
+    },
+    /// Stop the held brick's motors and close its port.
+    Disconnect,
+    /// Drive both wheels of the held brick at `power` for `ms` milliseconds (a motor check).
+    TestDrive {
+        /// Power, −100…100.
+        power: i32,
+        /// Duration, milliseconds (the brick stops by itself afterwards).
+        ms: i32,
+    },
+    /// Stop the held brick's motors now.
+    StopMotors,
 }
 
 /// What the robot thread reports.
@@ -56,10 +74,41 @@ pub enum RobotEvent {
         /// Left and right output power (0 = stopped).
         motors: [i32; 2],
     },
+    /// An EV3 answered on this port.
+    BrickConnected {
+        /// The port.
+        port: String,
+        /// Its battery.
+        battery: Battery,
+    },
+    /// The held brick's battery (read every two seconds).
+    BrickBattery(Battery),
+    /// The held brick's motors were stopped (or the stop failed, in words).
+    BrickStopped(Result<(), String>),
+    /// The brick's port was closed, by Disconnect or because the link failed (the reason).
+    BrickDisconnected {
+        /// The port.
+        port: String,
+        /// Why, in words.
+        reason: String,
+    },
     /// The run ended.
     Finished(Box<SimReport>),
     /// The run could not start or failed.
     Error(String),
+}
+
+/// How often the held brick's battery is read.
+const BATTERY_EVERY: Duration = Duration::from_secs(2);
+
+/// Open `port` and ask the brick for its battery (which proves an EV3 answers there).
+fn connect_brick(port: &str) -> Result<(Brick<SerialLink>, Battery), String> {
+    let link = open_serial(port, Duration::from_millis(500)).map_err(|e| e.to_string())?;
+    let mut b = Brick::new(link);
+    let battery = b
+        .battery()
+        .map_err(|e| format!("no EV3 answers on {port}: {e}"))?;
+    Ok((b, battery))
 }
 
 /// Handle to the robot thread.
@@ -85,7 +134,37 @@ impl RobotWorker {
         std::thread::Builder::new()
             .name("robot".into())
             .spawn(move || {
-                while let Ok(cmd) = cmd_rx.recv() {
+                let send = |e: RobotEvent| {
+                    let _ = ev_tx.send(e);
+                    wake();
+                };
+                let mut held: Option<(String, Brick<SerialLink>)> = None;
+                loop {
+                    let cmd = match cmd_rx.recv_timeout(BATTERY_EVERY) {
+                        Ok(cmd) => cmd,
+                        Err(RecvTimeoutError::Timeout) => {
+                            if let Some((port, b)) = &mut held {
+                                match b.battery() {
+                                    Ok(bat) => send(RobotEvent::BrickBattery(bat)),
+                                    Err(e) => {
+                                        let port = port.clone();
+                                        held = None;
+                                        send(RobotEvent::BrickDisconnected {
+                                            port,
+                                            reason: format!("link lost: {e}"),
+                                        });
+                                    }
+                                }
+                            }
+                            continue;
+                        }
+                        Err(RecvTimeoutError::Disconnected) => {
+                            if let Some((_, b)) = &mut held {
+                                let _ = b.stop(true);
+                            }
+                            return;
+                        }
+                    };
                     match cmd {
                         RobotCmd::Start {
                             scene,
@@ -98,6 +177,46 @@ impl RobotWorker {
                             retrieve(&scene, seed, speed, follower, &st, &ev_tx, &*wake);
                             rn.store(false, Ordering::SeqCst);
                             wake();
+                        }
+                        RobotCmd::Connect { port } => {
+                            if let Some((old, mut b)) = held.take() {
+                                let _ = b.stop(true);
+                                send(RobotEvent::BrickDisconnected {
+                                    port: old,
+                                    reason: "another port chosen".into(),
+                                });
+                            }
+                            match connect_brick(&port) {
+                                Ok((b, battery)) => {
+                                    held = Some((port.clone(), b));
+                                    send(RobotEvent::BrickConnected { port, battery });
+                                }
+                                Err(e) => send(RobotEvent::Error(e)),
+                            }
+                        }
+                        RobotCmd::Disconnect => {
+                            if let Some((port, mut b)) = held.take() {
+                                let reason = match b.stop(true) {
+                                    Ok(()) => "disconnected (motors stopped)".to_string(),
+                                    Err(e) => format!("disconnected (the stop failed: {e})"),
+                                };
+                                send(RobotEvent::BrickDisconnected { port, reason });
+                            }
+                        }
+                        RobotCmd::TestDrive { power, ms } => match &mut held {
+                            Some((_, b)) => {
+                                if let Err(e) = b.drive_for(power, power, ms) {
+                                    send(RobotEvent::Error(format!("motor check failed: {e}")));
+                                }
+                            }
+                            None => send(RobotEvent::Error("no EV3 connected".into())),
+                        },
+                        RobotCmd::StopMotors => {
+                            if let Some((_, b)) = &mut held {
+                                send(RobotEvent::BrickStopped(
+                                    b.stop(true).map_err(|e| e.to_string()),
+                                ));
+                            }
                         }
                     }
                 }

@@ -257,7 +257,7 @@ mod tests {
         let mut img = RgbImage::new(60, 20);
         text(&mut img, [2.0, 2.0], "1.5 m?", [255, 255, 255], 2);
         let lit = img.pixels().filter(|p| p.0 == [255, 255, 255]).count();
-        // '1' 7 cells, '.' 1, ' ' 0, 'm' 8: 16 cells of 2×2 pixels.
-        assert_eq!(lit, 16 * 4);
+        // '1' 8 cells, '.' 1, '5' 11, ' ' 0, 'm' 8, '?' none: 28 cells of 2×2 pixels.
+        assert_eq!(lit, 28 * 4);
     }
 }
