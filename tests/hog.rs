@@ -84,7 +84,7 @@ fn multiscale_matches_opencv_boxes() {
             min_scale: want[3] / 128.0 / 1.12,
             ..DetectOptions::default()
         };
-        let found = detect_multiscale(&img, &svm, &opts, &|_, _, _| true);
+        let found = detect_multiscale(&img, &svm, &opts);
         let best = found.first().expect("a person");
         let x0 = best.bbox_px[0].max(want[0]);
         let y0 = best.bbox_px[1].max(want[1]);

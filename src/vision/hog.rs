@@ -463,14 +463,8 @@ pub fn scan_windows(
 }
 
 /// Multi-scale sliding-window detection over the whole image (the image pyramid of
-/// `detectMultiScale`): `accept(scale, x, y)` may veto a window before it is scored
-/// (`|_, _, _| true` scans everything).
-pub fn detect_multiscale(
-    img: &RgbImage,
-    svm: &LinearSvm,
-    opts: &DetectOptions,
-    accept: &dyn Fn(f64, f64, f64) -> bool,
-) -> Vec<Detection> {
+/// `detectMultiScale`; the geometry-aware search is `people::detect_players`).
+pub fn detect_multiscale(img: &RgbImage, svm: &LinearSvm, opts: &DetectOptions) -> Vec<Detection> {
     let (w, h) = (f64::from(img.width()), f64::from(img.height()));
     let mut out = Vec::new();
     let mut scale = 1.0f64;
@@ -488,9 +482,7 @@ pub fn detect_multiscale(
         } else {
             image::imageops::resize(img, sw, sh, image::imageops::FilterType::Triangle)
         };
-        let hits = scan_windows(&level, svm, opts.stride, opts.threshold, &mut |x, y| {
-            accept(scale, x as f64 * scale, y as f64 * scale)
-        });
+        let hits = scan_windows(&level, svm, opts.stride, opts.threshold, &mut |_, _| true);
         out.extend(hits.into_iter().map(|(x, y, score)| Detection {
             bbox_px: [
                 x as f64 * scale,

@@ -8,9 +8,9 @@
 //! Without a camera the whole image is scanned (the pixels are still reported).
 //!
 //! The people detector's window has a margin round the person (the training crops put a 96-pixel
-//! person in a 128-pixel window); the feet are refined from the image: the lowest row below the
-//! legs that still differs from the ground colour under the window, a shadow (the ground colour,
-//! only darker) not counting.
+//! person in a 128-pixel window); the feet are refined from the image: the legs are followed down
+//! as the pixels that differ from their row's ground colour, a shadow (the ground colour, only
+//! darker) not counting, and the lowest row still connected to them is the ground contact.
 
 use super::hog::{non_max_suppression, scan_windows, Detection, LinearSvm, WIN_H, WIN_W};
 use crate::camera::{Camera, ImagePoint};
@@ -90,6 +90,13 @@ pub struct Player {
     pub support: usize,
 }
 
+/// True when the ground point `g` lies inside the court plus its run-off, widened by `margin_m`
+/// (negative: narrowed).
+fn in_search_area(g: CourtPoint, margin_m: f64) -> bool {
+    g.x.abs() <= court::HALF_LENGTH_M + court::RUNOFF_BEHIND_M + margin_m
+        && g.y.abs() <= court::HALF_WIDTH_DOUBLES_M + court::RUNOFF_SIDE_M + margin_m
+}
+
 /// Coarse map of where a person's feet may be and how tall such a person looks there.
 struct Geometry {
     cell_px: f64,
@@ -106,15 +113,11 @@ impl Geometry {
         let cols = (w / cell_px).ceil() as usize + 1;
         let rows = (h / cell_px).ceil() as usize + 1;
         let mut span = Vec::with_capacity(cols * rows);
-        let (hx, hy) = (
-            court::HALF_LENGTH_M + court::RUNOFF_BEHIND_M + opts.area_margin_m,
-            court::HALF_WIDTH_DOUBLES_M + court::RUNOFF_SIDE_M + opts.area_margin_m,
-        );
         for r in 0..rows {
             for c in 0..cols {
                 let px = ImagePoint::new(c as f64 * cell_px, r as f64 * cell_px);
                 span.push(cam.court_from_image(px).and_then(|g| {
-                    if g.x.abs() > hx || g.y.abs() > hy {
+                    if !in_search_area(g, opts.area_margin_m) {
                         return None;
                     }
                     let lo = pixel_height(cam, g, px, opts.height_m[0])?;
@@ -246,6 +249,7 @@ pub fn detect_players(
         .filter(|c| c.width == img.width() && c.height == img.height())
         .map(|c| Geometry::new(c, opts));
     let max_scale = (w / WIN_W as f64).min(h / WIN_H as f64);
+    let step = opts.stride.max(8);
     let mut found = Vec::new();
     let mut scale = opts.min_scale.clamp(0.1, 1.0);
     if geo.is_none() {
@@ -257,8 +261,8 @@ pub fn detect_players(
             Some(g) => accepted_windows(g, scale, lw, lh, opts),
             None => {
                 let mut all = Vec::new();
-                for y in (0..=lh.saturating_sub(WIN_H)).step_by(opts.stride.max(8)) {
-                    for x in (0..=lw.saturating_sub(WIN_W)).step_by(opts.stride.max(8)) {
+                for y in (0..=lh.saturating_sub(WIN_H)).step_by(step) {
+                    for x in (0..=lw.saturating_sub(WIN_W)).step_by(step) {
                         all.push((x, y));
                     }
                 }
@@ -285,10 +289,9 @@ pub fn detect_players(
             for &(x, y) in &windows {
                 wanted[(y - y0) / 8 * cols + (x - x0) / 8] = true;
             }
+            // `wanted` holds only the windows on the stride's grid.
             let hits = scan_windows(&region, svm, 8, opts.threshold, &mut |x, y| {
-                x % opts.stride.max(8) == 0
-                    && y % opts.stride.max(8) == 0
-                    && wanted.get(y / 8 * cols + x / 8).copied().unwrap_or(false)
+                wanted.get(y / 8 * cols + x / 8).copied().unwrap_or(false)
             });
             found.extend(hits.into_iter().map(|(x, y, score)| Detection {
                 bbox_px: [
@@ -316,14 +319,12 @@ pub fn detect_players(
         if p.score < opts.confident_score && p.support < opts.min_support {
             continue;
         }
-        // With a calibration, the refined person must stand 1.3–2.3 m tall (the search range
-        // with a margin for posture and the box).
-        let in_area = |g: [f64; 2]| {
-            g[0].abs() <= court::HALF_LENGTH_M + court::RUNOFF_BEHIND_M + opts.area_margin_m
-                && g[1].abs()
-                    <= court::HALF_WIDTH_DOUBLES_M + court::RUNOFF_SIDE_M + opts.area_margin_m
-        };
-        if cam.is_some() && !p.feet_court_m.is_some_and(in_area) {
+        // With a calibration, the refined feet must still stand in the search area.
+        if cam.is_some()
+            && !p
+                .feet_court_m
+                .is_some_and(|g| in_search_area(CourtPoint::new(g[0], g[1]), opts.area_margin_m))
+        {
             continue;
         }
         // A net post with the net's tape running down from it is person-shaped to HOG.
@@ -341,6 +342,7 @@ pub fn detect_players(
                 continue;
             }
         }
+        // …and stand 1.34–2.35 m tall (the search range with its slack for posture and the box).
         if cam.is_some()
             && !p.height_m.is_some_and(|h| {
                 h >= opts.height_m[0] / opts.height_slack
