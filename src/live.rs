@@ -4,8 +4,10 @@
 //! simulated one. This is the edge twin of [`crate::sim::closed_loop`], which owns its clock.
 
 use crate::camera::calibrate::{analyze, CalibrationOptions};
+use crate::camera::Camera;
 use crate::court::CourtPoint;
 use crate::robot::brick::Brick;
+use crate::robot::drive::Pose;
 use crate::robot::mission::{Mission, MissionConfig, Observation, Phase};
 use crate::source::{FrameSource, SourceError};
 use crate::vision::ball::{detect_balls, BallOptions};
@@ -27,8 +29,13 @@ pub struct LiveOptions {
     pub max_time: Duration,
     /// Where to bring the ball (None: where the robot was first seen).
     pub drop_m: Option<CourtPoint>,
-    /// Players' feet, metres (player detection is not built yet).
+    /// Players' feet, metres (the caller's detections; they are kept out of for the whole run).
     pub players_m: Vec<CourtPoint>,
+    /// The camera, when already calibrated (by hand or on a still); None: calibrate the first
+    /// frame.
+    pub camera: Option<Camera>,
+    /// The ball, metres, when already found; None: find it in the first frame.
+    pub ball_m: Option<CourtPoint>,
 }
 
 impl Default for LiveOptions {
@@ -40,6 +47,8 @@ impl Default for LiveOptions {
             max_time: Duration::from_secs(300),
             drop_m: None,
             players_m: Vec::new(),
+            camera: None,
+            ball_m: None,
         }
     }
 }
@@ -91,6 +100,23 @@ pub enum LiveError {
     Brick(String),
 }
 
+/// What a live run shows of each frame to its observer.
+#[derive(Debug)]
+pub struct LiveFrame<'a> {
+    /// Seconds since the start.
+    pub t_s: f64,
+    /// The frame (1 = the first).
+    pub number: u64,
+    /// The camera frame.
+    pub image: &'a image::RgbImage,
+    /// The robot as tracked in it.
+    pub tracked: Option<Pose>,
+    /// Where the retrieval is, in words.
+    pub phase: String,
+    /// The path being followed, metres.
+    pub path: &'a [CourtPoint],
+}
+
 /// Run one retrieval on live frames. Any fault stops the wheels first; when the source ends or
 /// fails, or time runs out, the wheels are stopped and the report says why.
 ///
@@ -101,16 +127,39 @@ pub fn run_live<T: Read + Write>(
     brick: &mut Brick<T>,
     opts: &LiveOptions,
 ) -> Result<LiveReport, LiveError> {
+    run_live_observed(source, brick, opts, &mut |_| true)
+}
+
+/// [`run_live`], showing every frame to `observer` after its commands were sent; when the
+/// observer returns false (the operator pressed STOP) the wheels are stopped at once and the
+/// run ends with the failure "stopped by the operator".
+///
+/// # Errors
+/// As [`run_live`].
+pub fn run_live_observed<T: Read + Write>(
+    source: &mut dyn FrameSource,
+    brick: &mut Brick<T>,
+    opts: &LiveOptions,
+    observer: &mut dyn FnMut(&LiveFrame<'_>) -> bool,
+) -> Result<LiveReport, LiveError> {
     let first = source.next_frame()?;
-    let camera = analyze(&first, &CalibrationOptions::default())
-        .calibration
-        .map_err(|e| LiveError::Calibration(e.to_string()))?
-        .camera;
-    let ball = detect_balls(&first, Some(&camera), &BallOptions::default())
-        .iter()
-        .find_map(|b| b.court_m)
-        .map(|c| CourtPoint::new(c[0], c[1]))
-        .ok_or(LiveError::NoBall)?;
+    let camera = match opts.camera {
+        Some(c) => c,
+        None => {
+            analyze(&first, &CalibrationOptions::default())
+                .calibration
+                .map_err(|e| LiveError::Calibration(e.to_string()))?
+                .camera
+        }
+    };
+    let ball = match opts.ball_m {
+        Some(b) => b,
+        None => detect_balls(&first, Some(&camera), &BallOptions::default())
+            .iter()
+            .find_map(|b| b.court_m)
+            .map(|c| CourtPoint::new(c[0], c[1]))
+            .ok_or(LiveError::NoBall)?,
+    };
     brick.beep().map_err(|e| LiveError::Brick(e.to_string()))?;
     let mut tracker = RobotTracker::new(camera);
     let t0 = Instant::now();
@@ -165,6 +214,23 @@ pub fn run_live<T: Read + Write>(
             if a.send(brick, opts.dead_man_ms, &opts.mission).is_err() {
                 link_ok = false;
             }
+        }
+        let shown = LiveFrame {
+            t_s: t,
+            number: frames,
+            image: &img,
+            tracked: est,
+            phase: mission
+                .as_ref()
+                .map_or("waiting to see the robot".into(), |m| {
+                    format!("{:?}", m.phase)
+                }),
+            path: mission.as_ref().map_or(&[], |m| m.path()),
+        };
+        if !observer(&shown) {
+            let _ = brick.stop(true);
+            failure = Some("stopped by the operator".into());
+            break;
         }
         if mission.as_ref().is_some_and(Mission::finished) {
             break;

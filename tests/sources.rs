@@ -194,6 +194,49 @@ fn folder_in_name_order_and_the_grabber() {
     let latest = g.latest().expect("a frame");
     assert_eq!(latest.number, 3);
     assert_eq!(latest.frame.as_raw(), imgs[1].as_raw());
+    // A follower (the robot loop's source) starts at the newest frame; the source has ended,
+    // so then it ends too.
+    let mut f = g.follow("frames", Duration::from_secs(5));
+    assert_eq!(f.next_frame().unwrap().as_raw(), imgs[1].as_raw());
+    assert_eq!(f.next_frame().unwrap_err(), SourceError::End);
+    assert_eq!(f.describe(), "frames");
+
+    // Following a source that is still running: every new frame, once; a stall is an error.
+    let g = FrameGrabber::spawn(
+        SourceSpec::parse(&format!("{}@20", dir.display())).unwrap(),
+        || {},
+    );
+    let mut f = g.follow("paced", Duration::from_millis(300));
+    let got: Vec<RgbImage> = (0..3).map(|_| f.next_frame().unwrap()).collect();
+    assert_eq!(got[0].as_raw(), imgs[0].as_raw());
+    assert_eq!(got[2].as_raw(), imgs[1].as_raw());
+    assert_eq!(f.next_frame().unwrap_err(), SourceError::End);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A follower of a grabber whose source sends nothing new fails with a stall error in words.
+#[test]
+fn a_stalled_live_source_is_an_error() {
+    let dir = std::env::temp_dir().join(format!("ballboy-stall-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (k, f) in frames(2).iter().enumerate() {
+        f.save(dir.join(format!("f{k}.png"))).unwrap();
+    }
+    // Two frames half a second apart: after the first, nothing new for 500 ms.
+    let g = FrameGrabber::spawn(
+        SourceSpec::parse(&format!("{}@2", dir.display())).unwrap(),
+        || {},
+    );
+    let t0 = Instant::now();
+    while g.latest().is_none() {
+        assert!(t0.elapsed() < Duration::from_secs(10), "first frame");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let mut f = g.follow("slow", Duration::from_millis(100));
+    f.next_frame().expect("the newest frame");
+    let e = f.next_frame().unwrap_err();
+    assert_eq!(e, SourceError::Stalled(100), "{e}");
+    assert_eq!(e.to_string(), "no new frame for 100 ms");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -415,3 +415,124 @@ fn connect_a_brick_check_motors_stop_and_disconnect() {
     h.step();
     h.get_by_label_contains("EV3: not connected");
 }
+
+/// The real-brick retrieval: the EV3 (the simulated one on a pty, opened like `/dev/rfcomm0`)
+/// connected, a live source open (a folder of frames of the demo court), a still grabbed and
+/// calibrated, "connected EV3" chosen: Start retrieval tracks the robot in the live frames and
+/// drives the brick's wheels; STOP stops them and the run reports it.
+#[test]
+fn retrieval_with_the_connected_ev3_on_live_frames_then_stop() {
+    let dir = std::env::temp_dir().join(format!("ballboy-ui-ev3-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("demo.jpg"),
+        include_bytes!("../assets/demo_court.jpg"),
+    )
+    .unwrap();
+    // 400 frames at 20 fps: 20 s of a camera that sees the robot standing at its start.
+    for k in 0..400 {
+        std::os::unix::fs::symlink(dir.join("demo.jpg"), dir.join(format!("f{k:03}.jpg"))).unwrap();
+    }
+    let sim = ballboy::link::PtyBrick::spawn().unwrap();
+    let mut h = harness();
+    h.step();
+    // Without an EV3 the choice is greyed out and a forced start explains itself.
+    h.state_mut().drive_ev3 = true;
+    h.state_mut().start_retrieval();
+    assert!(
+        h.state().status.starts_with("connect the EV3 first"),
+        "{}",
+        h.state().status
+    );
+    h.state_mut().drive_ev3 = false;
+    h.state_mut().settings.brick_port = sim.path().to_string();
+    h.get_by_label("Connect EV3").click();
+    assert!(
+        step_until(&mut h, 10, |a| a.brick_link.is_some()),
+        "connected: {}",
+        h.state().status
+    );
+    h.step();
+    h.get_by_label("connected EV3").click();
+    h.step();
+    assert!(h.state().drive_ev3);
+    h.get_by_label("Start retrieval").click();
+    h.step();
+    assert!(
+        h.state().status.contains("needs a live source"),
+        "{}",
+        h.state().status
+    );
+    h.state_mut().settings.source_spec = format!("{}@20", dir.display());
+    h.get_by_label("Open source").click();
+    assert!(
+        step_until(&mut h, 30, |a| a.status.contains("live")),
+        "opened: {}",
+        h.state().status
+    );
+    h.get_by_label("Start retrieval").click();
+    h.step();
+    assert!(
+        h.state().status.starts_with("grab a still"),
+        "{}",
+        h.state().status
+    );
+    let t0 = Instant::now();
+    while !h.state().live_still && t0.elapsed() < Duration::from_secs(30) {
+        h.get_by_label("Grab still").click();
+        h.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        h.state().live_still,
+        "a still grabbed: {}",
+        h.state().status
+    );
+    assert!(
+        step_until(&mut h, 120, |a| a
+            .frame
+            .as_ref()
+            .is_some_and(|f| f.camera.is_some() && f.detected_balls.is_some())),
+        "the still is calibrated and analysed: {}",
+        h.state().status
+    );
+    h.get_by_label("Start retrieval").click();
+    h.step();
+    assert!(
+        h.state()
+            .status
+            .starts_with("retrieval started with the EV3"),
+        "{}",
+        h.state().status
+    );
+    let t0 = Instant::now();
+    while wheels(&sim) == [0, 0] && t0.elapsed() < Duration::from_secs(60) {
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert_ne!(
+        wheels(&sim),
+        [0, 0],
+        "the EV3 drives: {}",
+        h.state().robot_status
+    );
+    assert!(h.state().retrieval_running());
+    assert!(
+        step_until(&mut h, 10, |a| a.robot_track.tracked.is_some()),
+        "robot tracked in the live frames: {}",
+        h.state().robot_status
+    );
+    h.get_by_label("STOP").click();
+    assert!(
+        step_until(&mut h, 10, |a| a
+            .robot_status
+            .contains("stopped by the operator")),
+        "{}",
+        h.state().robot_status
+    );
+    assert_eq!(wheels(&sim), [0, 0], "STOP reached the brick");
+    assert!(!h.state().retrieval_running());
+    h.get_by_label("Close source").click();
+    h.step();
+    std::fs::remove_dir_all(&dir).unwrap();
+}

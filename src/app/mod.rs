@@ -309,6 +309,11 @@ pub struct BallboyApp {
     pub manual: Option<crate::camera::manual::ManualCalibration>,
     /// The camera was set by hand (clicked or loaded): new analyses keep it.
     pub camera_by_hand: bool,
+    /// The current frame is a still grabbed from the open live source (so its calibration,
+    /// ball and players hold for the live frames).
+    pub live_still: bool,
+    /// Start retrieval drives the connected EV3 (on live frames) instead of the simulated one.
+    pub drive_ev3: bool,
 }
 
 const SETTINGS_KEY: &str = "ballboy-settings";
@@ -347,6 +352,8 @@ impl BallboyApp {
             ports: list_ports(),
             manual: None,
             camera_by_hand: false,
+            live_still: false,
+            drive_ev3: false,
             robot_track: RobotTrack::default(),
             frame_times: FrameTimes::default(),
             brick_link: None,
@@ -391,6 +398,7 @@ impl BallboyApp {
         self.mask_texture = None;
         self.manual = None;
         self.camera_by_hand = false;
+        self.live_still = false;
         self.analysis = None;
         self.plan = PlanView::default();
         self.frame_id += 1;
@@ -553,13 +561,17 @@ impl BallboyApp {
         }
     }
 
-    /// Start a retrieval with the simulated EV3 on the current scene (it needs the scene's truth:
-    /// the demo court, or an image rendered with `--robot --truth`).
+    /// Start a retrieval: with the connected EV3 on live frames when that is chosen, else with
+    /// the simulated EV3 on the current scene (it needs the scene's truth: the demo court, or an
+    /// image rendered with `--robot --truth`).
     pub fn start_retrieval(&mut self) {
         let Some(r) = &self.robot else { return };
         if r.running() {
             self.status = "a retrieval is already running".into();
             return;
+        }
+        if self.drive_ev3 {
+            return self.start_live_retrieval();
         }
         let scene = self
             .frame
@@ -583,6 +595,52 @@ impl BallboyApp {
                 self.status = "a retrieval needs a scene with the robot in it (the demo court, or an image rendered with --robot --truth)".into();
             }
         }
+    }
+
+    /// Start a retrieval with the connected EV3, tracked in the live source's frames. The
+    /// current frame must be a still grabbed from that source, calibrated and with a ball found
+    /// on it, so that what the robot will do has been seen first; its players are kept out of.
+    pub fn start_live_retrieval(&mut self) {
+        let why_not = if self.brick_link.is_none() {
+            Some("connect the EV3 first (or choose the simulated EV3)")
+        } else if self.grabber.is_none() {
+            Some("a retrieval with the EV3 needs a live source that sees the court: open it")
+        } else if !self.live_still {
+            Some("grab a still from the live source first: it calibrates the camera and finds the ball and the players")
+        } else {
+            None
+        };
+        if let Some(w) = why_not {
+            self.status = w.into();
+            return;
+        }
+        let (Some(r), Some(g), Some(f)) = (&self.robot, &self.grabber, &self.frame) else {
+            return;
+        };
+        let Some(camera) = f.camera else {
+            self.status = "no calibration on the still: click to calibrate, or grab another".into();
+            return;
+        };
+        let Some(ball) = f.balls().first().copied() else {
+            self.status = "no ball on the court in the still".into();
+            return;
+        };
+        self.robot_track = RobotTrack::default();
+        r.send(robot_worker::RobotCmd::StartLive {
+            frames: Box::new(g.follow(
+                self.settings.source_spec.trim(),
+                std::time::Duration::from_millis(500),
+            )),
+            camera: Some(camera),
+            ball_m: Some(ball),
+            players_m: f.players(),
+            follower: self.settings.follower,
+        });
+        self.motors_after_stop = None;
+        self.status = format!(
+            "retrieval started with the EV3 (ball at ({:.2}, {:.2}) m)",
+            ball.x, ball.y
+        );
     }
 
     /// Upload a frame from the live source or the robot thread into the live texture.
@@ -618,9 +676,11 @@ impl BallboyApp {
                 } => {
                     self.robot_track.update(tracked, path);
                     self.robot_status = format!(
-                        "t {t_s:.1} s · {phase} · robot ({:.2}, {:.2}) m{}",
-                        pose.x_m,
-                        pose.y_m,
+                        "t {t_s:.1} s · {phase}{}{}",
+                        pose.map_or(String::new(), |p| format!(
+                            " · robot ({:.2}, {:.2}) m",
+                            p.x_m, p.y_m
+                        )),
                         tracked.map_or(" · not tracked".into(), |p| format!(
                             " · tracked ({:.2}, {:.2})",
                             p.x_m, p.y_m
@@ -642,6 +702,15 @@ impl BallboyApp {
                             rep.duration_s,
                             rep.pickup_error_m.unwrap_or(0.0) * 100.0,
                             rep.commands_sent
+                        ),
+                    };
+                }
+                robot_worker::RobotEvent::LiveFinished(rep) => {
+                    self.robot_status = match &rep.failure {
+                        Some(f) => format!("retrieval with the EV3 ended: {f}"),
+                        None => format!(
+                            "ball delivered in {:.1} s ({} frames, {} commands)",
+                            rep.duration_s, rep.frames, rep.commands_sent
                         ),
                     };
                 }
@@ -670,6 +739,7 @@ impl BallboyApp {
                 robot_worker::RobotEvent::BrickDisconnected { port, reason } => {
                     self.status = format!("EV3 on {port}: {reason}");
                     self.brick_link = None;
+                    self.drive_ev3 = false;
                 }
             }
         }
@@ -749,6 +819,14 @@ impl BallboyApp {
             .robot
             .as_ref()
             .is_some_and(robot_worker::RobotWorker::running);
+        ui.horizontal(|ui| {
+            ui.label("Drive:");
+            ui.radio_value(&mut self.drive_ev3, false, "simulated EV3");
+            ui.add_enabled_ui(self.brick_link.is_some(), |ui| {
+                ui.radio_value(&mut self.drive_ev3, true, "connected EV3")
+                    .on_hover_text("on the live source's frames, from a grabbed still");
+            });
+        });
         let shutter =
             ui.input(|i| i.key_pressed(egui::Key::AudioVolumeUp)) && self.grabber.is_none();
         if ui
@@ -816,6 +894,7 @@ impl BallboyApp {
                     detected_players: None,
                 };
                 self.set_frame(f);
+                self.live_still = true;
             }
             None => self.status = "the source has sent no frame yet".into(),
         }
@@ -863,6 +942,7 @@ impl BallboyApp {
                 }
             } else if ui.button("Close source").clicked() {
                 self.grabber = None;
+                self.live_still = false;
                 self.live_texture = None;
                 self.status = "live source closed".into();
             }

@@ -31,6 +31,20 @@ pub enum RobotCmd {
         /// PID gains and powers of the path follower.
         follower: crate::robot::drive::FollowerConfig,
     },
+    /// Retrieve the ball with the connected EV3, tracked in live frames (the loop of
+    /// [`crate::live::run_live_observed`]).
+    StartLive {
+        /// The frames (following the app's live source).
+        frames: Box<crate::source::GrabbedFrames>,
+        /// The camera, when calibrated (None: calibrate the first frame).
+        camera: Option<crate::camera::Camera>,
+        /// The ball, metres (None: find it in the first frame).
+        ball_m: Option<CourtPoint>,
+        /// Players' feet to keep out of, metres.
+        players_m: Vec<CourtPoint>,
+        /// PID gains and powers of the path follower.
+        follower: crate::robot::drive::FollowerConfig,
+    },
     /// Open a serial port to an EV3 (closing the one held).
     Connect {
         /// Device path, e.g. `/dev/rfcomm0`.
@@ -60,8 +74,8 @@ pub enum RobotEvent {
         t_s: f64,
         /// The camera frame.
         image: Arc<RgbImage>,
-        /// The true pose.
-        pose: Pose,
+        /// The true pose (known in a simulated run only).
+        pose: Option<Pose>,
         /// The tracked pose.
         tracked: Option<Pose>,
         /// Phase in words.
@@ -94,6 +108,8 @@ pub enum RobotEvent {
     },
     /// The run ended.
     Finished(Box<SimReport>),
+    /// A retrieval with the EV3 ended.
+    LiveFinished(Box<crate::live::LiveReport>),
     /// The run could not start or failed.
     Error(String),
 }
@@ -175,6 +191,30 @@ impl RobotWorker {
                             st.store(false, Ordering::SeqCst);
                             rn.store(true, Ordering::SeqCst);
                             retrieve(&scene, seed, speed, follower, &st, &ev_tx, &*wake);
+                            rn.store(false, Ordering::SeqCst);
+                            wake();
+                        }
+                        RobotCmd::StartLive {
+                            mut frames,
+                            camera,
+                            ball_m,
+                            players_m,
+                            follower,
+                        } => {
+                            let Some((_, b)) = &mut held else {
+                                send(RobotEvent::Error("no EV3 connected".into()));
+                                continue;
+                            };
+                            st.store(false, Ordering::SeqCst);
+                            rn.store(true, Ordering::SeqCst);
+                            let mut opts = crate::live::LiveOptions {
+                                camera,
+                                ball_m,
+                                players_m,
+                                ..crate::live::LiveOptions::default()
+                            };
+                            opts.mission.follower = follower;
+                            retrieve_live(frames.as_mut(), b, &opts, &st, &ev_tx, &*wake);
                             rn.store(false, Ordering::SeqCst);
                             wake();
                         }
@@ -295,7 +335,7 @@ fn retrieve(
             send(RobotEvent::Frame {
                 t_s: f.t_s,
                 image: Arc::new(f.image.clone()),
-                pose: f.true_pose,
+                pose: Some(f.true_pose),
                 tracked: f.tracked,
                 phase: format!("{:?}", f.phase),
                 path: f.path.to_vec(),
@@ -313,5 +353,50 @@ fn retrieve(
     match r {
         Ok(rep) => send(RobotEvent::Finished(Box::new(rep))),
         Err(e) => send(RobotEvent::Error(e.to_string())),
+    }
+}
+
+/// A retrieval with the connected EV3 on live frames; STOP (the flag, checked after every frame's
+/// commands) stops the wheels first, then reports.
+fn retrieve_live(
+    frames: &mut dyn crate::source::FrameSource,
+    brick: &mut Brick<SerialLink>,
+    opts: &crate::live::LiveOptions,
+    stop: &AtomicBool,
+    tx: &Sender<RobotEvent>,
+    wake: &(dyn Fn() + Send + Sync),
+) {
+    let send = |e: RobotEvent| {
+        let _ = tx.send(e);
+        wake();
+    };
+    let mut last_sent = f64::NEG_INFINITY;
+    let mut observer = |f: &crate::live::LiveFrame<'_>| -> bool {
+        if f.t_s - last_sent >= 0.05 {
+            last_sent = f.t_s;
+            send(RobotEvent::Frame {
+                t_s: f.t_s,
+                image: Arc::new(f.image.clone()),
+                pose: None,
+                tracked: f.tracked,
+                phase: f.phase.clone(),
+                path: f.path.to_vec(),
+            });
+        }
+        !stop.load(Ordering::SeqCst)
+    };
+    let r = crate::live::run_live_observed(frames, brick, opts, &mut observer);
+    if stop.load(Ordering::SeqCst) {
+        // run_live_observed stopped the wheels before returning; say so, then the report.
+        send(RobotEvent::BrickStopped(
+            brick.stop(true).map_err(|e| e.to_string()),
+        ));
+    }
+    match r {
+        Ok(rep) => send(RobotEvent::LiveFinished(Box::new(rep))),
+        Err(e) => {
+            let _ = brick.stop(true);
+            send(RobotEvent::Error(e.to_string()));
+        }
     }
 }

@@ -11,7 +11,7 @@ pub mod mjpeg;
 #[cfg(feature = "webcam")]
 pub mod webcam;
 
-pub use grabber::{FrameGrabber, SourceEvent};
+pub use grabber::{FrameGrabber, GrabbedFrames, SourceEvent};
 
 use image::RgbImage;
 use std::path::{Path, PathBuf};
@@ -55,6 +55,9 @@ pub enum SourceError {
     /// The camera exists but this build cannot drive it.
     #[error("{0}")]
     Camera(String),
+    /// A live source sent no new frame for this many milliseconds.
+    #[error("no new frame for {0} ms")]
+    Stalled(u64),
 }
 
 /// Pixel formats the webcam source decodes.
