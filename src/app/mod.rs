@@ -314,6 +314,9 @@ pub struct BallboyApp {
     pub live_still: bool,
     /// Start retrieval drives the connected EV3 (on live frames) instead of the simulated one.
     pub drive_ev3: bool,
+    /// Reprojection rms of the camera set by hand (the last fit to the clicks, or the loaded
+    /// file's), pixels.
+    hand_rms_px: Option<f64>,
 }
 
 const SETTINGS_KEY: &str = "ballboy-settings";
@@ -354,6 +357,7 @@ impl BallboyApp {
             camera_by_hand: false,
             live_still: false,
             drive_ev3: false,
+            hand_rms_px: None,
             robot_track: RobotTrack::default(),
             frame_times: FrameTimes::default(),
             brick_link: None,
@@ -399,20 +403,14 @@ impl BallboyApp {
         self.manual = None;
         self.camera_by_hand = false;
         self.live_still = false;
+        self.hand_rms_px = None;
         self.analysis = None;
         self.plan = PlanView::default();
-        self.frame_id += 1;
-        if let Some(v) = &self.vision {
-            v.send(VisionCmd::Analyze {
-                id: self.frame_id,
-                image: Arc::clone(&f.rgb),
-                opts: self.settings.vision,
-                ball: self.settings.ball,
-                camera: None,
-            });
+        self.frame = Some(f);
+        self.reanalyze_with(None);
+        if self.vision.is_some() {
             self.status.push_str("; calibrating…");
         }
-        self.frame = Some(f);
     }
 
     fn drain_vision(&mut self) {
@@ -1016,6 +1014,7 @@ impl BallboyApp {
             Ok(fit) => {
                 f.camera = Some(fit.camera);
                 self.camera_by_hand = true;
+                self.hand_rms_px = Some(fit.rms_px);
                 let p = fit.camera.position_m;
                 self.status = format!(
                     "fitted to {} clicks: camera at ({:.2}, {:.2}, {:.2}) m, focal {:.0} px, rms {:.2} px; {prompt}",
@@ -1045,18 +1044,15 @@ impl BallboyApp {
             .as_ref()
             .and_then(|f| f.camera)
             .ok_or("no calibration to save yet")?;
-        let rms = self
-            .manual
-            .as_ref()
-            .and_then(|m| m.fit(cam.width, cam.height).ok())
-            .map(|f| f.rms_px)
-            .or_else(|| {
-                self.analysis
-                    .as_ref()
-                    .and_then(|a| a.calibration.as_ref().ok())
-                    .map(|c| c.reprojection_rms_px)
-            })
-            .unwrap_or(0.0);
+        let rms = if self.camera_by_hand {
+            self.hand_rms_px
+        } else {
+            self.analysis
+                .as_ref()
+                .and_then(|a| a.calibration.as_ref().ok())
+                .map(|c| c.reprojection_rms_px)
+        }
+        .unwrap_or(0.0);
         let v = serde_json::json!({ "calibration": crate::cli::analyze_cmd::calibration_value(&cam, cam.image_from_court().rows(), rms, 0) });
         let text = serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?;
         std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
@@ -1085,6 +1081,9 @@ impl BallboyApp {
         }
         f.camera = Some(cam);
         self.camera_by_hand = true;
+        self.hand_rms_px = serde_json::from_str::<serde_json::Value>(&text)
+            .ok()
+            .and_then(|v| v["calibration"]["reprojection_rms_px"].as_f64());
         self.manual = None;
         self.reanalyze_with(Some(cam));
         let p = cam.position_m;
