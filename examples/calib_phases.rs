@@ -43,4 +43,19 @@ fn main() {
         t.elapsed().as_secs_f64() * 1e3,
         a.calibration.is_ok()
     );
+    // A second argument repeats the whole analysis that many times (for a profiler).
+    let repeat: usize = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let t = Instant::now();
+    for _ in 0..repeat {
+        std::hint::black_box(analyze(&img, &CalibrationOptions::default()));
+    }
+    if repeat > 0 {
+        println!(
+            "analyze ×{repeat}: {:.1} ms each",
+            t.elapsed().as_secs_f64() * 1e3 / repeat as f64
+        );
+    }
 }

@@ -253,7 +253,63 @@ fn model_lines(court: &Court) -> (Vec<ModelLine>, Vec<ModelLine>) {
     (xs, ys)
 }
 
-/// Homography from exactly four correspondences `dst ∝ H src` (8×8 solve, h33 = 1).
+/// Homography taking the court rectangle `[x0, x1] × [y0, y1]` to the image quadrilateral `dst`
+/// (corners in the order `(x0, y0), (x0, y1), (x1, y0), (x1, y1)`), h33 = 1: the closed form of
+/// Heckbert's square-to-quadrilateral map after scaling the rectangle to the unit square, the
+/// same homography as [`homography4`] at a fraction of its cost (the fit tries thousands).
+fn rect_homography(
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+    dst: &[[f64; 2]; 4],
+) -> Option<Matrix3<f64>> {
+    // Unit square (s, t): (0,0) → dst[0], (1,0) → dst[2], (1,1) → dst[3], (0,1) → dst[1].
+    let (p0, p1, p2, p3) = (dst[0], dst[2], dst[3], dst[1]);
+    let sx = p0[0] - p1[0] + p2[0] - p3[0];
+    let sy = p0[1] - p1[1] + p2[1] - p3[1];
+    let (dx1, dx2) = (p1[0] - p2[0], p3[0] - p2[0]);
+    let (dy1, dy2) = (p1[1] - p2[1], p3[1] - p2[1]);
+    let den = dx1 * dy2 - dx2 * dy1;
+    if den.abs() < 1e-12 {
+        return None;
+    }
+    let g = (sx * dy2 - dx2 * sy) / den;
+    let h = (dx1 * sy - sx * dy1) / den;
+    let m = Matrix3::new(
+        p1[0] - p0[0] + g * p1[0],
+        p3[0] - p0[0] + h * p3[0],
+        p0[0],
+        p1[1] - p0[1] + g * p1[1],
+        p3[1] - p0[1] + h * p3[1],
+        p0[1],
+        g,
+        h,
+        1.0,
+    );
+    let (wx, wy) = (x1 - x0, y1 - y0);
+    if wx.abs() < 1e-12 || wy.abs() < 1e-12 {
+        return None;
+    }
+    let to_unit = Matrix3::new(
+        1.0 / wx,
+        0.0,
+        -x0 / wx,
+        0.0,
+        1.0 / wy,
+        -y0 / wy,
+        0.0,
+        0.0,
+        1.0,
+    );
+    let hm = m * to_unit;
+    let s = hm[(2, 2)];
+    (s.abs() > 1e-12 && hm.iter().all(|v| v.is_finite())).then(|| hm / s)
+}
+
+/// Homography from exactly four correspondences `dst ∝ H src` (8×8 solve, h33 = 1): the
+/// reference [`rect_homography`] is tested against.
+#[cfg(test)]
 fn homography4(src: &[[f64; 2]; 4], dst: &[[f64; 2]; 4]) -> Option<Matrix3<f64>> {
     let mut a = SMatrix::<f64, 8, 8>::zeros();
     let mut b = SVector::<f64, 8>::zeros();
@@ -320,12 +376,14 @@ fn score(
             continue;
         }
         let (u, v) = (q.x / q.z, q.y / q.z);
-        let seg = match prev {
-            Some((pid, pu, pv)) if pid == *id => (u - pu).hypot(v - pv),
-            _ => 0.0,
-        };
+        let same_line = matches!(prev, Some((pid, _, _)) if pid == *id);
+        let (pu, pv) = prev.map_or((u, v), |(_, pu, pv)| (pu, pv));
         prev = Some((*id, u, v));
-        if seg <= 0.0 || u < 0.0 || v < 0.0 || u > w - 1.0 || v > hh - 1.0 {
+        if !same_line || u < 0.0 || v < 0.0 || u > w - 1.0 || v > hh - 1.0 {
+            continue;
+        }
+        let seg2 = (u - pu) * (u - pu) + (v - pv) * (v - pv);
+        if seg2 <= 0.0 {
             continue;
         }
         // Apparent width of a 5 cm line here: skip pieces too thin to be in any mask.
@@ -335,10 +393,11 @@ fn score(
             Vector3::new(p.x + 0.05, p.y, 1.0)
         };
         let qa = h * across;
-        let width_px = (qa.x / qa.z - u).hypot(qa.y / qa.z - v);
-        if width_px < 1.0 {
+        let (du, dv) = (qa.x / qa.z - u, qa.y / qa.z - v);
+        if du * du + dv * dv < 1.0 {
             continue;
         }
+        let seg = seg2.sqrt();
         if mask.get(u.round() as i64, v.round() as i64) != 0 {
             s += seg;
         } else {
@@ -453,7 +512,7 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
     ];
     let mut court = Court::default();
     let dil = a.mask.dilate(1 + (w / 1000.0) as usize);
-    let coarse = model_samples(&court, 1.5);
+    let coarse = model_samples(&court, 3.0);
     let (xs, ys) = model_lines(&court);
     let mut best: Vec<(f64, Matrix3<f64>)> = Vec::new();
     let pairs = |n: usize| -> Vec<(usize, usize)> {
@@ -485,7 +544,13 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
                             [xs[q].value, ys[r].value],
                             [xs[q].value, ys[s].value],
                         ];
-                        let Some(hm) = homography4(&src, &dst) else {
+                        let Some(hm) = rect_homography(
+                            xs[p].value,
+                            xs[q].value,
+                            ys[r].value,
+                            ys[s].value,
+                            &dst,
+                        ) else {
                             continue;
                         };
                         // The correspondences are in view: their scale sign is "front".
@@ -937,6 +1002,42 @@ fn paper_route(a: &Analysis, cal: &Calibration) -> Option<PaperRoute> {
 mod tests {
     use super::*;
     use crate::sim::{RandomSceneOptions, Scene};
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The closed-form rectangle homography is the 8×8 solve's, and maps the corners.
+    #[test]
+    fn rect_homography_is_the_four_point_solve() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..200 {
+            let (x0, y0) = (rng.random_range(-12.0..0.0), rng.random_range(-6.0..0.0));
+            let (x1, y1) = (
+                x0 + rng.random_range(1.0..20.0),
+                y0 + rng.random_range(1.0..10.0),
+            );
+            let mut dst = [[0.0; 2]; 4];
+            let base = [
+                [100.0, 100.0],
+                [100.0, 600.0],
+                [900.0, 80.0],
+                [1000.0, 700.0],
+            ];
+            for (d, b) in dst.iter_mut().zip(base) {
+                *d = [
+                    b[0] + rng.random_range(-60.0..60.0),
+                    b[1] + rng.random_range(-60.0..60.0),
+                ];
+            }
+            let src = [[x0, y0], [x0, y1], [x1, y0], [x1, y1]];
+            let a = rect_homography(x0, x1, y0, y1, &dst).expect("closed form");
+            let b = homography4(&src, &dst).expect("solve");
+            assert!((a - b).norm() <= 1e-6 * b.norm(), "{a} vs {b}");
+            for (p, d) in src.iter().zip(dst) {
+                let q = a * Vector3::new(p[0], p[1], 1.0);
+                assert!((q.x / q.z - d[0]).abs() < 1e-6 && (q.y / q.z - d[1]).abs() < 1e-6);
+            }
+        }
+    }
 
     /// The camera recovered from a truth homography is the truth camera.
     #[test]

@@ -115,20 +115,21 @@ pub fn centre_points(mask: &Mask, max_run: usize) -> Vec<[f64; 2]> {
             }
         }
     }
-    for x in 0..w {
-        let mut y = 0;
-        while y < h {
-            if d[y * w + x] == 0 {
-                y += 1;
-                continue;
-            }
-            let s = y;
-            while y < h && d[y * w + x] != 0 {
-                y += 1;
-            }
-            let len = y - s;
-            if len <= max_run && s > 0 && y < h {
-                pts.push([x as f64, (s + y - 1) as f64 / 2.0]);
+    // Vertical runs, a row at a time (cache-friendly): where each column's open run started.
+    const NONE: usize = usize::MAX;
+    let mut start = vec![NONE; w];
+    for y in 0..h {
+        let row = &d[y * w..(y + 1) * w];
+        for (x, (&m, s)) in row.iter().zip(start.iter_mut()).enumerate() {
+            if m != 0 {
+                if *s == NONE {
+                    *s = y;
+                }
+            } else if *s != NONE {
+                if y - *s <= max_run && *s > 0 {
+                    pts.push([x as f64, (*s + y - 1) as f64 / 2.0]);
+                }
+                *s = NONE;
             }
         }
     }
@@ -238,8 +239,12 @@ pub fn detect_lines_in_points(
             }
         }
     };
-    vote(&mut acc, &mut (0..pts.len()), 1);
+    // Every other point votes (a line gives about one centre point per pixel, and the peak only
+    // seeds the refinement, which gathers all of them): half the votes, the same peaks.
+    const VOTE_EVERY: usize = 2;
+    vote(&mut acc, &mut (0..pts.len()).step_by(VOTE_EVERY), 1);
     let min_points = ((opts.min_points_frac * diag).round() as i32).max(15);
+    let min_votes = min_points / VOTE_EVERY as i32;
     let mut row_bound: Vec<i32> = (0..n_theta)
         .map(|k| {
             acc[k * n_rho..(k + 1) * n_rho]
@@ -271,7 +276,7 @@ pub fn detect_lines_in_points(
                 break (m, k * n_rho + r);
             }
         };
-        if best < min_points {
+        if best < min_votes {
             break;
         }
         let (k, r) = (bi / n_rho, bi % n_rho);
@@ -320,7 +325,11 @@ pub fn detect_lines_in_points(
         for &i in &take {
             used[i] = true;
         }
-        vote(&mut acc, &mut take.iter().copied(), -1);
+        vote(
+            &mut acc,
+            &mut take.iter().copied().filter(|i| i % VOTE_EVERY == 0),
+            -1,
+        );
         if take.is_empty() {
             acc[bi] = 0;
         }

@@ -80,18 +80,25 @@ impl Mask {
                 }
             }
         }
+        // Vertically, a running count per column, one row at a time (cache-friendly).
         let mut out = vec![0u8; w * h];
-        for x in 0..w {
-            let mut count = 0usize;
-            for y in 0..(h + r) {
-                if y < h {
-                    count += tmp[y * w + x] as usize;
+        let mut count = vec![0u16; w];
+        for y in 0..(h + r) {
+            if y < h {
+                for (c, &t) in count.iter_mut().zip(&tmp[y * w..(y + 1) * w]) {
+                    *c += u16::from(t);
                 }
-                if y > 2 * r {
-                    count -= tmp[(y - 2 * r - 1) * w + x] as usize;
+            }
+            if y > 2 * r {
+                let old = y - 2 * r - 1;
+                for (c, &t) in count.iter_mut().zip(&tmp[old * w..(old + 1) * w]) {
+                    *c -= u16::from(t);
                 }
-                if y >= r && y - r < h {
-                    out[(y - r) * w + x] = u8::from(count > 0);
+            }
+            if y >= r && y - r < h {
+                let row = &mut out[(y - r) * w..(y - r + 1) * w];
+                for (o, &c) in row.iter_mut().zip(&count) {
+                    *o = u8::from(c > 0);
                 }
             }
         }
@@ -125,13 +132,26 @@ pub fn sat_val(p: [u8; 3]) -> (f32, f32) {
 pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
     let (w, h) = (img.width() as usize, img.height() as usize);
     let raw = img.as_raw();
-    let mut val = vec![0f32; w * h];
-    let mut white = vec![false; w * h];
-    for i in 0..w * h {
-        let p = [raw[3 * i], raw[3 * i + 1], raw[3 * i + 2]];
-        let (s, v) = sat_val(p);
-        val[i] = v;
-        white[i] = s < opts.s_max && v > opts.ridge_v_min.min(opts.v_min);
+    // V is the largest channel over 255: work on that byte. A threshold t on V is "channel > the
+    // largest m with m / 255 ≤ t"; a contrast c in V is a difference of more than ⌊255 c⌋.
+    let level = |t: f32| (0..=255u8).rev().find(|&m| f32::from(m) / 255.0 <= t);
+    let above = |t: f32| level(t).map_or(-1, i16::from);
+    let (v_line, v_floor) = (above(opts.v_min), above(opts.ridge_v_min.min(opts.v_min)));
+    let steps = |c: f32| (c * 255.0).floor() as i16;
+    let (c_line, c_ridge) = (
+        steps(opts.contrast_min),
+        steps(opts.ridge_contrast_min.max(opts.contrast_min)),
+    );
+    let mut val = vec![0u8; w * h];
+    let mut candidates: Vec<u32> = Vec::new();
+    for (i, (px, v)) in raw.chunks_exact(3).zip(&mut val).enumerate() {
+        let mx = px[0].max(px[1]).max(px[2]);
+        let mn = px[0].min(px[1]).min(px[2]);
+        *v = mx;
+        // S = (max − min) / max < s_max, without the division.
+        if i16::from(mx) > v_floor && f32::from(mx - mn) < opts.s_max * f32::from(mx) {
+            candidates.push(i as u32);
+        }
     }
     let max_r = ((opts.max_line_width_frac * w as f32).ceil() as usize).max(3);
     let mut radii = Vec::new();
@@ -141,27 +161,19 @@ pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
         r = (r * 3).div_ceil(2);
     }
     radii.push(max_r);
-    let c = opts.contrast_min;
     let mut data = vec![0u8; w * h];
-    for y in 0..h {
-        for x in 0..w {
-            let i = y * w + x;
-            if !white[i] {
-                continue;
-            }
-            let v = val[i];
-            let c = if v > opts.v_min {
-                c
-            } else {
-                opts.ridge_contrast_min.max(c)
-            };
-            let ok = radii.iter().any(|&r| {
-                let horiz = x >= r && x + r < w && v - val[i - r] > c && v - val[i + r] > c;
-                let vert = y >= r && y + r < h && v - val[i - r * w] > c && v - val[i + r * w] > c;
-                horiz || vert
-            });
-            data[i] = u8::from(ok);
-        }
+    for &i in &candidates {
+        let i = i as usize;
+        let (x, y) = (i % w, i / w);
+        let v = i16::from(val[i]);
+        let c = if v > v_line { c_line } else { c_ridge };
+        let brighter = |j: usize| v - i16::from(val[j]) > c;
+        let ok = radii.iter().any(|&r| {
+            let horiz = x >= r && x + r < w && brighter(i - r) && brighter(i + r);
+            let vert = y >= r && y + r < h && brighter(i - r * w) && brighter(i + r * w);
+            horiz || vert
+        });
+        data[i] = u8::from(ok);
     }
     Mask {
         width: w as u32,
