@@ -744,36 +744,48 @@ fn refine(
         |m: &Matrix3<f64>| SVector::<f64, 8>::from_iterator((0..8).map(|i| m[(i / 3, i % 3)]));
     let unpack =
         |p: &SVector<f64, 8>| Matrix3::new(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], 1.0);
-    let residuals = |m: &Matrix3<f64>| -> Vec<f64> {
-        let ls: Vec<[f64; 3]> = models.iter().map(|md| image_line(m, md)).collect();
-        assigned
+    // A point's residual is l · (u, v, 1) with l its model line's normalised image line, linear
+    // in l: the squared residuals of line k's points sum to lᵀ M l with M the points' second
+    // moments, so each step costs a few 3×3 products per line, however many points there are.
+    let mut moments = vec![Matrix3::<f64>::zeros(); models.len()];
+    for (k, p) in &assigned {
+        let v = Vector3::new(p[0], p[1], 1.0);
+        moments[*k] += v * v.transpose();
+    }
+    let lines_of = |m: &Matrix3<f64>| -> Vec<Vector3<f64>> {
+        models
             .iter()
-            .map(|(k, p)| dist_line(ls[*k], *p))
+            .map(|md| Vector3::from(image_line(m, md)))
             .collect()
     };
+    let cost_of = |ls: &[Vector3<f64>]| -> f64 {
+        ls.iter()
+            .zip(&moments)
+            .map(|(l, mk)| l.dot(&(mk * l)))
+            .sum::<f64>()
+            .max(0.0)
+    };
     let mut p = params(&h0);
-    let mut r = residuals(&unpack(&p));
-    let mut cost: f64 = r.iter().map(|x| x * x).sum();
+    let mut ls = lines_of(&unpack(&p));
+    let mut cost = cost_of(&ls);
     let mut lambda = 1e-3;
     for _ in 0..20 {
-        // Numeric Jacobian with relative steps.
-        let mut jtj = SMatrix::<f64, 8, 8>::zeros();
-        let mut jtr = SVector::<f64, 8>::zeros();
-        let mut cols: Vec<Vec<f64>> = Vec::with_capacity(8);
+        // Jacobian of each image line in the 8 parameters (numeric, relative steps); the
+        // points' Jacobian rows are (u, v, 1) times it.
+        let mut dl = vec![SMatrix::<f64, 3, 8>::zeros(); models.len()];
         for i in 0..8 {
             let step = 1e-6 * p[i].abs().max(1e-6);
             let mut pp = p;
             pp[i] += step;
-            let ri = residuals(&unpack(&pp));
-            cols.push(ri.iter().zip(&r).map(|(a, b)| (a - b) / step).collect());
-        }
-        for i in 0..8 {
-            for j in i..8 {
-                let v: f64 = cols[i].iter().zip(&cols[j]).map(|(a, b)| a * b).sum();
-                jtj[(i, j)] = v;
-                jtj[(j, i)] = v;
+            for (d, (a, b)) in dl.iter_mut().zip(lines_of(&unpack(&pp)).iter().zip(&ls)) {
+                d.set_column(i, &((a - b) / step));
             }
-            jtr[i] = cols[i].iter().zip(&r).map(|(a, b)| a * b).sum();
+        }
+        let mut jtj = SMatrix::<f64, 8, 8>::zeros();
+        let mut jtr = SVector::<f64, 8>::zeros();
+        for ((d, mk), l) in dl.iter().zip(&moments).zip(&ls) {
+            jtj += d.transpose() * (mk * d);
+            jtr += d.transpose() * (mk * l);
         }
         let mut improved = false;
         for _ in 0..8 {
@@ -785,15 +797,15 @@ fn refine(
                 break;
             };
             let pn = p + delta;
-            let rn = residuals(&unpack(&pn));
-            let cn: f64 = rn.iter().map(|x| x * x).sum();
+            let ln = lines_of(&unpack(&pn));
+            let cn = cost_of(&ln);
             if cn < cost {
                 p = pn;
-                r = rn;
+                ls = ln;
                 let rel = (cost - cn) / cost.max(1e-300);
                 cost = cn;
                 lambda = (lambda / 3.0).max(1e-9);
-                improved = rel > 1e-10;
+                improved = rel > 1e-9;
                 break;
             }
             lambda *= 5.0;
@@ -802,7 +814,7 @@ fn refine(
             break;
         }
     }
-    let rms = (cost / r.len() as f64).sqrt();
+    let rms = (cost / assigned.len() as f64).sqrt();
     (unpack(&p), rms, used)
 }
 

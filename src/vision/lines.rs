@@ -98,15 +98,24 @@ pub fn centre_points(mask: &Mask, max_run: usize) -> Vec<[f64; 2]> {
     let (w, h) = (mask.width as usize, mask.height as usize);
     let mut pts = Vec::new();
     let d = &mask.data;
+    // The mask is mostly empty: eight pixels at a time are skipped when all are 0.
+    let zero8 = |row: &[u8], x: usize| {
+        x + 8 <= row.len() && u64::from_ne_bytes(row[x..x + 8].try_into().unwrap_or([1; 8])) == 0
+    };
     for y in 0..h {
+        let row = &d[y * w..(y + 1) * w];
         let mut x = 0;
         while x < w {
-            if d[y * w + x] == 0 {
+            if zero8(row, x) {
+                x += 8;
+                continue;
+            }
+            if row[x] == 0 {
                 x += 1;
                 continue;
             }
             let s = x;
-            while x < w && d[y * w + x] != 0 {
+            while x < w && row[x] != 0 {
                 x += 1;
             }
             let len = x - s;
@@ -115,22 +124,34 @@ pub fn centre_points(mask: &Mask, max_run: usize) -> Vec<[f64; 2]> {
             }
         }
     }
-    // Vertical runs, a row at a time (cache-friendly): where each column's open run started.
+    // Vertical runs, a row at a time (cache-friendly): where each column's open run started, and
+    // how many runs are open in each group of eight columns (a group with none open and eight
+    // 0 pixels has nothing to do).
     const NONE: usize = usize::MAX;
     let mut start = vec![NONE; w];
+    let mut open = vec![0u8; w.div_ceil(8)];
     for y in 0..h {
         let row = &d[y * w..(y + 1) * w];
-        for (x, (&m, s)) in row.iter().zip(start.iter_mut()).enumerate() {
-            if m != 0 {
+        let mut x = 0;
+        while x < w {
+            if x % 8 == 0 && open[x / 8] == 0 && zero8(row, x) {
+                x += 8;
+                continue;
+            }
+            let s = &mut start[x];
+            if row[x] != 0 {
                 if *s == NONE {
                     *s = y;
+                    open[x / 8] += 1;
                 }
             } else if *s != NONE {
                 if y - *s <= max_run && *s > 0 {
                     pts.push([x as f64, (*s + y - 1) as f64 / 2.0]);
                 }
                 *s = NONE;
+                open[x / 8] -= 1;
             }
+            x += 1;
         }
     }
     pts

@@ -137,20 +137,37 @@ pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
     let level = |t: f32| (0..=255u8).rev().find(|&m| f32::from(m) / 255.0 <= t);
     let above = |t: f32| level(t).map_or(-1, i16::from);
     let (v_line, v_floor) = (above(opts.v_min), above(opts.ridge_v_min.min(opts.v_min)));
-    let steps = |c: f32| (c * 255.0).floor() as i16;
+    let steps = |c: f32| ((c * 255.0).floor() as i16).clamp(0, 255) as u8;
     let (c_line, c_ridge) = (
         steps(opts.contrast_min),
         steps(opts.ridge_contrast_min.max(opts.contrast_min)),
     );
+    // Per pixel, V's byte and the limit a neighbour must stay below for the contrast test
+    // (V − c; 0 for pixels that fail the colour test, so nothing passes there).
     let mut val = vec![0u8; w * h];
-    let mut candidates: Vec<u32> = Vec::new();
-    for (i, (px, v)) in raw.chunks_exact(3).zip(&mut val).enumerate() {
-        let mx = px[0].max(px[1]).max(px[2]);
-        let mn = px[0].min(px[1]).min(px[2]);
-        *v = mx;
-        // S = (max − min) / max < s_max, without the division.
-        if i16::from(mx) > v_floor && f32::from(mx - mn) < opts.s_max * f32::from(mx) {
-            candidates.push(i as u32);
+    let mut lim = vec![0u8; w * h];
+    let mut row_has = vec![false; h];
+    for (y, ((vrow, lrow), has)) in val
+        .chunks_exact_mut(w)
+        .zip(lim.chunks_exact_mut(w))
+        .zip(&mut row_has)
+        .enumerate()
+    {
+        let prow = &raw[3 * y * w..3 * (y + 1) * w];
+        for ((px, v), l) in prow.chunks_exact(3).zip(vrow).zip(lrow.iter_mut()) {
+            let mx = px[0].max(px[1]).max(px[2]);
+            let mn = px[0].min(px[1]).min(px[2]);
+            *v = mx;
+            // S = (max − min) / max < s_max, without the division.
+            if i16::from(mx) > v_floor && f32::from(mx - mn) < opts.s_max * f32::from(mx) {
+                let c = if i16::from(mx) > v_line {
+                    c_line
+                } else {
+                    c_ridge
+                };
+                *l = mx.saturating_sub(c);
+                *has = true;
+            }
         }
     }
     let max_r = ((opts.max_line_width_frac * w as f32).ceil() as usize).max(3);
@@ -161,19 +178,32 @@ pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
         r = (r * 3).div_ceil(2);
     }
     radii.push(max_r);
+    // A pixel passes at radius r when both neighbours r away, left and right or above and
+    // below, are darker than its limit: whole rows at a time, which the compiler vectorises.
     let mut data = vec![0u8; w * h];
-    for &i in &candidates {
-        let i = i as usize;
-        let (x, y) = (i % w, i / w);
-        let v = i16::from(val[i]);
-        let c = if v > v_line { c_line } else { c_ridge };
-        let brighter = |j: usize| v - i16::from(val[j]) > c;
-        let ok = radii.iter().any(|&r| {
-            let horiz = x >= r && x + r < w && brighter(i - r) && brighter(i + r);
-            let vert = y >= r && y + r < h && brighter(i - r * w) && brighter(i + r * w);
-            horiz || vert
-        });
-        data[i] = u8::from(ok);
+    for y in (0..h).filter(|&y| row_has[y]) {
+        let (vrow, lrow) = (&val[y * w..(y + 1) * w], &lim[y * w..(y + 1) * w]);
+        let out = &mut data[y * w..(y + 1) * w];
+        for &r in &radii {
+            if 2 * r < w {
+                let inner = r..w - r;
+                for (((o, &l), &a), &b) in out[inner.clone()]
+                    .iter_mut()
+                    .zip(&lrow[inner])
+                    .zip(&vrow[..w - 2 * r])
+                    .zip(&vrow[2 * r..])
+                {
+                    *o |= u8::from(a < l) & u8::from(b < l);
+                }
+            }
+            if y >= r && y + r < h {
+                let up = &val[(y - r) * w..(y - r + 1) * w];
+                let down = &val[(y + r) * w..(y + r + 1) * w];
+                for (((o, &l), &a), &b) in out.iter_mut().zip(lrow).zip(up).zip(down) {
+                    *o |= u8::from(a < l) & u8::from(b < l);
+                }
+            }
+        }
     }
     Mask {
         width: w as u32,
