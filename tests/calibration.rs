@@ -150,3 +150,64 @@ fn no_court_is_an_error() {
         "reason says what is missing"
     );
 }
+
+/// Wide-angle lenses bend the lines: 16 rendered scenes with barrel distortion (k1 −0.02 to
+/// −0.14 on normalised coordinates, as webcams have) and two with none. Where the court is found
+/// right (keypoints, projected through the lens, median ≤ 1.5 px), the k1 estimated from the
+/// lines' straightness is within 0.01 of the truth in the median; straight lenses keep k1 = 0.
+/// Distortion still defeats the straight-line detector and the hypothesis search on a third of
+/// these scenes (no court, or a wrong one): the count of right fits is pinned at its measured 9.
+#[test]
+fn distorted_lenses() {
+    let sizes = [(1280, 720), (1600, 900), (1920, 1080), (2304, 1536)];
+    let (mut right, mut k1_err) = (0, Vec::new());
+    for k in 0..18u32 {
+        let (w, h) = sizes[(k % 4) as usize];
+        let mut scene = Scene::random(u64::from(k) + 701, w, h, RandomSceneOptions::default());
+        let k1 = if k < 16 {
+            -0.02 - 0.12 * f64::from(k) / 15.0
+        } else {
+            0.0
+        };
+        scene.camera.k1 = k1;
+        let img = render(&scene);
+        let a = analyze(&img, &CalibrationOptions::default());
+        let Ok(cal) = &a.calibration else {
+            eprintln!(
+                "{w}×{h} k1 {k1:.3}: no court: {:?}",
+                a.calibration.as_ref().err()
+            );
+            continue;
+        };
+        let inside = |p: ImagePoint| {
+            p.u >= 0.0 && p.v >= 0.0 && p.u <= f64::from(w) - 1.0 && p.v <= f64::from(h) - 1.0
+        };
+        let mut e: Vec<f64> = Court::keypoints()
+            .iter()
+            .filter_map(|kp| {
+                let t = scene
+                    .camera
+                    .project_ground(kp.court_m)
+                    .filter(|p| inside(*p))?;
+                let q = cal.camera.project_ground(kp.court_m)?;
+                Some(q.distance(t))
+            })
+            .collect();
+        let med = pct(&mut e, 0.5);
+        eprintln!(
+            "{w}×{h} k1 {k1:.3}: fitted {:.3}, keypoints median {med:.2} px",
+            cal.camera.k1
+        );
+        if k1 == 0.0 {
+            assert_eq!(cal.camera.k1, 0.0, "a straight lens keeps k1 = 0");
+            assert!(med <= 1.0, "straight lens fit {med}");
+        } else if med <= 1.5 {
+            right += 1;
+            k1_err.push((cal.camera.k1 - k1).abs());
+        }
+    }
+    let kmed = pct(&mut k1_err, 0.5);
+    eprintln!("distorted: right {right}/16; k1 error median {kmed:.4}");
+    assert!(right >= 9, "right fits {right}/16");
+    assert!(kmed <= 0.01, "k1 error {kmed}");
+}

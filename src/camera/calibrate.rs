@@ -610,7 +610,7 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
     let mut used = 0;
     for round in 0..2 {
         for tol in [6.0, 3.0, 2.0] {
-            let (hn, r, u) = refine(&hm, &pts, &court, tol);
+            let (hn, r, u, _) = refine(&hm, &pts, &court, tol);
             hm = hn;
             rms = r;
             used = u;
@@ -621,6 +621,17 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
             }
         }
     }
+    // Lens distortion, when bending the points straight explains them better.
+    let lens = Lens::centred(a.mask.width, a.mask.height);
+    let kappa = match estimate_distortion(&hm, &pts, &court, lens) {
+        Some((kappa, h_u, r, u)) => {
+            hm = h_u;
+            rms = r;
+            used = u;
+            kappa
+        }
+        None => 0.0,
+    };
     // The camera stands at x ≥ 0: rotate the court frame by 180° when it does not.
     if camera_from_homography(&hm, a.mask.width, a.mask.height).is_none() {
         hm *= mirror;
@@ -633,6 +644,8 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
             .ok_or_else(|| CalibrationError::NoFit("the homography gives no real camera".into()))?;
     }
     let hm = hm / hm[(2, 2)];
+    // κ is on radii over the half-diagonal; the camera's k1 is on normalised coordinates.
+    camera.k1 = kappa * (camera.focal_px / lens.radius_px).powi(2);
     // Name the detected lines after the model lines they lie on.
     let models = {
         let (xs, ys) = model_lines(&court);
@@ -658,6 +671,128 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
         lines_used: used,
         baseline_width_m: court.baseline_width_m,
     })
+}
+
+/// The radial distortion model of the fit: `p_d = c + (p_u − c)(1 + κ r_u²)` with `r_u` the
+/// undistorted radius over `radius_px` (the half-diagonal), about the image centre `c` (the
+/// principal point of [`camera_from_homography`]). With `f` the focal length, the camera's
+/// `k1 = κ (f / radius_px)²`.
+#[derive(Debug, Clone, Copy)]
+struct Lens {
+    centre_px: [f64; 2],
+    radius_px: f64,
+}
+
+impl Lens {
+    fn centred(width: u32, height: u32) -> Self {
+        let (w, h) = (f64::from(width), f64::from(height));
+        Self {
+            centre_px: [(w - 1.0) / 2.0, (h - 1.0) / 2.0],
+            radius_px: 0.5 * w.hypot(h),
+        }
+    }
+
+    /// `r_u / r_d` at distorted radius² `rd2` (over the half-diagonal): it solves
+    /// `s (1 + κ r_d² s²) = 1` (fixed-point iteration).
+    fn undistort_scale(&self, kappa: f64, rd2: f64) -> f64 {
+        let mut s = 1.0;
+        for _ in 0..30 {
+            s = 1.0 / (1.0 + kappa * rd2 * s * s).max(0.2);
+        }
+        s
+    }
+
+    /// Remove distortion `kappa` from a pixel.
+    fn undistort(&self, kappa: f64, p: [f64; 2]) -> [f64; 2] {
+        let d = [
+            (p[0] - self.centre_px[0]) / self.radius_px,
+            (p[1] - self.centre_px[1]) / self.radius_px,
+        ];
+        let s = self.undistort_scale(kappa, d[0] * d[0] + d[1] * d[1]);
+        [
+            self.centre_px[0] + d[0] * s * self.radius_px,
+            self.centre_px[1] + d[1] * s * self.radius_px,
+        ]
+    }
+}
+
+/// The distortion κ (see [`Lens`]) that makes the centre points fit the court model best, with
+/// the homography refitted on the undistorted points: probes at ±0.03 (no gain: κ = 0), a grid
+/// over −0.35…0.15, then a golden section around the best. Each candidate is judged by the truncated squared distance of every
+/// point to its model line (points farther than 2 px count 4 px²), so a κ cannot win by
+/// dropping points. None when no κ improves on 0 by 2 %.
+fn estimate_distortion(
+    h0: &Matrix3<f64>,
+    pts: &[[f64; 2]],
+    court: &Court,
+    lens: Lens,
+) -> Option<(f64, Matrix3<f64>, f64, usize)> {
+    const TOL: f64 = 2.0;
+    let eval = |kappa: f64| {
+        let up: Vec<[f64; 2]> = pts.iter().map(|&p| lens.undistort(kappa, p)).collect();
+        let mut hm = *h0;
+        let mut out = (hm, f64::INFINITY, 0, 0);
+        for tol in [8.0, 4.0, TOL] {
+            out = refine(&hm, &up, court, tol);
+            hm = out.0;
+        }
+        let (hm, rms, used, n) = out;
+        let cost = if rms.is_finite() {
+            rms * rms * n as f64 + (pts.len() - n) as f64 * TOL * TOL
+        } else {
+            f64::INFINITY
+        };
+        (cost, hm, rms, used)
+    };
+    let base = eval(0.0);
+    let mut best = (0.0, base.clone());
+    // A straight lens gives no gain a little either side of 0: stop there (the usual case).
+    for kappa in [-0.03, 0.03] {
+        let e = eval(kappa);
+        if e.0 < best.1 .0 {
+            best = (kappa, e);
+        }
+    }
+    if best.0 == 0.0 {
+        return None;
+    }
+    for k in 0..=10 {
+        let kappa = -0.35 + 0.05 * f64::from(k);
+        if kappa.abs() < 1e-9 {
+            continue;
+        }
+        let e = eval(kappa);
+        if e.0 < best.1 .0 {
+            best = (kappa, e);
+        }
+    }
+    // Golden section on [κ − 0.05, κ + 0.05].
+    let (mut lo, mut hi) = (best.0 - 0.05, best.0 + 0.05);
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut ea, mut eb) = (eval(a), eval(b));
+    for _ in 0..10 {
+        if ea.0 < eb.0 {
+            hi = b;
+            b = a;
+            eb = ea;
+            a = hi - g * (hi - lo);
+            ea = eval(a);
+        } else {
+            lo = a;
+            a = b;
+            ea = eb;
+            b = lo + g * (hi - lo);
+            eb = eval(b);
+        }
+    }
+    for (kappa, e) in [(a, ea), (b, eb)] {
+        if e.0 < best.1 .0 {
+            best = (kappa, e);
+        }
+    }
+    let (kappa, (cost, hm, rms, used)) = best;
+    (kappa != 0.0 && cost < 0.98 * base.0).then_some((kappa, hm, rms, used))
 }
 
 /// Image line of a model line under `h`.
@@ -688,7 +823,7 @@ fn refine(
     pts: &[[f64; 2]],
     court: &Court,
     tol: f64,
-) -> (Matrix3<f64>, f64, usize) {
+) -> (Matrix3<f64>, f64, usize, usize) {
     let (xs, ys) = model_lines(court);
     let models: Vec<ModelLine> = xs.into_iter().chain(ys).collect();
     // Extents of each model line in court metres along its length.
@@ -705,7 +840,7 @@ fn refine(
     let h0 = h0 / h0[(2, 2)];
     let inv = match h0.try_inverse() {
         Some(i) => i,
-        None => return (h0, f64::INFINITY, 0),
+        None => return (h0, f64::INFINITY, 0, 0),
     };
     // Assign points.
     let mut assigned: Vec<(usize, [f64; 2])> = Vec::new();
@@ -738,7 +873,7 @@ fn refine(
     }
     let used = used_lines.iter().filter(|&&u| u).count();
     if assigned.len() < 12 || used < 4 {
-        return (h0, f64::INFINITY, used);
+        return (h0, f64::INFINITY, used, 0);
     }
     let params =
         |m: &Matrix3<f64>| SVector::<f64, 8>::from_iterator((0..8).map(|i| m[(i / 3, i % 3)]));
@@ -815,7 +950,7 @@ fn refine(
         }
     }
     let rms = (cost / assigned.len() as f64).sqrt();
-    (unpack(&p), rms, used)
+    (unpack(&p), rms, used, assigned.len())
 }
 
 /// Measure the painted width of the baselines in the mask, metres (None when not measurable).
