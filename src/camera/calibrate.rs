@@ -745,7 +745,7 @@ fn estimate_distortion(
         (cost, hm, rms, used)
     };
     let base = eval(0.0);
-    let mut best = (0.0, base.clone());
+    let mut best = (0.0, base);
     // A straight lens gives no gain a little either side of 0: stop there (the usual case).
     for kappa in [-0.03, 0.03] {
         let e = eval(kappa);
