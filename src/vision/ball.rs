@@ -102,13 +102,36 @@ pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions)
     let raw = img.as_raw();
     // 0 = no, 1 = grow band, 2 = seed.
     let mut class = vec![0u8; w * h];
-    for (i, c) in class.iter_mut().enumerate() {
+    let mut seeds = Vec::new();
+    // A cheap exact pre-test: a pixel any rule accepts is at least as bright and saturated as the
+    // loosest rule asks, and with every hue band inside 0–1/3 (red to green) blue is its smallest
+    // channel. Only those pixels get the full HSV conversion.
+    let v_floor = opts.v_min.min(opts.shade_v_min).min(opts.grow_v_min);
+    let s_floor = opts.s_min.min(opts.shade_s_min).min(opts.grow_s_min);
+    // Per largest channel m: the least max − min a pixel needs (256: too dark for any rule).
+    let need: [u16; 256] = std::array::from_fn(|m| {
+        if m as f32 / 255.0 > v_floor {
+            (0.999 * s_floor * m as f32).ceil().max(0.0) as u16
+        } else {
+            256
+        }
+    });
+    let warm_only =
+        opts.hue[0].min(opts.grow_hue[0]) > 0.0 && opts.hue[1].max(opts.grow_hue[1]) < 1.0 / 3.0;
+    for (i, (c, px)) in class.iter_mut().zip(raw.chunks_exact(3)).enumerate() {
+        let mx = px[0].max(px[1]).max(px[2]);
+        let mn = px[0].min(px[1]).min(px[2]);
+        // S = (max − min) / max > s_floor; the 0.999 keeps rounding on the accepting side.
+        if u16::from(mx - mn) < need[usize::from(mx)] || (warm_only && px[2] != mn) {
+            continue;
+        }
         let (hh, s, v) = hsv([raw[3 * i], raw[3 * i + 1], raw[3 * i + 2]]);
         let in_band = hh >= opts.hue[0] && hh <= opts.hue[1];
         let paper = in_band && s > opts.s_min && v > opts.v_min;
         let shade = in_band && s > opts.shade_s_min && v > opts.shade_v_min;
         if paper || shade {
             *c = 2;
+            seeds.push(i);
         } else if hh >= opts.grow_hue[0]
             && hh <= opts.grow_hue[1]
             && s > opts.grow_s_min
@@ -120,8 +143,8 @@ pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions)
     let mut seen = vec![false; w * h];
     let mut out = Vec::new();
     let mut stack = Vec::new();
-    for start in 0..w * h {
-        if class[start] != 2 || seen[start] {
+    for &start in &seeds {
+        if seen[start] {
             continue;
         }
         // Flood fill (8-connected) over seed and grow pixels.
