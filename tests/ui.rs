@@ -232,6 +232,32 @@ fn retrieval_then_stop_stops_the_motors() {
     );
 }
 
+/// The keyboard: Enter starts a retrieval (the simulated EV3 on the demo court), Space is STOP.
+#[test]
+fn enter_starts_a_retrieval_and_space_stops_it() {
+    let mut h = harness();
+    h.step();
+    h.key_press(egui::Key::Enter);
+    assert!(
+        step_until(&mut h, 120, |a| a.robot_status.starts_with("t ")),
+        "Enter started a retrieval: {}",
+        h.state().robot_status
+    );
+    assert!(h.state().retrieval_running());
+    h.key_press(egui::Key::Space);
+    assert!(
+        step_until(&mut h, 30, |a| a.motors_after_stop.is_some()),
+        "Space is STOP: {}",
+        h.state().status
+    );
+    assert_eq!(
+        h.state().motors_after_stop,
+        Some([0, 0]),
+        "wheel motors off"
+    );
+    assert!(step_until(&mut h, 30, |a| !a.retrieval_running()));
+}
+
 /// Calibrating by clicking on the demo court: the app names each keypoint, the clicks (the true
 /// projections here, and one real pointer click on the image) re-fit the camera live, Undo takes a
 /// click back, and the calibration saves to JSON and loads again.

@@ -1279,12 +1279,9 @@ impl BallboyApp {
                     .prefix("y "),
             );
         });
-        // With a live source, Enter takes a still (as the shutter key does); otherwise it plans.
-        let enter = ui.input(|i| i.key_pressed(egui::Key::Enter)) && self.grabber.is_none();
         if ui
             .add_enabled(!self.plan.running, egui::Button::new("Plan path"))
             .clicked()
-            || (enter && !self.plan.running)
         {
             self.start_plan();
         }
@@ -1322,8 +1319,12 @@ impl eframe::App for BallboyApp {
         self.drain_vision();
         self.drain_source(ctx);
         self.drain_robot(ctx);
-        if self.grabber.is_some() && ctx.input(|i| i.key_pressed(egui::Key::Enter)) {
-            self.grab_still();
+        // Enter starts a retrieval (unless a text field is being typed in).
+        if ctx.input(|i| i.key_pressed(egui::Key::Enter))
+            && !ctx.egui_wants_keyboard_input()
+            && !self.retrieval_running()
+        {
+            self.start_retrieval();
         }
         let dropped: Vec<PathBuf> = ctx.input(|i| {
             i.raw
