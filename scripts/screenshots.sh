@@ -15,13 +15,13 @@ sleep 4
 import -window root screenshots/demo_court.png
 # "Plan path" sits below the planner controls in the left panel (positions for 1600x1000;
 # re-measure them from demo_court.png when the panel changes).
-xdotool mousemove 43 736 click 1
+xdotool mousemove 43 759 click 1
 sleep 1.5
 import -window root screenshots/ga_live.png
 sleep 4
 import -window root screenshots/plan_done.png
 # The white-line mask overlay: its checkbox is the first one under "Overlays".
-xdotool mousemove 15 387 click 1
+xdotool mousemove 15 410 click 1
 sleep 0.5
 xdotool mousemove 600 300
 sleep 0.5
@@ -30,8 +30,8 @@ sleep 1
 import -window root screenshots/mask_overlay.png
 # Start a retrieval with the simulated EV3 ("Start retrieval" in the Robot panel), then STOP
 # (in the bottom bar).
-xdotool mousemove 15 387 click 1
-xdotool mousemove 54 319 click 1
+xdotool mousemove 15 410 click 1
+xdotool mousemove 54 342 click 1
 sleep 6
 import -window root screenshots/retrieval_running.png
 xdotool mousemove 127 873 click 1
