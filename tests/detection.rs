@@ -164,8 +164,8 @@ fn players_in_scene(k: u32, svm: &LinearSvm) -> (usize, usize, usize, Vec<f64>) 
 
 /// 60 rendered scenes with a player, the geometry-aware search with the fitted calibration.
 /// Issue targets: found ≥ 90 %, feet error median ≤ 15 cm and 90th ≤ 30 cm, false ≤ 0.1 per
-/// image. Measured (BENCHMARKS.md): 51/60, 0.05 false per image, median 13 cm, 90th 45 cm: the
-/// found rate and the 90th percentile are not met yet, and the test holds what is reached.
+/// image. Measured (BENCHMARKS.md): 53/60, 0.07 false per image, median 9.0 cm, 90th 28.0 cm:
+/// the found rate is not met yet (88 %), and the test holds what is reached.
 #[test]
 fn players_on_rendered_scenes_60() {
     let svm = LinearSvm::default_people();
@@ -193,9 +193,10 @@ fn players_on_rendered_scenes_60() {
         e50 * 100.0,
         e90 * 100.0
     );
-    assert!(found * 100 >= total * 83, "found {found}/{total}");
+    assert!(found * 100 >= total * 88, "found {found}/{total}");
     assert!(falses <= 6, "{falses} false players in 60 images");
     assert!(e50 <= 0.15, "feet error median {e50}");
+    assert!(e90 <= 0.30, "feet error 90th percentile {e90}");
 }
 
 /// The independent renderer's scenes: the player per image.
@@ -247,8 +248,8 @@ fn players_on_shared_scenes() {
         "shared: players found {found}/{n}, {falses} false, feet error median {:.1} cm",
         e50 * 100.0
     );
-    // Measured: 11/13, 0 false, median 21 cm (the issue asks 15 cm; see BENCHMARKS.md).
-    assert!(found >= 10, "found {found}/{n}");
+    // Measured: 11/13, 0 false, median 10.3 cm (see BENCHMARKS.md).
+    assert!(found >= 11, "found {found}/{n}");
     assert!(falses <= 1, "{falses} false");
-    assert!(e50 <= 0.3, "median {e50}");
+    assert!(e50 <= 0.15, "median {e50}");
 }

@@ -60,9 +60,9 @@ impl Default for PlayerOptions {
             height_slack: 1.12,
             scale_step: 1.05,
             stride: 8,
-            threshold: -0.6,
+            threshold: -0.8,
             confident_score: 0.0,
-            min_support: 4,
+            min_support: 5,
             nms_iou: 0.3,
             min_scale: 0.5,
             area_margin_m: -0.3,
@@ -430,7 +430,9 @@ fn differs_from_ground(p: [u8; 3], g: [f64; 3]) -> bool {
 /// middle that differ from their row's ground colour (the median of a row segment twice the
 /// window's width) and are not its shadow belong to the legs; they are followed down as long as
 /// they stay connected, through short gaps, past the window's bottom if the legs go on (the
-/// detector often frames head to knees). Returns the pixel between the feet at the lowest row.
+/// detector often frames head to knees). Returns the ground point between the feet: across, the
+/// middle of the legs' extent over the last rows; down, the mean bottom row of the columns that
+/// end near the lowest one (both feet of a stride).
 fn refine_feet(img: &RgbImage, b: [f64; 4]) -> Option<(f64, f64)> {
     let (iw, ih) = (i64::from(img.width()), i64::from(img.height()));
     let [x, y, bw, bh] = b;
@@ -453,6 +455,8 @@ fn refine_feet(img: &RgbImage, b: [f64; 4]) -> Option<(f64, f64)> {
     let mut prev: Option<Vec<bool>> = None;
     let mut lowest: Option<i64> = None;
     let mut spans: Vec<(i64, usize, usize)> = Vec::new();
+    // Per column of the legs, the lowest row where it is still a leg pixel.
+    let mut col_low: Vec<Option<i64>> = vec![None; width];
     let mut gap = 0;
     for v in knee..=end {
         let ground = row_median(img, v as u32, g0, g1, &mut buf);
@@ -491,6 +495,9 @@ fn refine_feet(img: &RgbImage, b: [f64; 4]) -> Option<(f64, f64)> {
             continue;
         }
         gap = 0;
+        for &c in &cols {
+            col_low[c] = Some(v);
+        }
         spans.push((v, cols[0], cols[cols.len() - 1]));
         lowest = Some(v);
         prev = Some(row);
@@ -505,8 +512,25 @@ fn refine_feet(img: &RgbImage, b: [f64; 4]) -> Option<(f64, f64)> {
             hi = hi.max(b);
         }
     }
-    Some((c0 as f64 + 0.5 * (lo + hi) as f64, lowest as f64 + 0.5))
+    // A walking player's front foot is lower in the image than the back one, and the ground
+    // point under the body lies between them: the mean of the columns' lowest rows near the
+    // bottom (both feet; not the columns between the legs, which end far higher).
+    let near: Vec<f64> = col_low
+        .iter()
+        .flatten()
+        .filter(|&&v| v >= lowest - FEET_BAND * bh.round() as i64 / 100)
+        .map(|&v| v as f64)
+        .collect();
+    let v_feet = if near.is_empty() {
+        lowest as f64
+    } else {
+        near.iter().sum::<f64>() / near.len() as f64
+    };
+    Some((c0 as f64 + 0.5 * (lo + hi) as f64, v_feet + 0.5))
 }
+
+/// How far above the lowest leg pixel a foot's bottom may be, percent of the window height.
+const FEET_BAND: i64 = 8;
 
 #[cfg(test)]
 mod tests {
