@@ -148,7 +148,7 @@ fn main() {
             println!(
                 "   {f} false: {:?}",
                 ps.iter()
-                    .map(|p| (p.window_px.map(|x| x.round()), p.score, p.support))
+                    .map(|p| (p.window_px.map(|x| x.round()), p.score, p.support, p.feet_px.map(|x| x.round())))
                     .collect::<Vec<_>>()
             );
         }
