@@ -148,7 +148,12 @@ fn main() {
             println!(
                 "   {f} false: {:?}",
                 ps.iter()
-                    .map(|p| (p.window_px.map(|x| x.round()), p.score, p.support, p.feet_px.map(|x| x.round())))
+                    .map(|p| (
+                        p.window_px.map(|x| x.round()),
+                        p.score,
+                        p.support,
+                        p.feet_px.map(|x| x.round())
+                    ))
                     .collect::<Vec<_>>()
             );
         }
