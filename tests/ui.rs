@@ -30,6 +30,17 @@ fn step_until(
     false
 }
 
+/// Step until `done` holds, failing with `what` and the status bar when it never does.
+fn wait_for(
+    h: &mut Harness<'static, BallboyApp>,
+    secs: u64,
+    what: &str,
+    done: impl Fn(&BallboyApp) -> bool,
+) {
+    let ok = step_until(h, secs, done);
+    assert!(ok, "{what}: {}", h.state().status);
+}
+
 /// The app opens on the demo court with its ball and player labelled.
 #[test]
 fn opens_on_demo_with_ball_and_player() {
@@ -214,17 +225,7 @@ fn retrieval_then_stop_stops_the_motors() {
     );
     assert!(track.path.len() >= 2, "path shown");
     h.get_by_label("STOP").click();
-    assert!(
-        step_until(&mut h, 30, |a| a.motors_after_stop.is_some()),
-        "STOP obeyed: {}",
-        h.state().status
-    );
-    assert_eq!(
-        h.state().motors_after_stop,
-        Some([0, 0]),
-        "wheel motors off"
-    );
-    assert!(step_until(&mut h, 30, |a| !a.retrieval_running()));
+    assert_wheels_stopped(&mut h);
     assert!(
         h.state().robot_status.contains("stopped by the operator"),
         "{}",
@@ -245,9 +246,15 @@ fn enter_starts_a_retrieval_and_space_stops_it() {
     );
     assert!(h.state().retrieval_running());
     h.key_press(egui::Key::Space);
+    assert_wheels_stopped(&mut h);
+}
+
+/// After STOP: the robot thread reports the simulated brick's wheel motors off and the
+/// retrieval ends.
+fn assert_wheels_stopped(h: &mut Harness<'static, BallboyApp>) {
     assert!(
-        step_until(&mut h, 30, |a| a.motors_after_stop.is_some()),
-        "Space is STOP: {}",
+        step_until(h, 30, |a| a.motors_after_stop.is_some()),
+        "STOP obeyed: {}",
         h.state().status
     );
     assert_eq!(
@@ -255,7 +262,7 @@ fn enter_starts_a_retrieval_and_space_stops_it() {
         Some([0, 0]),
         "wheel motors off"
     );
-    assert!(step_until(&mut h, 30, |a| !a.retrieval_running()));
+    assert!(step_until(h, 30, |a| !a.retrieval_running()));
 }
 
 /// Calibrating by clicking on the demo court: the app names each keypoint, the clicks (the true
@@ -473,11 +480,7 @@ fn retrieval_with_the_connected_ev3_on_live_frames_then_stop() {
     h.state_mut().drive_ev3 = false;
     h.state_mut().settings.brick_port = sim.path().to_string();
     h.get_by_label("Connect EV3").click();
-    assert!(
-        step_until(&mut h, 10, |a| a.brick_link.is_some()),
-        "connected: {}",
-        h.state().status
-    );
+    wait_for(&mut h, 10, "connected", |a| a.brick_link.is_some());
     h.step();
     h.get_by_label("connected EV3").click();
     h.step();
@@ -491,11 +494,7 @@ fn retrieval_with_the_connected_ev3_on_live_frames_then_stop() {
     );
     h.state_mut().settings.source_spec = format!("{}@20", dir.display());
     h.get_by_label("Open source").click();
-    assert!(
-        step_until(&mut h, 30, |a| a.status.contains("live")),
-        "opened: {}",
-        h.state().status
-    );
+    wait_for(&mut h, 30, "opened", |a| a.status.contains("live"));
     h.get_by_label("Start retrieval").click();
     h.step();
     assert!(
@@ -514,14 +513,11 @@ fn retrieval_with_the_connected_ev3_on_live_frames_then_stop() {
         "a still grabbed: {}",
         h.state().status
     );
-    assert!(
-        step_until(&mut h, 120, |a| a
-            .frame
+    wait_for(&mut h, 120, "the still is calibrated and analysed", |a| {
+        a.frame
             .as_ref()
-            .is_some_and(|f| f.camera.is_some() && f.detected_balls.is_some())),
-        "the still is calibrated and analysed: {}",
-        h.state().status
-    );
+            .is_some_and(|f| f.camera.is_some() && f.detected_balls.is_some())
+    });
     h.get_by_label("Start retrieval").click();
     h.step();
     assert!(

@@ -190,7 +190,12 @@ impl RobotWorker {
                         } => {
                             st.store(false, Ordering::SeqCst);
                             rn.store(true, Ordering::SeqCst);
-                            retrieve(&scene, seed, speed, follower, &st, &ev_tx, &*wake);
+                            let out = Outlet {
+                                stop: &st,
+                                tx: &ev_tx,
+                                wake: &*wake,
+                            };
+                            retrieve(&scene, seed, speed, follower, &out);
                             rn.store(false, Ordering::SeqCst);
                             wake();
                         }
@@ -214,7 +219,12 @@ impl RobotWorker {
                                 ..crate::live::LiveOptions::default()
                             };
                             opts.mission.follower = follower;
-                            retrieve_live(frames.as_mut(), b, &opts, &st, &ev_tx, &*wake);
+                            let out = Outlet {
+                                stop: &st,
+                                tx: &ev_tx,
+                                wake: &*wake,
+                            };
+                            retrieve_live(frames.as_mut(), b, &opts, &out);
                             rn.store(false, Ordering::SeqCst);
                             wake();
                         }
@@ -285,19 +295,34 @@ impl RobotWorker {
     }
 }
 
+/// Where a retrieval reports: the STOP flag it obeys, the event channel, the UI's wake-up.
+struct Outlet<'a> {
+    stop: &'a AtomicBool,
+    tx: &'a Sender<RobotEvent>,
+    wake: &'a (dyn Fn() + Send + Sync),
+}
+
+impl Outlet<'_> {
+    /// Send an event and wake the UI.
+    fn send(&self, e: RobotEvent) {
+        let _ = self.tx.send(e);
+        (self.wake)();
+    }
+
+    /// STOP was pressed.
+    fn stopped(&self) -> bool {
+        self.stop.load(Ordering::SeqCst)
+    }
+}
+
 fn retrieve(
     scene: &Scene,
     seed: u64,
     speed: f64,
     follower: crate::robot::drive::FollowerConfig,
-    stop: &AtomicBool,
-    tx: &Sender<RobotEvent>,
-    wake: &(dyn Fn() + Send + Sync),
+    out: &Outlet<'_>,
 ) {
-    let send = |e: RobotEvent| {
-        let _ = tx.send(e);
-        wake();
-    };
+    let send = |e: RobotEvent| out.send(e);
     let sim = match PtyBrick::spawn() {
         Ok(s) => s,
         Err(e) => {
@@ -321,7 +346,7 @@ fn retrieve(
     let t0 = Instant::now();
     let mut last_sent = f64::NEG_INFINITY;
     let mut observer = |f: &FrameInfo<'_>| -> bool {
-        if stop.load(Ordering::SeqCst) {
+        if out.stopped() {
             return false;
         }
         // Real time (or faster): wait for the frame's moment.
@@ -341,10 +366,10 @@ fn retrieve(
                 path: f.path.to_vec(),
             });
         }
-        !stop.load(Ordering::SeqCst)
+        !out.stopped()
     };
     let r = run_with(&opts, &mut brick, &sim, None, Some(&mut observer));
-    if stop.load(Ordering::SeqCst) {
+    if out.stopped() {
         let out = sim.outputs();
         send(RobotEvent::Stopped {
             motors: [out[1], out[2]],
@@ -362,14 +387,9 @@ fn retrieve_live(
     frames: &mut dyn crate::source::FrameSource,
     brick: &mut Brick<SerialLink>,
     opts: &crate::live::LiveOptions,
-    stop: &AtomicBool,
-    tx: &Sender<RobotEvent>,
-    wake: &(dyn Fn() + Send + Sync),
+    out: &Outlet<'_>,
 ) {
-    let send = |e: RobotEvent| {
-        let _ = tx.send(e);
-        wake();
-    };
+    let send = |e: RobotEvent| out.send(e);
     let mut last_sent = f64::NEG_INFINITY;
     let mut observer = |f: &crate::live::LiveFrame<'_>| -> bool {
         if f.t_s - last_sent >= 0.05 {
@@ -383,10 +403,10 @@ fn retrieve_live(
                 path: f.path.to_vec(),
             });
         }
-        !stop.load(Ordering::SeqCst)
+        !out.stopped()
     };
     let r = crate::live::run_live_observed(frames, brick, opts, &mut observer);
-    if stop.load(Ordering::SeqCst) {
+    if out.stopped() {
         // run_live_observed stopped the wheels before returning; say so, then the report.
         send(RobotEvent::BrickStopped(
             brick.stop(true).map_err(|e| e.to_string()),
