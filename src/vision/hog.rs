@@ -109,31 +109,44 @@ pub fn gradients(img: &RgbImage) -> Gradients {
                 &plane[yp * w..(yp + 1) * w],
             );
             // Reflect-101 makes both neighbours of a border pixel the same pixel: dx = 0 there.
+            // (Zipped slices, not indices, so the compiler vectorises these loops.)
             dxs[0] = 0.0;
             dxs[w - 1] = 0.0;
-            for x in 1..w.saturating_sub(1) {
-                dxs[x] = row[x + 1] - row[x - 1];
-            }
-            for x in 0..w {
-                dys[x] = down[x] - up[x];
-            }
-            for x in 0..w {
-                let m = dxs[x] * dxs[x] + dys[x] * dys[x];
-                // Replace only on a strictly larger magnitude (ties keep the earlier channel).
-                if bmag[x] < m {
-                    bmag[x] = m;
-                    bdx[x] = dxs[x];
-                    bdy[x] = dys[x];
+            if w > 2 {
+                for (d, (a, b)) in dxs[1..w - 1]
+                    .iter_mut()
+                    .zip(row[2..].iter().zip(&row[..w - 2]))
+                {
+                    *d = a - b;
                 }
+            }
+            for (d, (a, b)) in dys.iter_mut().zip(down.iter().zip(up)) {
+                *d = a - b;
+            }
+            for ((bm, (bx, by)), (&dx, &dy)) in bmag
+                .iter_mut()
+                .zip(bdx.iter_mut().zip(bdy.iter_mut()))
+                .zip(dxs.iter().zip(&dys))
+            {
+                let m = dx * dx + dy * dy;
+                // Replace only on a strictly larger magnitude (ties keep the earlier channel).
+                let larger = *bm < m;
+                *bm = if larger { m } else { *bm };
+                *bx = if larger { dx } else { *bx };
+                *by = if larger { dy } else { *by };
             }
         }
         let (wrow, brow) = (
             &mut weights[y * w..(y + 1) * w],
             &mut bins[y * w..(y + 1) * w],
         );
-        for x in 0..w {
-            let mag = bmag[x].max(0.0).sqrt();
-            let a = atan2_deg(bdy[x], bdx[x]) * angle_scale - 0.5;
+        for ((wr, br), ((&bm, &dx), &dy)) in wrow
+            .iter_mut()
+            .zip(brow.iter_mut())
+            .zip(bmag.iter().zip(&bdx).zip(&bdy))
+        {
+            let mag = bm.max(0.0).sqrt();
+            let a = atan2_deg(dy, dx) * angle_scale - 0.5;
             // floor() for a ≥ −0.5.
             let mut h0 = if a < 0.0 { -1 } else { a as i32 };
             let f = a - h0 as f32;
@@ -143,8 +156,8 @@ pub fn gradients(img: &RgbImage) -> Gradients {
                 h0 -= NBINS as i32;
             }
             let h1 = if h0 + 1 >= NBINS as i32 { 0 } else { h0 + 1 };
-            wrow[x] = [mag * (1.0 - f), mag * f];
-            brow[x] = [h0 as u8, h1 as u8];
+            *wr = [mag * (1.0 - f), mag * f];
+            *br = [h0 as u8, h1 as u8];
         }
     }
     Gradients {
