@@ -1066,8 +1066,9 @@ impl BallboyApp {
     pub fn load_calibration(&mut self, path: &std::path::Path) -> Result<(), String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let cam = crate::cli::analyze_cmd::camera_from_json(&text)
+        let cal = crate::cli::analyze_cmd::calibration_from_json(&text)
             .map_err(|e| format!("{}: {e}", path.display()))?;
+        let cam = cal.camera();
         let f = self.frame.as_mut().ok_or("open an image first")?;
         if (cam.width, cam.height) != (f.rgb.width(), f.rgb.height()) {
             return Err(format!(
@@ -1081,9 +1082,7 @@ impl BallboyApp {
         }
         f.camera = Some(cam);
         self.camera_by_hand = true;
-        self.hand_rms_px = serde_json::from_str::<serde_json::Value>(&text)
-            .ok()
-            .and_then(|v| v["calibration"]["reprojection_rms_px"].as_f64());
+        self.hand_rms_px = Some(cal.reprojection_rms_px);
         self.manual = None;
         self.reanalyze_with(Some(cam));
         let p = cam.position_m;

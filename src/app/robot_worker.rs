@@ -188,16 +188,9 @@ impl RobotWorker {
                             speed,
                             follower,
                         } => {
-                            st.store(false, Ordering::SeqCst);
-                            rn.store(true, Ordering::SeqCst);
-                            let out = Outlet {
-                                stop: &st,
-                                tx: &ev_tx,
-                                wake: &*wake,
-                            };
-                            retrieve(&scene, seed, speed, follower, &out);
-                            rn.store(false, Ordering::SeqCst);
-                            wake();
+                            run_retrieval(&st, &rn, &ev_tx, &*wake, |out| {
+                                retrieve(&scene, seed, speed, follower, out);
+                            });
                         }
                         RobotCmd::StartLive {
                             mut frames,
@@ -210,8 +203,6 @@ impl RobotWorker {
                                 send(RobotEvent::Error("no EV3 connected".into()));
                                 continue;
                             };
-                            st.store(false, Ordering::SeqCst);
-                            rn.store(true, Ordering::SeqCst);
                             let mut opts = crate::live::LiveOptions {
                                 camera,
                                 ball_m,
@@ -219,14 +210,9 @@ impl RobotWorker {
                                 ..crate::live::LiveOptions::default()
                             };
                             opts.mission.follower = follower;
-                            let out = Outlet {
-                                stop: &st,
-                                tx: &ev_tx,
-                                wake: &*wake,
-                            };
-                            retrieve_live(frames.as_mut(), b, &opts, &out);
-                            rn.store(false, Ordering::SeqCst);
-                            wake();
+                            run_retrieval(&st, &rn, &ev_tx, &*wake, |out| {
+                                retrieve_live(frames.as_mut(), b, &opts, out);
+                            });
                         }
                         RobotCmd::Connect { port } => {
                             if let Some((old, mut b)) = held.take() {
@@ -313,6 +299,22 @@ impl Outlet<'_> {
     fn stopped(&self) -> bool {
         self.stop.load(Ordering::SeqCst)
     }
+}
+
+/// Run one retrieval `f`: STOP cleared and the running flag set before, the flag cleared and the UI
+/// woken after.
+fn run_retrieval(
+    stop: &AtomicBool,
+    running: &AtomicBool,
+    tx: &Sender<RobotEvent>,
+    wake: &(dyn Fn() + Send + Sync),
+    f: impl FnOnce(&Outlet<'_>),
+) {
+    stop.store(false, Ordering::SeqCst);
+    running.store(true, Ordering::SeqCst);
+    f(&Outlet { stop, tx, wake });
+    running.store(false, Ordering::SeqCst);
+    wake();
 }
 
 fn retrieve(

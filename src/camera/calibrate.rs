@@ -718,9 +718,9 @@ impl Lens {
 
 /// The distortion κ (see [`Lens`]) that makes the centre points fit the court model best, with
 /// the homography refitted on the undistorted points: probes at ±0.03 (no gain: κ = 0), a grid
-/// over −0.35…0.15, then a golden section around the best. Each candidate is judged by the truncated squared distance of every
-/// point to its model line (points farther than 2 px count 4 px²), so a κ cannot win by
-/// dropping points. None when no κ improves on 0 by 2 %.
+/// over −0.35…0.15, then a golden section around the best. Each candidate is judged by the
+/// truncated squared distance of every point to its model line (points farther than 2 px count
+/// 4 px²), so a κ cannot win by dropping points. None when no κ improves on 0 by 2 %.
 fn estimate_distortion(
     h0: &Matrix3<f64>,
     pts: &[[f64; 2]],

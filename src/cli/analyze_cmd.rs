@@ -94,15 +94,22 @@ pub fn calibration_value(
 /// # Errors
 /// Not JSON, or no calibration in it.
 pub fn camera_from_json(text: &str) -> Result<Camera, String> {
+    calibration_from_json(text).map(|c| c.camera())
+}
+
+/// The `calibration` object of a JSON text (see [`camera_from_json`]).
+///
+/// # Errors
+/// Not JSON, or no calibration in it.
+pub fn calibration_from_json(text: &str) -> Result<CalibrationJson, String> {
     let v: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
-    let cal: CalibrationJson =
-        serde_json::from_value(v.get("calibration").cloned().unwrap_or(Value::Null))
-            .map_err(|_| "holds no calibration".to_string())?;
-    Ok(cal.camera())
+    serde_json::from_value(v.get("calibration").cloned().unwrap_or(Value::Null))
+        .map_err(|_| "holds no calibration".to_string())
 }
 
 impl CalibrationJson {
-    fn camera(&self) -> Camera {
+    /// The camera it describes.
+    pub fn camera(&self) -> Camera {
         Camera {
             width: self.width,
             height: self.height,

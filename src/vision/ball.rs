@@ -125,7 +125,7 @@ pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions)
         if u16::from(mx - mn) < need[usize::from(mx)] || (warm_only && px[2] != mn) {
             continue;
         }
-        let (hh, s, v) = hsv([raw[3 * i], raw[3 * i + 1], raw[3 * i + 2]]);
+        let (hh, s, v) = hsv([px[0], px[1], px[2]]);
         let in_band = hh >= opts.hue[0] && hh <= opts.hue[1];
         let paper = in_band && s > opts.s_min && v > opts.v_min;
         let shade = in_band && s > opts.shade_s_min && v > opts.shade_v_min;

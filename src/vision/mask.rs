@@ -110,19 +110,6 @@ impl Mask {
     }
 }
 
-/// HSV saturation and value (0–1) of an sRGB pixel.
-pub fn sat_val(p: [u8; 3]) -> (f32, f32) {
-    let mx = p[0].max(p[1]).max(p[2]);
-    let mn = p[0].min(p[1]).min(p[2]);
-    let v = f32::from(mx) / 255.0;
-    let s = if mx == 0 {
-        0.0
-    } else {
-        f32::from(mx - mn) / f32::from(mx)
-    };
-    (s, v)
-}
-
 /// White-line mask: HSV `S < s_max`, `V > v_min` (the paper's 0.55 and 0.78), and brighter by
 /// `contrast_min` than the pixels `r` away on both sides horizontally or vertically, for some `r`
 /// up to the widest line; or, for thin far lines that blur below `v_min`, `V > ridge_v_min` with

@@ -10,7 +10,7 @@
 //! The people detector's window has a margin round the person (the training crops put a 96-pixel
 //! person in a 128-pixel window); the feet are refined from the image: the legs are followed down
 //! as the pixels that differ from their row's ground colour, a shadow (the ground colour, only
-//! darker) not counting, and the lowest row still connected to them is the ground contact.
+//! darker) not counting, and the ground contact is between the bottoms of the two feet.
 
 use super::hog::{non_max_suppression, scan_windows, Detection, LinearSvm, WIN_H, WIN_W};
 use crate::camera::{Camera, ImagePoint};
