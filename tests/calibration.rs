@@ -300,13 +300,13 @@ fn real_photos_with_keypoints() {
         let mut e: Vec<f64> = pts
             .iter()
             .map(|(name, p)| {
-                let cand: Vec<[f64; 2]> = Court::keypoints()
+                let cand: Vec<ImagePoint> = Court::keypoints()
                     .iter()
                     .filter(|k| name.is_none_or(|n| n == k.name))
-                    .filter_map(|k| cal.image_from_court.apply([k.court_m.x, k.court_m.y]))
+                    .filter_map(|k| cal.camera.project_ground(k.court_m))
                     .collect();
                 cand.iter()
-                    .map(|q| (q[0] - p[0]).hypot(q[1] - p[1]))
+                    .map(|q| (q.u - p[0]).hypot(q.v - p[1]))
                     .fold(f64::INFINITY, f64::min)
             })
             .collect();
@@ -317,8 +317,9 @@ fn real_photos_with_keypoints() {
         );
         medians.insert(file[..2].to_string(), med);
     }
-    // Measured (BENCHMARKS.md): 06 6.4 px, 07 wrong (201 px), 08 2.1, 09 2.1, 10 3.5; 02 no court.
-    for (k, limit) in [("08", 5.0), ("09", 5.0), ("10", 5.0), ("06", 8.0)] {
+    // Measured (BENCHMARKS.md): 06 2.6 px, 07 wrong (198 px), 08 3.3, 09 2.8, 10 3.9; 02 no court.
+    for k in ["06", "08", "09", "10"] {
+        let limit = 5.0;
         let m = medians.get(k).copied().unwrap_or(f64::INFINITY);
         assert!(m <= limit, "image {k}: keypoint median {m:.1} px");
     }

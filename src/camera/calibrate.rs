@@ -23,7 +23,7 @@ use crate::court::{
 use crate::vision::lines::{centre_points, detect_lines_in_points, DetectedLine, LineOptions};
 use crate::vision::mask::{white_line_mask, Mask, WhiteMaskOptions};
 use image::RgbImage;
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -311,8 +311,8 @@ fn rect_homography(
 /// reference [`rect_homography`] is tested against.
 #[cfg(test)]
 fn homography4(src: &[[f64; 2]; 4], dst: &[[f64; 2]; 4]) -> Option<Matrix3<f64>> {
-    let mut a = SMatrix::<f64, 8, 8>::zeros();
-    let mut b = SVector::<f64, 8>::zeros();
+    let mut a = nalgebra::SMatrix::<f64, 8, 8>::zeros();
+    let mut b = nalgebra::SVector::<f64, 8>::zeros();
     for k in 0..4 {
         let (x, y) = (src[k][0], src[k][1]);
         let (u, v) = (dst[k][0], dst[k][1]);
@@ -643,7 +643,15 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
         camera = camera_from_homography(&hm, a.mask.width, a.mask.height)
             .ok_or_else(|| CalibrationError::NoFit("the homography gives no real camera".into()))?;
     }
-    let hm = hm / hm[(2, 2)];
+    // The last word goes to the camera: its 7 parameters fitted to the (undistorted) points.
+    let up: Vec<[f64; 2]> = pts.iter().map(|&p| lens.undistort(kappa, p)).collect();
+    for tol in [6.0, 3.0, 2.0] {
+        if let Some((c, r)) = refine_camera(&camera, &up, &court, tol) {
+            camera = c;
+            rms = r;
+        }
+    }
+    let hm = camera.image_from_court().matrix();
     // κ is on radii over the half-diagonal; the camera's k1 is on normalised coordinates.
     camera.k1 = kappa * (camera.focal_px / lens.radius_px).powi(2);
     // Name the detected lines after the model lines they lie on.
@@ -716,11 +724,15 @@ impl Lens {
     }
 }
 
+/// How far from the straight fit's court lines a point may lie and still judge a distortion.
+const NEAR_PX: f64 = 16.0;
+
 /// The distortion κ (see [`Lens`]) that makes the centre points fit the court model best, with
 /// the homography refitted on the undistorted points: probes at ±0.03 (no gain: κ = 0), a grid
 /// over −0.35…0.15, then a golden section around the best. Each candidate is judged by the
-/// truncated squared distance of every point to its model line (points farther than 2 px count
-/// 4 px²), so a κ cannot win by dropping points. None when no κ improves on 0 by 2 %.
+/// truncated squared distance of every point near the court lines to its model line (points
+/// farther than 2 px count 4 px²), so a κ cannot win by dropping points. None when no κ improves
+/// on 0 by 2 %.
 fn estimate_distortion(
     h0: &Matrix3<f64>,
     pts: &[[f64; 2]],
@@ -728,8 +740,16 @@ fn estimate_distortion(
     lens: Lens,
 ) -> Option<(f64, Matrix3<f64>, f64, usize)> {
     const TOL: f64 = 2.0;
+    // Judge every κ on the same points: those near the court lines under the straight fit (the
+    // rest, fences and other courts, would only add the same constant to every cost).
+    let (xs, ys) = model_lines(court);
+    let models: Vec<ModelLine> = xs.into_iter().chain(ys).collect();
+    let near: Vec<[f64; 2]> = assign(&(h0 / h0[(2, 2)]), pts, &models, NEAR_PX)?
+        .into_iter()
+        .map(|(_, p)| p)
+        .collect();
     let eval = |kappa: f64| {
-        let up: Vec<[f64; 2]> = pts.iter().map(|&p| lens.undistort(kappa, p)).collect();
+        let up: Vec<[f64; 2]> = near.iter().map(|&p| lens.undistort(kappa, p)).collect();
         let mut hm = *h0;
         let mut out = (hm, f64::INFINITY, 0, 0);
         for tol in [8.0, 4.0, TOL] {
@@ -738,7 +758,7 @@ fn estimate_distortion(
         }
         let (hm, rms, used, n) = out;
         let cost = if rms.is_finite() {
-            rms * rms * n as f64 + (pts.len() - n) as f64 * TOL * TOL
+            rms * rms * n as f64 + (near.len() - n) as f64 * TOL * TOL
         } else {
             f64::INFINITY
         };
@@ -814,18 +834,14 @@ fn dist_line(l: [f64; 3], p: [f64; 2]) -> f64 {
     l[0] * p[0] + l[1] * p[1] + l[2]
 }
 
-/// Gauss–Newton on the 8 homography parameters minimising the distances of the centre points to
-/// the image lines of their model lines (points assigned to the nearest projected model segment
-/// within `tol` px). Returns the refined matrix, the RMS distance and how many model lines had
-/// points.
-fn refine(
+/// The points within `tol` px of a projected model segment under `h0` (normalised), each with the
+/// index of its nearest model line; None when `h0` is singular.
+fn assign(
     h0: &Matrix3<f64>,
     pts: &[[f64; 2]],
-    court: &Court,
+    models: &[ModelLine],
     tol: f64,
-) -> (Matrix3<f64>, f64, usize, usize) {
-    let (xs, ys) = model_lines(court);
-    let models: Vec<ModelLine> = xs.into_iter().chain(ys).collect();
+) -> Option<Vec<(usize, [f64; 2])>> {
     // Extents of each model line in court metres along its length.
     let extent = |m: &ModelLine| -> (f64, f64) {
         match m.id {
@@ -837,14 +853,9 @@ fn refine(
             _ => (-HALF_LENGTH_M, HALF_LENGTH_M),
         }
     };
-    let h0 = h0 / h0[(2, 2)];
-    let inv = match h0.try_inverse() {
-        Some(i) => i,
-        None => return (h0, f64::INFINITY, 0, 0),
-    };
-    // Assign points.
+    let inv = h0.try_inverse()?;
     let mut assigned: Vec<(usize, [f64; 2])> = Vec::new();
-    let lines0: Vec<[f64; 3]> = models.iter().map(|m| image_line(&h0, m)).collect();
+    let lines0: Vec<[f64; 3]> = models.iter().map(|m| image_line(h0, m)).collect();
     for p in pts {
         let g = inv * Vector3::new(p[0], p[1], 1.0);
         if g.z.abs() < 1e-12 {
@@ -867,6 +878,25 @@ fn refine(
             assigned.push((best.1, *p));
         }
     }
+    Some(assigned)
+}
+
+/// Gauss–Newton on the 8 homography parameters minimising the distances of the centre points to
+/// the image lines of their model lines (points assigned to the nearest projected model segment
+/// within `tol` px). Returns the refined matrix, the RMS distance and how many model lines had
+/// points.
+fn refine(
+    h0: &Matrix3<f64>,
+    pts: &[[f64; 2]],
+    court: &Court,
+    tol: f64,
+) -> (Matrix3<f64>, f64, usize, usize) {
+    let (xs, ys) = model_lines(court);
+    let models: Vec<ModelLine> = xs.into_iter().chain(ys).collect();
+    let h0 = h0 / h0[(2, 2)];
+    let Some(assigned) = assign(&h0, pts, &models, tol) else {
+        return (h0, f64::INFINITY, 0, 0);
+    };
     let mut used_lines = vec![false; models.len()];
     for (k, _) in &assigned {
         used_lines[*k] = true;
@@ -876,17 +906,43 @@ fn refine(
         return (h0, f64::INFINITY, used, 0);
     }
     let params =
-        |m: &Matrix3<f64>| SVector::<f64, 8>::from_iterator((0..8).map(|i| m[(i / 3, i % 3)]));
+        |m: &Matrix3<f64>| DVector::<f64>::from_iterator(8, (0..8).map(|i| m[(i / 3, i % 3)]));
     let unpack =
-        |p: &SVector<f64, 8>| Matrix3::new(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], 1.0);
-    // A point's residual is l · (u, v, 1) with l its model line's normalised image line, linear
-    // in l: the squared residuals of line k's points sum to lᵀ M l with M the points' second
-    // moments, so each step costs a few 3×3 products per line, however many points there are.
-    let mut moments = vec![Matrix3::<f64>::zeros(); models.len()];
-    for (k, p) in &assigned {
+        |p: &DVector<f64>| Matrix3::new(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], 1.0);
+    let moments = line_moments(&assigned, models.len());
+    let (p, cost) = fit_lines(
+        params(&h0),
+        unpack,
+        |v| 1e-6 * v.abs().max(1e-6),
+        &models,
+        &moments,
+    );
+    let rms = (cost / assigned.len() as f64).sqrt();
+    (unpack(&p), rms, used, assigned.len())
+}
+
+/// Per model line, the second moments `Σ (u, v, 1)(u, v, 1)ᵀ` of its assigned points.
+fn line_moments(assigned: &[(usize, [f64; 2])], n_models: usize) -> Vec<Matrix3<f64>> {
+    let mut moments = vec![Matrix3::<f64>::zeros(); n_models];
+    for (k, p) in assigned {
         let v = Vector3::new(p[0], p[1], 1.0);
         moments[*k] += v * v.transpose();
     }
+    moments
+}
+
+/// Levenberg–Marquardt on `N` parameters of the ground homography `unpack(p)`, minimising the
+/// squared distances of the points to their model lines. A point's residual is l · (u, v, 1)
+/// with l its model line's normalised image line, linear in l: the squared residuals of line k's
+/// points sum to lᵀ M l with M their second moments, so each step costs a few 3×3 products per
+/// line, however many points there are. Returns the parameters and the summed squared distance.
+fn fit_lines(
+    p0: DVector<f64>,
+    unpack: impl Fn(&DVector<f64>) -> Matrix3<f64>,
+    step_of: impl Fn(f64) -> f64,
+    models: &[ModelLine],
+    moments: &[Matrix3<f64>],
+) -> (DVector<f64>, f64) {
     let lines_of = |m: &Matrix3<f64>| -> Vec<Vector3<f64>> {
         models
             .iter()
@@ -895,43 +951,45 @@ fn refine(
     };
     let cost_of = |ls: &[Vector3<f64>]| -> f64 {
         ls.iter()
-            .zip(&moments)
+            .zip(moments)
             .map(|(l, mk)| l.dot(&(mk * l)))
             .sum::<f64>()
             .max(0.0)
     };
-    let mut p = params(&h0);
+    let n = p0.len();
+    let mut p = p0;
     let mut ls = lines_of(&unpack(&p));
     let mut cost = cost_of(&ls);
     let mut lambda = 1e-3;
     for _ in 0..20 {
-        // Jacobian of each image line in the 8 parameters (numeric, relative steps); the
-        // points' Jacobian rows are (u, v, 1) times it.
-        let mut dl = vec![SMatrix::<f64, 3, 8>::zeros(); models.len()];
-        for i in 0..8 {
-            let step = 1e-6 * p[i].abs().max(1e-6);
-            let mut pp = p;
+        // Jacobian of each image line in the parameters (numeric); the points' Jacobian rows
+        // are (u, v, 1) times it.
+        let mut dl = vec![DMatrix::<f64>::zeros(3, n); models.len()];
+        for i in 0..n {
+            let step = step_of(p[i]);
+            let mut pp = p.clone();
             pp[i] += step;
             for (d, (a, b)) in dl.iter_mut().zip(lines_of(&unpack(&pp)).iter().zip(&ls)) {
                 d.set_column(i, &((a - b) / step));
             }
         }
-        let mut jtj = SMatrix::<f64, 8, 8>::zeros();
-        let mut jtr = SVector::<f64, 8>::zeros();
-        for ((d, mk), l) in dl.iter().zip(&moments).zip(&ls) {
-            jtj += d.transpose() * (mk * d);
+        let mut jtj = DMatrix::<f64>::zeros(n, n);
+        let mut jtr = DVector::<f64>::zeros(n);
+        for ((d, mk), l) in dl.iter().zip(moments).zip(&ls) {
+            let md = mk * d;
+            jtj += d.transpose() * &md;
             jtr += d.transpose() * (mk * l);
         }
         let mut improved = false;
         for _ in 0..8 {
-            let mut a = jtj;
-            for d in 0..8 {
+            let mut a = jtj.clone();
+            for d in 0..n {
                 a[(d, d)] *= 1.0 + lambda;
             }
-            let Some(delta) = a.lu().solve(&(-jtr)) else {
+            let Some(delta) = a.lu().solve(&(-&jtr)) else {
                 break;
             };
-            let pn = p + delta;
+            let pn = &p + delta;
             let ln = lines_of(&unpack(&pn));
             let cn = cost_of(&ln);
             if cn < cost {
@@ -949,8 +1007,48 @@ fn refine(
             break;
         }
     }
-    let rms = (cost / assigned.len() as f64).sqrt();
-    (unpack(&p), rms, used, assigned.len())
+    (p, cost)
+}
+
+/// Least squares on the camera itself (position, pan, tilt, roll, focal length; the principal
+/// point stays at the image centre): the same point-to-model-line distances as [`refine`] with
+/// 7 parameters instead of the homography's 8, so the reported homography is one a real camera
+/// makes. Returns the camera and the RMS distance, None with too few points.
+fn refine_camera(cam: &Camera, pts: &[[f64; 2]], court: &Court, tol: f64) -> Option<(Camera, f64)> {
+    let (xs, ys) = model_lines(court);
+    let models: Vec<ModelLine> = xs.into_iter().chain(ys).collect();
+    let h0 = cam.image_from_court().matrix();
+    let assigned = assign(&h0, pts, &models, tol)?;
+    if assigned.len() < 12 {
+        return None;
+    }
+    let moments = line_moments(&assigned, models.len());
+    let camera_of = |p: &DVector<f64>| {
+        let mut c = cam.clone();
+        c.position_m = [p[0], p[1], p[2]];
+        c.pan_deg = p[3];
+        c.tilt_deg = p[4];
+        c.roll_deg = p[5];
+        c.focal_px = p[6];
+        c
+    };
+    let p0 = DVector::<f64>::from_vec(vec![
+        cam.position_m[0],
+        cam.position_m[1],
+        cam.position_m[2],
+        cam.pan_deg,
+        cam.tilt_deg,
+        cam.roll_deg,
+        cam.focal_px,
+    ]);
+    let (p, cost) = fit_lines(
+        p0,
+        |p| camera_of(p).image_from_court().matrix(),
+        |v| 1e-7 * v.abs().max(1.0),
+        &models,
+        &moments,
+    );
+    Some((camera_of(&p), (cost / assigned.len() as f64).sqrt()))
 }
 
 /// Measure the painted width of the baselines in the mask, metres (None when not measurable).
