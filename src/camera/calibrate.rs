@@ -1024,7 +1024,7 @@ fn refine_camera(cam: &Camera, pts: &[[f64; 2]], court: &Court, tol: f64) -> Opt
     }
     let moments = line_moments(&assigned, models.len());
     let camera_of = |p: &DVector<f64>| {
-        let mut c = cam.clone();
+        let mut c = *cam;
         c.position_m = [p[0], p[1], p[2]];
         c.pan_deg = p[3];
         c.tilt_deg = p[4];
