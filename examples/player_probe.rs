@@ -31,7 +31,11 @@ fn main() {
     let (mut total, mut found, mut falses, mut errs) = (0, 0, 0, Vec::new());
     for k in 0..n {
         let (w, h) = sizes[(k % 4) as usize];
-        let scene = Scene::random(u64::from(k) + 301, w, h, opts);
+        let seed0: u64 = std::env::var("SEED0")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(301);
+        let scene = Scene::random(u64::from(k) + seed0, w, h, opts);
         let truth = scene.truth();
         let img = render(&scene);
         let a = analyze(&img, &CalibrationOptions::default());
@@ -46,6 +50,12 @@ fn main() {
         }
         if let Some(v) = std::env::var("THR").ok().and_then(|s| s.parse().ok()) {
             po.threshold = v;
+        }
+        if let Some(v) = std::env::var("SUP").ok().and_then(|s| s.parse().ok()) {
+            po.min_support = v;
+        }
+        if let Some(v) = std::env::var("FIG").ok().and_then(|s| s.parse().ok()) {
+            po.min_figure_rows = v;
         }
         let ps = detect_players(
             &img,

@@ -193,7 +193,8 @@ fn players_on_rendered_scenes_60() {
         e50 * 100.0,
         e90 * 100.0
     );
-    assert!(found * 100 >= total * 88, "found {found}/{total}");
+    // The acceptance figures: found ≥ 90 %, ≤ 0.1 false per image (measured 56/60, 2 false).
+    assert!(found * 100 >= total * 90, "found {found}/{total}");
     assert!(falses <= 6, "{falses} false players in 60 images");
     assert!(e50 <= 0.15, "feet error median {e50}");
     assert!(e90 <= 0.30, "feet error 90th percentile {e90}");
@@ -248,8 +249,8 @@ fn players_on_shared_scenes() {
         "shared: players found {found}/{n}, {falses} false, feet error median {:.1} cm",
         e50 * 100.0
     );
-    // Measured: 11/13, 0 false, median 10.3 cm (see BENCHMARKS.md).
-    assert!(found >= 11, "found {found}/{n}");
+    // Measured: 13/13, 0 false, median 10.3 cm (see BENCHMARKS.md).
+    assert!(found >= 12, "found {found}/{n}");
     assert!(falses <= 1, "{falses} false");
     assert!(e50 <= 0.15, "median {e50}");
 }

@@ -51,6 +51,9 @@ pub struct PlayerOptions {
     pub area_margin_m: f64,
     /// Most players returned.
     pub max_players: usize,
+    /// With a calibration, a window is scored only when at least this fraction of its person's
+    /// rows holds a pixel that is not ground in the middle of the window (0: every window).
+    pub min_figure_rows: f64,
 }
 
 impl Default for PlayerOptions {
@@ -60,13 +63,14 @@ impl Default for PlayerOptions {
             height_slack: 1.12,
             scale_step: 1.05,
             stride: 8,
-            threshold: -0.8,
+            threshold: -1.4,
             confident_score: 0.0,
-            min_support: 5,
+            min_support: 9,
             nms_iou: 0.3,
             min_scale: 0.5,
             area_margin_m: -0.3,
             max_players: 8,
+            min_figure_rows: 0.2,
         }
     }
 }
@@ -205,9 +209,127 @@ fn resize_region(img: &RgbImage, x0: f64, y0: f64, s: f64, w: usize, h: usize) -
     RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
 }
 
+/// Where something stands on the ground: a quarter-resolution map of the pixels that differ from
+/// the ground colour around them (as [`differs_from_ground`] judges, so shadows stay ground), with
+/// per-row prefix sums for O(1) counts along a row. The ground colour at a pixel is judged three
+/// ways, the median of the row over ±4 chunks of 64 pixels and over the 4 chunks to its left and
+/// to its right (for a surface's edge); a pixel differing from all three is figure. A person
+/// narrower than four chunks never sets the ground colour of its own pixels.
+struct FigureMask {
+    w: usize,
+    h: usize,
+    /// `prefix[r * (w + 1) + c]`: figure pixels in row r before column c.
+    prefix: Vec<u32>,
+}
+
+/// Quarter resolution of the figure mask.
+const FIGURE_STEP: usize = 4;
+/// Chunk width of the figure mask's row medians, quarter-resolution pixels.
+const FIGURE_CHUNK: usize = 16;
+
+impl FigureMask {
+    fn new(img: &RgbImage) -> Self {
+        let (w, h) = (
+            img.width() as usize / FIGURE_STEP,
+            img.height() as usize / FIGURE_STEP,
+        );
+        let nch = w.div_ceil(FIGURE_CHUNK).max(1);
+        let mut prefix = vec![0u32; h * (w + 1)];
+        let mut raw = vec![false; w * h];
+        let mut row = vec![[0u8; 3]; w];
+        let mut meds = vec![[0u8; 3]; nch];
+        let mut buf: [Vec<u8>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        let median_of = |vals: &mut dyn Iterator<Item = [u8; 3]>, buf: &mut [Vec<u8>; 3]| {
+            for b in buf.iter_mut() {
+                b.clear();
+            }
+            for p in vals {
+                for c in 0..3 {
+                    buf[c].push(p[c]);
+                }
+            }
+            let mut out = [0.0; 3];
+            for c in 0..3 {
+                buf[c].sort_unstable();
+                out[c] = f64::from(buf[c].get(buf[c].len() / 2).copied().unwrap_or(0));
+            }
+            out
+        };
+        for r in 0..h {
+            let v = (r * FIGURE_STEP + FIGURE_STEP / 2) as u32;
+            for (c, px) in row.iter_mut().enumerate() {
+                *px = img
+                    .get_pixel((c * FIGURE_STEP + FIGURE_STEP / 2) as u32, v)
+                    .0;
+            }
+            for (k, m) in meds.iter_mut().enumerate() {
+                let a = k * FIGURE_CHUNK;
+                let b = (a + FIGURE_CHUNK).min(w);
+                let med = median_of(&mut row[a..b].iter().copied(), &mut buf);
+                *m = med.map(|x| x as u8);
+            }
+            let mut grounds = [[0.0; 3]; 3];
+            let mut chunk = usize::MAX;
+            for c in 0..w {
+                if c / FIGURE_CHUNK != chunk {
+                    chunk = c / FIGURE_CHUNK;
+                    let lo = chunk.saturating_sub(4);
+                    let hi = (chunk + 4).min(nch - 1);
+                    grounds[0] = median_of(&mut meds[lo..=hi].iter().copied(), &mut buf);
+                    grounds[1] = if chunk > 0 {
+                        median_of(&mut meds[lo..chunk].iter().copied(), &mut buf)
+                    } else {
+                        grounds[0]
+                    };
+                    grounds[2] = if chunk + 1 < nch {
+                        median_of(&mut meds[chunk + 1..=hi].iter().copied(), &mut buf)
+                    } else {
+                        grounds[0]
+                    };
+                }
+                raw[r * w + c] = !is_paint(row[c], grounds[0])
+                    && grounds.iter().all(|&g| differs_from_ground(row[c], g));
+            }
+        }
+        // The blended edges of court lines are specks and single-pixel streaks: a figure pixel
+        // has a figure neighbour across and one above or below.
+        for r in 0..h {
+            let pre = &mut prefix[r * (w + 1)..(r + 1) * (w + 1)];
+            for c in 0..w {
+                let at = |rr: usize, cc: usize| raw[rr * w + cc];
+                let fig = at(r, c)
+                    && ((c > 0 && at(r, c - 1)) || (c + 1 < w && at(r, c + 1)))
+                    && ((r > 0 && at(r - 1, c)) || (r + 1 < h && at(r + 1, c)));
+                pre[c + 1] = pre[c] + u32::from(fig);
+            }
+        }
+        Self { w, h, prefix }
+    }
+
+    /// Fraction of the rows `v0..v1` (image pixels) holding a figure pixel in columns `u0..u1`.
+    fn rows_with_figure(&self, u0: f64, u1: f64, v0: f64, v1: f64) -> f64 {
+        let q = FIGURE_STEP as f64;
+        let c0 = ((u0 / q).floor().max(0.0) as usize).min(self.w);
+        let c1 = ((u1 / q).ceil().max(0.0) as usize).min(self.w);
+        let r0 = ((v0 / q).floor().max(0.0) as usize).min(self.h);
+        let r1 = ((v1 / q).ceil().max(0.0) as usize).min(self.h);
+        if c1 <= c0 || r1 <= r0 {
+            return 0.0;
+        }
+        let hits = (r0..r1)
+            .filter(|&r| {
+                let row = &self.prefix[r * (self.w + 1)..];
+                row[c1] > row[c0]
+            })
+            .count();
+        hits as f64 / (r1 - r0) as f64
+    }
+}
+
 /// Windows the geometry accepts at one scale, as a grid over the level (8-pixel steps).
 fn accepted_windows(
     geo: &Geometry,
+    figure: Option<&FigureMask>,
     scale: f64,
     level_w: usize,
     level_h: usize,
@@ -223,7 +345,22 @@ fn accepted_windows(
             let fu = (x as f64 + WIN_W as f64 / 2.0) * scale;
             let fv = (y as f64 + FEET_FRAC * WIN_H as f64) * scale;
             if let Some((lo, hi)) = geo.at(fu, fv) {
-                if person_px >= lo / opts.height_slack && person_px <= hi * opts.height_slack {
+                let fits =
+                    person_px >= lo / opts.height_slack && person_px <= hi * opts.height_slack;
+                // Something stands there: figure pixels down the middle of the window.
+                let stands = || {
+                    figure.is_none_or(|f| {
+                        let (wx, wy) = (x as f64 * scale, y as f64 * scale);
+                        let (ww, wh) = (WIN_W as f64 * scale, WIN_H as f64 * scale);
+                        f.rows_with_figure(
+                            wx + 0.3 * ww,
+                            wx + 0.7 * ww,
+                            wy + HEAD_FRAC * wh,
+                            wy + FEET_FRAC * wh,
+                        ) >= opts.min_figure_rows
+                    })
+                };
+                if fits && stands() {
                     out.push((x, y));
                 }
             }
@@ -232,6 +369,21 @@ fn accepted_windows(
         y += step;
     }
     out
+}
+
+/// Split windows (level pixels) into groups whose column spans do not overlap.
+fn column_groups(mut windows: Vec<(usize, usize)>) -> Vec<Vec<(usize, usize)>> {
+    windows.sort_unstable();
+    let mut groups: Vec<Vec<(usize, usize)>> = Vec::new();
+    let mut right = 0;
+    for wnd in windows {
+        match groups.last_mut() {
+            Some(g) if wnd.0 < right => g.push(wnd),
+            _ => groups.push(vec![wnd]),
+        }
+        right = right.max(wnd.0 + WIN_W);
+    }
+    groups
 }
 
 /// Find the players: the geometry-aware search with a camera, the whole image without.
@@ -248,6 +400,10 @@ pub fn detect_players(
     let geo = camera
         .filter(|c| c.width == img.width() && c.height == img.height())
         .map(|c| Geometry::new(c, opts));
+    let figure = geo
+        .as_ref()
+        .filter(|_| opts.min_figure_rows > 0.0)
+        .map(|_| FigureMask::new(img));
     let max_scale = (w / WIN_W as f64).min(h / WIN_H as f64);
     let step = opts.stride.max(8);
     let mut found = Vec::new();
@@ -258,7 +414,7 @@ pub fn detect_players(
     while scale <= max_scale {
         let (lw, lh) = ((w / scale).floor() as usize, (h / scale).floor() as usize);
         let windows = match &geo {
-            Some(g) => accepted_windows(g, scale, lw, lh, opts),
+            Some(g) => accepted_windows(g, figure.as_ref(), scale, lw, lh, opts),
             None => {
                 let mut all = Vec::new();
                 for y in (0..=lh.saturating_sub(WIN_H)).step_by(step) {
@@ -269,12 +425,13 @@ pub fn detect_players(
                 all
             }
         };
-        if !windows.is_empty() {
-            // The band of the level these windows cover, resized on its own.
-            let x0 = windows.iter().map(|p| p.0).min().unwrap_or(0);
-            let y0 = windows.iter().map(|p| p.1).min().unwrap_or(0);
-            let x1 = windows.iter().map(|p| p.0).max().unwrap_or(0) + WIN_W;
-            let y1 = windows.iter().map(|p| p.1).max().unwrap_or(0) + WIN_H;
+        // Windows side by side share their gradients; groups apart are resized on their own.
+        for group in column_groups(windows) {
+            // The part of the level these windows cover, resized on its own.
+            let x0 = group.iter().map(|p| p.0).min().unwrap_or(0);
+            let y0 = group.iter().map(|p| p.1).min().unwrap_or(0);
+            let x1 = group.iter().map(|p| p.0).max().unwrap_or(0) + WIN_W;
+            let y1 = group.iter().map(|p| p.1).max().unwrap_or(0) + WIN_H;
             let region = resize_region(
                 img,
                 x0 as f64 * scale,
@@ -286,7 +443,7 @@ pub fn detect_players(
             let cols = (x1 - x0 - WIN_W) / 8 + 1;
             let rows = (y1 - y0 - WIN_H) / 8 + 1;
             let mut wanted = vec![false; cols * rows];
-            for &(x, y) in &windows {
+            for &(x, y) in &group {
                 wanted[(y - y0) / 8 * cols + (x - x0) / 8] = true;
             }
             // `wanted` holds only the windows on the stride's grid.
@@ -424,6 +581,15 @@ fn differs_from_ground(p: [u8; 3], g: [f64; 3]) -> bool {
         .sum::<f64>();
     let shadow = psum < 0.92 * gsum && psum > 0.2 * gsum && chroma < 0.16;
     !shadow && (chroma > 0.08 || psum - gsum > 60.0 || psum < 0.2 * gsum)
+}
+
+/// True when pixel `p` looks like the white paint of a court line on ground `g`: neutral and
+/// brighter than the ground.
+fn is_paint(p: [u8; 3], g: [f64; 3]) -> bool {
+    let (lo, hi) = (p.iter().min().copied(), p.iter().max().copied());
+    let spread = hi.unwrap_or(0) - lo.unwrap_or(0);
+    let psum: f64 = p.iter().map(|&x| f64::from(x)).sum();
+    spread < 40 && psum > g.iter().sum::<f64>() + 60.0
 }
 
 /// The feet of the person found by window `b`: from the knees down, the pixels of the window's
