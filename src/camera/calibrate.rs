@@ -198,6 +198,17 @@ struct ModelLine {
     value: f64,
 }
 
+impl ModelLine {
+    /// The line in court coordinates, homogeneous: `x = value` or `y = value`.
+    fn court_line(&self) -> Vector3<f64> {
+        if self.const_x {
+            Vector3::new(1.0, 0.0, -self.value)
+        } else {
+            Vector3::new(0.0, 1.0, -self.value)
+        }
+    }
+}
+
 fn model_lines(court: &Court) -> (Vec<ModelLine>, Vec<ModelLine>) {
     let wb = court.baseline_width_m;
     let w = court.line_width_m;
@@ -817,14 +828,9 @@ fn estimate_distortion(
 
 /// Image line of a model line under `h`.
 fn image_line(h: &Matrix3<f64>, m: &ModelLine) -> [f64; 3] {
-    let lc = if m.const_x {
-        Vector3::new(1.0, 0.0, -m.value)
-    } else {
-        Vector3::new(0.0, 1.0, -m.value)
-    };
     let li = h
         .try_inverse()
-        .map(|inv| inv.transpose() * lc)
+        .map(|inv| inv.transpose() * m.court_line())
         .unwrap_or_else(Vector3::zeros);
     let n = li.x.hypot(li.y).max(1e-300);
     [li.x / n, li.y / n, li.z / n]
@@ -944,9 +950,17 @@ fn fit_lines(
     moments: &[Matrix3<f64>],
 ) -> (DVector<f64>, f64) {
     let lines_of = |m: &Matrix3<f64>| -> Vec<Vector3<f64>> {
+        // Model lines map by H⁻ᵀ: one inverse for all of them.
+        let inv_t = m
+            .try_inverse()
+            .map(|i| i.transpose())
+            .unwrap_or_else(Matrix3::zeros);
         models
             .iter()
-            .map(|md| Vector3::from(image_line(m, md)))
+            .map(|md| {
+                let li = inv_t * md.court_line();
+                li / li.x.hypot(li.y).max(1e-300)
+            })
             .collect()
     };
     let cost_of = |ls: &[Vector3<f64>]| -> f64 {
