@@ -20,6 +20,19 @@ fn main() {
     for _ in 0..n {
         found += detect_players(&img, cam.as_ref(), &svm, &PlayerOptions::default()).len();
     }
+    let scene = Scene::random(308, 2304, 1536, opts);
+    for tp in scene.truth().players {
+        println!("truth feet {:?}", tp.feet_px.map(|x| x.round()));
+    }
+    for p in detect_players(&img, cam.as_ref(), &svm, &PlayerOptions::default()) {
+        println!(
+            "found feet {:?} window {:?} score {:.2} support {}",
+            p.feet_px.map(|x| x.round()),
+            p.window_px.map(|x| x.round()),
+            p.score,
+            p.support
+        );
+    }
     println!(
         "{:.1} ms per search, {} players",
         t.elapsed().as_secs_f64() * 1e3 / f64::from(n),

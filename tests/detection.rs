@@ -193,7 +193,7 @@ fn players_on_rendered_scenes_60() {
         e50 * 100.0,
         e90 * 100.0
     );
-    // The acceptance figures: found ≥ 90 %, ≤ 0.1 false per image (measured 56/60, 2 false).
+    // The acceptance figures: found ≥ 90 %, ≤ 0.1 false per image (measured 56/60, 1 false).
     assert!(found * 100 >= total * 90, "found {found}/{total}");
     assert!(falses <= 6, "{falses} false players in 60 images");
     assert!(e50 <= 0.15, "feet error median {e50}");

@@ -5,6 +5,11 @@
 //! whose height fits a 1.5–2.1 m person standing there are scored: at each pyramid scale this is a
 //! band of rows, and only that band is resized and its gradients computed. That is what makes the
 //! search fast, and it rejects people-shaped clutter in the stands, on fences and in the sky.
+//! Two more cuts make it faster still: a window is scored only when something stands in it (a
+//! quarter-resolution figure mask of what is neither ground, shadow nor line paint must reach down
+//! half of its middle), and windows far apart are resized on their own. Where a high camera makes
+//! standing people lean in the image, their windows are scored on a copy of the image rotated to
+//! stand them upright (the pedestrian model only knows upright people).
 //! Without a camera the whole image is scanned (the pixels are still reported).
 //!
 //! The people detector's window has a margin round the person (the training crops put a 96-pixel
@@ -52,7 +57,8 @@ pub struct PlayerOptions {
     /// Most players returned.
     pub max_players: usize,
     /// With a calibration, a window is scored only when at least this fraction of its person's
-    /// rows holds a pixel that is not ground in the middle of the window (0: every window).
+    /// rows holds a figure pixel (not ground, shadow or line paint) in the middle of the window
+    /// (0: every window).
     pub min_figure_rows: f64,
 }
 
@@ -63,14 +69,14 @@ impl Default for PlayerOptions {
             height_slack: 1.12,
             scale_step: 1.05,
             stride: 8,
-            threshold: -1.4,
+            threshold: -1.6,
             confident_score: 0.0,
-            min_support: 9,
+            min_support: 8,
             nms_iou: 0.3,
             min_scale: 0.5,
             area_margin_m: -0.3,
             max_players: 8,
-            min_figure_rows: 0.2,
+            min_figure_rows: 0.5,
         }
     }
 }
@@ -101,18 +107,29 @@ fn in_search_area(g: CourtPoint, margin_m: f64) -> bool {
         && g.y.abs() <= court::HALF_WIDTH_DOUBLES_M + court::RUNOFF_SIDE_M + margin_m
 }
 
+/// What the geometry says about one cell of [`Geometry`].
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    lo_px: f64,
+    hi_px: f64,
+    lean: f64,
+}
+
 /// Coarse map of where a person's feet may be and how tall such a person looks there.
 struct Geometry {
     cell_px: f64,
     cols: usize,
     rows: usize,
-    /// Per cell: (smallest, largest) person height in pixels, or None off the play area.
-    span: Vec<Option<(f64, f64)>>,
+    /// Per cell: (smallest, largest) person height in pixels and the lean of a standing person
+    /// there (radians, head towards +u positive), or None off the play area.
+    span: Vec<Option<Cell>>,
+    /// Per row of cells: the smallest and largest person height of any cell in it, pixels.
+    row_span: Vec<(f64, f64)>,
 }
 
 impl Geometry {
     fn new(cam: &Camera, opts: &PlayerOptions) -> Self {
-        let cell_px = 8.0;
+        let cell_px = 16.0;
         let (w, h) = (f64::from(cam.width), f64::from(cam.height));
         let cols = (w / cell_px).ceil() as usize + 1;
         let rows = (h / cell_px).ceil() as usize + 1;
@@ -126,19 +143,45 @@ impl Geometry {
                     }
                     let lo = pixel_height(cam, g, px, opts.height_m[0])?;
                     let hi = pixel_height(cam, g, px, opts.height_m[1])?;
-                    Some((lo.min(hi), lo.max(hi)))
+                    let head = cam.project([g.x, g.y, opts.height_m[1]])?;
+                    let lean = (head.u - px.u).atan2(px.v - head.v);
+                    Some(Cell {
+                        lo_px: lo.min(hi),
+                        hi_px: lo.max(hi),
+                        lean,
+                    })
                 }));
             }
         }
+        let row_span = span
+            .chunks(cols)
+            .map(|row| {
+                row.iter()
+                    .flatten()
+                    .fold((f64::INFINITY, 0.0), |(lo, hi), c| {
+                        (lo.min(c.lo_px), f64::max(hi, c.hi_px))
+                    })
+            })
+            .collect();
         Self {
             cell_px,
             cols,
             rows,
             span,
+            row_span,
         }
     }
 
-    fn at(&self, u: f64, v: f64) -> Option<(f64, f64)> {
+    /// Whether a person `person_px` tall (within `slack`) fits anywhere on image row `v`.
+    fn row_fits(&self, v: f64, person_px: f64, slack: f64) -> bool {
+        let r = (v / self.cell_px).round();
+        r >= 0.0
+            && (r as usize) < self.rows
+            && self.row_span[r as usize].0 / slack <= person_px
+            && person_px <= self.row_span[r as usize].1 * slack
+    }
+
+    fn at(&self, u: f64, v: f64) -> Option<Cell> {
         let c = (u / self.cell_px).round();
         let r = (v / self.cell_px).round();
         if c < 0.0 || r < 0.0 || c as usize >= self.cols || r as usize >= self.rows {
@@ -306,23 +349,31 @@ impl FigureMask {
         Self { w, h, prefix }
     }
 
-    /// Fraction of the rows `v0..v1` (image pixels) holding a figure pixel in columns `u0..u1`.
-    fn rows_with_figure(&self, u0: f64, u1: f64, v0: f64, v1: f64) -> f64 {
+    /// True when at least the fraction `min_frac` of the rows `v0..v1` (image pixels) holds a
+    /// figure pixel in columns `u0..u1`.
+    fn stands(&self, u0: f64, u1: f64, v0: f64, v1: f64, min_frac: f64) -> bool {
         let q = FIGURE_STEP as f64;
         let c0 = ((u0 / q).floor().max(0.0) as usize).min(self.w);
         let c1 = ((u1 / q).ceil().max(0.0) as usize).min(self.w);
         let r0 = ((v0 / q).floor().max(0.0) as usize).min(self.h);
         let r1 = ((v1 / q).ceil().max(0.0) as usize).min(self.h);
         if c1 <= c0 || r1 <= r0 {
-            return 0.0;
+            return false;
         }
-        let hits = (r0..r1)
-            .filter(|&r| {
-                let row = &self.prefix[r * (self.w + 1)..];
-                row[c1] > row[c0]
-            })
-            .count();
-        hits as f64 / (r1 - r0) as f64
+        let need = (min_frac * (r1 - r0) as f64).ceil() as usize;
+        let mut hits = 0;
+        for r in r0..r1 {
+            if hits >= need {
+                return true;
+            }
+            // Not enough rows left to get there.
+            if hits + (r1 - r) < need {
+                return false;
+            }
+            let row = &self.prefix[r * (self.w + 1)..];
+            hits += usize::from(row[c1] > row[c0]);
+        }
+        hits >= need
     }
 }
 
@@ -340,11 +391,21 @@ fn accepted_windows(
     let mut out = Vec::new();
     let mut y = 0;
     while y + WIN_H <= level_h {
+        let fv = (y as f64 + FEET_FRAC * WIN_H as f64) * scale;
+        if !geo.row_fits(fv, person_px, opts.height_slack) {
+            y += step;
+            continue;
+        }
         let mut x = 0;
         while x + WIN_W <= level_w {
             let fu = (x as f64 + WIN_W as f64 / 2.0) * scale;
             let fv = (y as f64 + FEET_FRAC * WIN_H as f64) * scale;
-            if let Some((lo, hi)) = geo.at(fu, fv) {
+            if let Some(Cell {
+                lo_px: lo,
+                hi_px: hi,
+                ..
+            }) = geo.at(fu, fv)
+            {
                 let fits =
                     person_px >= lo / opts.height_slack && person_px <= hi * opts.height_slack;
                 // Something stands there: figure pixels down the middle of the window.
@@ -352,12 +413,13 @@ fn accepted_windows(
                     figure.is_none_or(|f| {
                         let (wx, wy) = (x as f64 * scale, y as f64 * scale);
                         let (ww, wh) = (WIN_W as f64 * scale, WIN_H as f64 * scale);
-                        f.rows_with_figure(
+                        f.stands(
                             wx + 0.3 * ww,
                             wx + 0.7 * ww,
                             wy + HEAD_FRAC * wh,
                             wy + FEET_FRAC * wh,
-                        ) >= opts.min_figure_rows
+                            opts.min_figure_rows,
+                        )
                     })
                 };
                 if fits && stands() {
@@ -369,6 +431,133 @@ fn accepted_windows(
         y += step;
     }
     out
+}
+
+/// Lean between the rotated copies of the image the search looks through, radians (HOG takes
+/// a person leaning up to about half of it).
+const LEAN_STEP_RAD: f64 = 7.0 * std::f64::consts::PI / 180.0;
+
+/// Which rotated copy of the image a window whose person leans by `lean` radians is scored on
+/// (0: the image itself): upright up to `LEAN_UPRIGHT_RAD`, then steps of `LEAN_STEP_RAD`.
+fn lean_bucket(lean: f64) -> i32 {
+    if lean.abs() <= LEAN_UPRIGHT_RAD {
+        0
+    } else {
+        ((lean / LEAN_STEP_RAD).round() as i32)
+            .clamp(-20, 20)
+            .signum()
+            * ((lean.abs() / LEAN_STEP_RAD).round() as i32).max(1)
+    }
+}
+
+/// A person leaning less than this is scored upright, radians.
+const LEAN_UPRIGHT_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+/// Score the windows `group` of the level at `scale` (top-left corners, level pixels, on the
+/// 8-pixel grid) where a standing person leans by `lean` radians: the level is sampled rotated
+/// about the group's middle so that such a person stands upright in it, every window of that
+/// rotated level whose centre falls on one of `group`'s windows is scored, and hits come back as
+/// upright boxes round their centres in the image.
+fn scan_leaning(
+    img: &RgbImage,
+    svm: &LinearSvm,
+    scale: f64,
+    lean: f64,
+    group: &[(usize, usize)],
+    opts: &PlayerOptions,
+) -> Vec<Detection> {
+    let (hw, hh) = (WIN_W as f64 / 2.0, WIN_H as f64 / 2.0);
+    let centres: Vec<[f64; 2]> = group
+        .iter()
+        .map(|&(x, y)| [(x as f64 + hw) * scale, (y as f64 + hh) * scale])
+        .collect();
+    let n = centres.len().max(1) as f64;
+    let pivot = [
+        centres.iter().map(|c| c[0]).sum::<f64>() / n,
+        centres.iter().map(|c| c[1]).sum::<f64>() / n,
+    ];
+    let (cs, sn) = (lean.cos(), lean.sin());
+    // Rotated level coordinates (relative to the pivot) ↔ image: p = pivot + scale·R·l.
+    let to_image = |l: [f64; 2]| {
+        [
+            pivot[0] + scale * (cs * l[0] - sn * l[1]),
+            pivot[1] + scale * (sn * l[0] + cs * l[1]),
+        ]
+    };
+    let to_level = |p: [f64; 2]| {
+        let d = [(p[0] - pivot[0]) / scale, (p[1] - pivot[1]) / scale];
+        [cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1]]
+    };
+    let ls: Vec<[f64; 2]> = centres.iter().map(|&c| to_level(c)).collect();
+    let x0 = ls.iter().map(|l| l[0]).fold(f64::INFINITY, f64::min) - hw - 8.0;
+    let y0 = ls.iter().map(|l| l[1]).fold(f64::INFINITY, f64::min) - hh - 8.0;
+    let x1 = ls.iter().map(|l| l[0]).fold(f64::NEG_INFINITY, f64::max) + hw + 8.0;
+    let y1 = ls.iter().map(|l| l[1]).fold(f64::NEG_INFINITY, f64::max) + hh + 8.0;
+    let (w, h) = ((x1 - x0).ceil() as usize, (y1 - y0).ceil() as usize);
+    let region = sample_rotated(img, |i, j| to_image([x0 + i, y0 + j]), w, h);
+    let wanted: std::collections::HashSet<(usize, usize)> = group.iter().copied().collect();
+    let centre_of = |x: usize, y: usize| to_image([x0 + x as f64 + hw, y0 + y as f64 + hh]);
+    let mut accept = |x: usize, y: usize| {
+        let c = centre_of(x, y);
+        let gx = ((c[0] / scale - hw) / 8.0).round() * 8.0;
+        let gy = ((c[1] / scale - hh) / 8.0).round() * 8.0;
+        gx >= 0.0 && gy >= 0.0 && wanted.contains(&(gx as usize, gy as usize))
+    };
+    scan_windows(&region, svm, 8, opts.threshold, &mut accept)
+        .into_iter()
+        .map(|(x, y, score)| {
+            let c = centre_of(x, y);
+            Detection {
+                bbox_px: [
+                    c[0] - hw * scale,
+                    c[1] - hh * scale,
+                    WIN_W as f64 * scale,
+                    WIN_H as f64 * scale,
+                ],
+                score,
+            }
+        })
+        .collect()
+}
+
+/// A `w × h` image whose pixel `(i, j)` is `img` sampled bilinearly at `at(i, j)`, an affine
+/// map (image pixel centres at integer coordinates; clamped at the borders).
+fn sample_rotated(
+    img: &RgbImage,
+    at: impl Fn(f64, f64) -> [f64; 2],
+    w: usize,
+    h: usize,
+) -> RgbImage {
+    let (iw, ih) = (img.width() as usize, img.height() as usize);
+    let raw = img.as_raw();
+    let mut out = vec![0u8; w * h * 3];
+    let (o, ex, ey) = (at(0.0, 0.0), at(1.0, 0.0), at(0.0, 1.0));
+    let (dxi, dyi) = (ex[0] - o[0], ex[1] - o[1]);
+    let (dxj, dyj) = (ey[0] - o[0], ey[1] - o[1]);
+    // Fixed point, 16 fractional bits: coordinates stepped along each row, 8-bit weights.
+    const ONE: f64 = 65536.0;
+    let (umax, vmax) = (((iw - 1) << 16) as i64, ((ih - 1) << 16) as i64);
+    let (sxi, syi) = ((dxi * ONE).round() as i64, (dyi * ONE).round() as i64);
+    for (j, row) in out.chunks_exact_mut(w * 3).enumerate() {
+        let mut u = ((o[0] + dxj * j as f64) * ONE).round() as i64;
+        let mut v = ((o[1] + dyj * j as f64) * ONE).round() as i64;
+        for px in row.chunks_exact_mut(3) {
+            let (fx, fy) = (u.clamp(0, umax), v.clamp(0, vmax));
+            let (x, y) = ((fx >> 16) as usize, (fy >> 16) as usize);
+            let (x1, y1) = ((x + 1).min(iw - 1), (y + 1).min(ih - 1));
+            let (tx, ty) = (((fx >> 8) & 255) as u32, ((fy >> 8) & 255) as u32);
+            let (i00, i10) = ((y * iw + x) * 3, (y * iw + x1) * 3);
+            let (i01, i11) = ((y1 * iw + x) * 3, (y1 * iw + x1) * 3);
+            for (c, out) in px.iter_mut().enumerate() {
+                let a = u32::from(raw[i00 + c]) * (256 - tx) + u32::from(raw[i10 + c]) * tx;
+                let b = u32::from(raw[i01 + c]) * (256 - tx) + u32::from(raw[i11 + c]) * tx;
+                *out = ((a * (256 - ty) + b * ty + (1 << 15)) >> 16) as u8;
+            }
+            u += sxi;
+            v += syi;
+        }
+    }
+    RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
 }
 
 /// Split windows (level pixels) into groups whose column spans do not overlap.
@@ -425,6 +614,31 @@ pub fn detect_players(
                 all
             }
         };
+        // Where a standing person leans in the image (a high camera's verticals converge), the
+        // windows are scored on a rotated copy of the image that stands them upright.
+        let mut leaning: std::collections::BTreeMap<i32, Vec<(usize, usize)>> =
+            std::collections::BTreeMap::new();
+        let windows: Vec<(usize, usize)> = match &geo {
+            Some(g) => windows
+                .into_iter()
+                .filter(|&(x, y)| {
+                    let fu = (x as f64 + WIN_W as f64 / 2.0) * scale;
+                    let fv = (y as f64 + FEET_FRAC * WIN_H as f64) * scale;
+                    let k = g.at(fu, fv).map_or(0, |c| lean_bucket(c.lean));
+                    if k != 0 {
+                        leaning.entry(k).or_default().push((x, y));
+                    }
+                    k == 0
+                })
+                .collect(),
+            None => windows,
+        };
+        for (k, windows) in leaning {
+            for group in column_groups(windows) {
+                let lean = f64::from(k) * LEAN_STEP_RAD;
+                found.extend(scan_leaning(img, svm, scale, lean, &group, opts));
+            }
+        }
         // Windows side by side share their gradients; groups apart are resized on their own.
         for group in column_groups(windows) {
             // The part of the level these windows cover, resized on its own.
@@ -518,7 +732,12 @@ pub fn detect_players(
             let (cu, cv) = (x + w / 2.0, y + h / 2.0);
             let [qx, qy, qw, qh] = q.bbox_px;
             let inside = cu >= qx && cu <= qx + qw && cv >= qy && cv <= qy + qh;
-            same_feet || inside
+            // Most of this window lies in a better one's: a part of the same person.
+            let [ax, ay, aw, ah] = q.window_px;
+            let ix = (x + w).min(ax + aw) - x.max(ax);
+            let iy = (y + h).min(ay + ah) - y.max(ay);
+            let nested = ix > 0.0 && iy > 0.0 && ix * iy > 0.6 * w * h;
+            same_feet || inside || nested
         });
         if !dup {
             players.push(p);
