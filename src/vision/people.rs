@@ -282,22 +282,6 @@ impl FigureMask {
         let mut row = vec![[0u8; 3]; w];
         let mut meds = vec![[0u8; 3]; nch];
         let mut buf: [Vec<u8>; 3] = [Vec::new(), Vec::new(), Vec::new()];
-        let median_of = |vals: &mut dyn Iterator<Item = [u8; 3]>, buf: &mut [Vec<u8>; 3]| {
-            for b in buf.iter_mut() {
-                b.clear();
-            }
-            for p in vals {
-                for c in 0..3 {
-                    buf[c].push(p[c]);
-                }
-            }
-            let mut out = [0.0; 3];
-            for c in 0..3 {
-                buf[c].sort_unstable();
-                out[c] = f64::from(buf[c].get(buf[c].len() / 2).copied().unwrap_or(0));
-            }
-            out
-        };
         for r in 0..h {
             let v = (r * FIGURE_STEP + FIGURE_STEP / 2) as u32;
             for (c, px) in row.iter_mut().enumerate() {
@@ -308,7 +292,7 @@ impl FigureMask {
             for (k, m) in meds.iter_mut().enumerate() {
                 let a = k * FIGURE_CHUNK;
                 let b = (a + FIGURE_CHUNK).min(w);
-                let med = median_of(&mut row[a..b].iter().copied(), &mut buf);
+                let med = channel_median(row[a..b].iter().copied(), &mut buf);
                 *m = med.map(|x| x as u8);
             }
             let mut grounds = [[0.0; 3]; 3];
@@ -318,14 +302,14 @@ impl FigureMask {
                     chunk = c / FIGURE_CHUNK;
                     let lo = chunk.saturating_sub(4);
                     let hi = (chunk + 4).min(nch - 1);
-                    grounds[0] = median_of(&mut meds[lo..=hi].iter().copied(), &mut buf);
+                    grounds[0] = channel_median(meds[lo..=hi].iter().copied(), &mut buf);
                     grounds[1] = if chunk > 0 {
-                        median_of(&mut meds[lo..chunk].iter().copied(), &mut buf)
+                        channel_median(meds[lo..chunk].iter().copied(), &mut buf)
                     } else {
                         grounds[0]
                     };
                     grounds[2] = if chunk + 1 < nch {
-                        median_of(&mut meds[chunk + 1..=hi].iter().copied(), &mut buf)
+                        channel_median(meds[chunk + 1..=hi].iter().copied(), &mut buf)
                     } else {
                         grounds[0]
                     };
@@ -773,11 +757,15 @@ fn place(img: &RgbImage, camera: Option<&Camera>, d: Detection) -> Option<Player
 
 /// Per-channel median of a row segment of `img` (every second pixel).
 fn row_median(img: &RgbImage, v: u32, u0: u32, u1: u32, buf: &mut [Vec<u8>; 3]) -> [f64; 3] {
+    channel_median((u0..=u1).step_by(2).map(|u| img.get_pixel(u, v).0), buf)
+}
+
+/// Per-channel median of some pixels (`buf` is scratch space).
+fn channel_median(pixels: impl Iterator<Item = [u8; 3]>, buf: &mut [Vec<u8>; 3]) -> [f64; 3] {
     for b in buf.iter_mut() {
         b.clear();
     }
-    for u in (u0..=u1).step_by(2) {
-        let p = img.get_pixel(u, v).0;
+    for p in pixels {
         for c in 0..3 {
             buf[c].push(p[c]);
         }
