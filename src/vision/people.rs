@@ -421,21 +421,23 @@ fn accepted_windows(
 /// a person leaning up to about half of it).
 const LEAN_STEP_RAD: f64 = 7.0 * std::f64::consts::PI / 180.0;
 
-/// Which rotated copy of the image a window whose person leans by `lean` radians is scored on
-/// (0: the image itself): upright up to `LEAN_UPRIGHT_RAD`, then steps of `LEAN_STEP_RAD`.
-fn lean_bucket(lean: f64) -> i32 {
-    if lean.abs() <= LEAN_UPRIGHT_RAD {
-        0
-    } else {
-        ((lean / LEAN_STEP_RAD).round() as i32)
-            .clamp(-20, 20)
-            .signum()
-            * ((lean.abs() / LEAN_STEP_RAD).round() as i32).max(1)
-    }
-}
-
 /// A person leaning less than this is scored upright, radians.
 const LEAN_UPRIGHT_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+/// Which rotated copy of the image a window whose person leans by `lean` radians is scored on
+/// (0: the image itself; k: rotated by k steps of `LEAN_STEP_RAD`): upright up to
+/// `LEAN_UPRIGHT_RAD`, then the nearest step, at least one.
+fn lean_bucket(lean: f64) -> i32 {
+    if lean.abs() <= LEAN_UPRIGHT_RAD {
+        return 0;
+    }
+    let k = (lean.abs() / LEAN_STEP_RAD).round().clamp(1.0, 20.0) as i32;
+    if lean < 0.0 {
+        -k
+    } else {
+        k
+    }
+}
 
 /// Score the windows `group` of the level at `scale` (top-left corners, level pixels, on the
 /// 8-pixel grid) where a standing person leans by `lean` radians: the level is sampled rotated
@@ -513,6 +515,9 @@ fn sample_rotated(
     h: usize,
 ) -> RgbImage {
     let (iw, ih) = (img.width() as usize, img.height() as usize);
+    if w == 0 || h == 0 || iw == 0 || ih == 0 {
+        return RgbImage::new(w as u32, h as u32);
+    }
     let raw = img.as_raw();
     let mut out = vec![0u8; w * h * 3];
     let (o, ex, ey) = (at(0.0, 0.0), at(1.0, 0.0), at(0.0, 1.0));
@@ -918,6 +923,60 @@ mod tests {
                 assert_eq!(r.get_pixel(x, y), img.get_pixel(x + 5, y + 7));
             }
         }
+    }
+
+    #[test]
+    fn rotated_sampling_turns_the_image() {
+        let img = RgbImage::from_fn(40, 30, |x, y| image::Rgb([x as u8, y as u8, (x * y) as u8]));
+        // The identity map is a crop.
+        let r = sample_rotated(&img, |i, j| [i + 3.0, j + 4.0], 10, 8);
+        for (x, y, p) in r.enumerate_pixels() {
+            assert_eq!(p, img.get_pixel(x + 3, y + 4));
+        }
+        // A quarter turn about (20, 15): output (i, j) reads image (20 - (j - 4), 15 + (i - 5)).
+        let r = sample_rotated(&img, |i, j| [20.0 - (j - 4.0), 15.0 + (i - 5.0)], 10, 8);
+        for (i, j, p) in r.enumerate_pixels() {
+            let (u, v) = (24 - j, 10 + i);
+            assert_eq!(p, img.get_pixel(u, v), "({i}, {j})");
+        }
+        assert_eq!(sample_rotated(&img, |i, j| [i, j], 0, 5).width(), 0);
+    }
+
+    #[test]
+    fn lean_buckets() {
+        let deg = |d: f64| d.to_radians();
+        assert_eq!(lean_bucket(deg(0.0)), 0);
+        assert_eq!(lean_bucket(deg(4.9)), 0);
+        assert_eq!(lean_bucket(deg(-4.9)), 0);
+        assert_eq!(lean_bucket(deg(5.5)), 1);
+        assert_eq!(lean_bucket(deg(-9.0)), -1);
+        assert_eq!(lean_bucket(deg(14.0)), 2);
+        assert_eq!(lean_bucket(deg(-20.0)), -3);
+    }
+
+    #[test]
+    fn figure_mask_sees_a_figure_not_lines_or_shadow() {
+        // Green ground; a white line across; a darker green shadow; a red-and-blue figure.
+        let img = RgbImage::from_fn(640, 480, |x, y| {
+            if (200..=211).contains(&y) {
+                image::Rgb([235, 235, 235])
+            } else if (100..=160).contains(&x) && (300..=340).contains(&y) {
+                image::Rgb([40, 80, 45])
+            } else if (400..=430).contains(&x) && (150..=390).contains(&y) {
+                if y < 270 {
+                    image::Rgb([200, 40, 40])
+                } else {
+                    image::Rgb([30, 40, 160])
+                }
+            } else {
+                image::Rgb([70, 140, 80])
+            }
+        });
+        let f = FigureMask::new(&img);
+        assert!(f.stands(400.0, 432.0, 150.0, 390.0, 0.9), "the figure");
+        assert!(!f.stands(40.0, 380.0, 190.0, 222.0, 0.1), "the line");
+        assert!(!f.stands(100.0, 160.0, 300.0, 340.0, 0.1), "the shadow");
+        assert!(!f.stands(500.0, 600.0, 0.0, 480.0, 0.05), "bare ground");
     }
 
     #[test]
