@@ -209,6 +209,12 @@ impl ModelLine {
     }
 }
 
+/// Every model line, the constant-x ones first.
+fn all_model_lines(court: &Court) -> Vec<ModelLine> {
+    let (xs, ys) = model_lines(court);
+    xs.into_iter().chain(ys).collect()
+}
+
 fn model_lines(court: &Court) -> (Vec<ModelLine>, Vec<ModelLine>) {
     let wb = court.baseline_width_m;
     let w = court.line_width_m;
@@ -666,15 +672,12 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
     // κ is on radii over the half-diagonal; the camera's k1 is on normalised coordinates.
     camera.k1 = kappa * (camera.focal_px / lens.radius_px).powi(2);
     // Name the detected lines after the model lines they lie on.
-    let models = {
-        let (xs, ys) = model_lines(&court);
-        xs.into_iter().chain(ys).collect::<Vec<_>>()
-    };
+    let models = all_model_lines(&court);
+    let image = image_lines(&hm, &models);
     for (i, l) in a.lines.iter().enumerate() {
         let mut best_id = None;
         let mut best_d = 4.0;
-        for m in &models {
-            let il = image_line(&hm, m);
+        for (m, &il) in models.iter().zip(&image) {
             let d = dist_line(il, l.p0).abs().max(dist_line(il, l.p1).abs());
             if d < best_d {
                 best_d = d;
@@ -753,8 +756,7 @@ fn estimate_distortion(
     const TOL: f64 = 2.0;
     // Judge every κ on the same points: those near the court lines under the straight fit (the
     // rest, fences and other courts, would only add the same constant to every cost).
-    let (xs, ys) = model_lines(court);
-    let models: Vec<ModelLine> = xs.into_iter().chain(ys).collect();
+    let models = all_model_lines(court);
     let near: Vec<[f64; 2]> = assign(&(h0 / h0[(2, 2)]), pts, &models, NEAR_PX)?
         .into_iter()
         .map(|(_, p)| p)
@@ -826,14 +828,21 @@ fn estimate_distortion(
     (kappa != 0.0 && cost < 0.98 * base.0).then_some((kappa, hm, rms, used))
 }
 
-/// Image line of a model line under `h`.
-fn image_line(h: &Matrix3<f64>, m: &ModelLine) -> [f64; 3] {
-    let li = h
+/// Image lines of the model lines under `h` (lines map by H⁻ᵀ: one inverse for all of them),
+/// normalised so that `l · (u, v, 1)` is a distance in pixels; zeros when `h` is singular.
+fn image_lines(h: &Matrix3<f64>, models: &[ModelLine]) -> Vec<[f64; 3]> {
+    let inv_t = h
         .try_inverse()
-        .map(|inv| inv.transpose() * m.court_line())
-        .unwrap_or_else(Vector3::zeros);
-    let n = li.x.hypot(li.y).max(1e-300);
-    [li.x / n, li.y / n, li.z / n]
+        .map(|i| i.transpose())
+        .unwrap_or_else(Matrix3::zeros);
+    models
+        .iter()
+        .map(|m| {
+            let li = inv_t * m.court_line();
+            let n = li.x.hypot(li.y).max(1e-300);
+            [li.x / n, li.y / n, li.z / n]
+        })
+        .collect()
 }
 
 fn dist_line(l: [f64; 3], p: [f64; 2]) -> f64 {
@@ -861,7 +870,7 @@ fn assign(
     };
     let inv = h0.try_inverse()?;
     let mut assigned: Vec<(usize, [f64; 2])> = Vec::new();
-    let lines0: Vec<[f64; 3]> = models.iter().map(|m| image_line(h0, m)).collect();
+    let lines0 = image_lines(h0, models);
     for p in pts {
         let g = inv * Vector3::new(p[0], p[1], 1.0);
         if g.z.abs() < 1e-12 {
@@ -897,8 +906,7 @@ fn refine(
     court: &Court,
     tol: f64,
 ) -> (Matrix3<f64>, f64, usize, usize) {
-    let (xs, ys) = model_lines(court);
-    let models: Vec<ModelLine> = xs.into_iter().chain(ys).collect();
+    let models = all_model_lines(court);
     let h0 = h0 / h0[(2, 2)];
     let Some(assigned) = assign(&h0, pts, &models, tol) else {
         return (h0, f64::INFINITY, 0, 0);
@@ -937,7 +945,7 @@ fn line_moments(assigned: &[(usize, [f64; 2])], n_models: usize) -> Vec<Matrix3<
     moments
 }
 
-/// Levenberg–Marquardt on `N` parameters of the ground homography `unpack(p)`, minimising the
+/// Levenberg–Marquardt on the parameters `p` of the ground homography `unpack(p)`, minimising the
 /// squared distances of the points to their model lines. A point's residual is l · (u, v, 1)
 /// with l its model line's normalised image line, linear in l: the squared residuals of line k's
 /// points sum to lᵀ M l with M their second moments, so each step costs a few 3×3 products per
@@ -950,17 +958,9 @@ fn fit_lines(
     moments: &[Matrix3<f64>],
 ) -> (DVector<f64>, f64) {
     let lines_of = |m: &Matrix3<f64>| -> Vec<Vector3<f64>> {
-        // Model lines map by H⁻ᵀ: one inverse for all of them.
-        let inv_t = m
-            .try_inverse()
-            .map(|i| i.transpose())
-            .unwrap_or_else(Matrix3::zeros);
-        models
-            .iter()
-            .map(|md| {
-                let li = inv_t * md.court_line();
-                li / li.x.hypot(li.y).max(1e-300)
-            })
+        image_lines(m, models)
+            .into_iter()
+            .map(Vector3::from)
             .collect()
     };
     let cost_of = |ls: &[Vector3<f64>]| -> f64 {
@@ -1029,8 +1029,7 @@ fn fit_lines(
 /// 7 parameters instead of the homography's 8, so the reported homography is one a real camera
 /// makes. Returns the camera and the RMS distance, None with too few points.
 fn refine_camera(cam: &Camera, pts: &[[f64; 2]], court: &Court, tol: f64) -> Option<(Camera, f64)> {
-    let (xs, ys) = model_lines(court);
-    let models: Vec<ModelLine> = xs.into_iter().chain(ys).collect();
+    let models = all_model_lines(court);
     let h0 = cam.image_from_court().matrix();
     let assigned = assign(&h0, pts, &models, tol)?;
     if assigned.len() < 12 {

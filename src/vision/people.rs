@@ -361,7 +361,8 @@ impl FigureMask {
     }
 }
 
-/// Windows the geometry accepts at one scale, as a grid over the level (8-pixel steps).
+/// Windows the geometry accepts at one scale, as a grid over the level (8-pixel steps), each with
+/// the lean bucket ([`lean_bucket`]) of a person standing at its foot point.
 fn accepted_windows(
     geo: &Geometry,
     figure: Option<&FigureMask>,
@@ -369,7 +370,7 @@ fn accepted_windows(
     level_w: usize,
     level_h: usize,
     opts: &PlayerOptions,
-) -> Vec<(usize, usize)> {
+) -> Vec<(usize, usize, i32)> {
     let person_px = (FEET_FRAC - HEAD_FRAC) * WIN_H as f64 * scale;
     let step = opts.stride.max(8);
     let mut out = Vec::new();
@@ -383,11 +384,10 @@ fn accepted_windows(
         let mut x = 0;
         while x + WIN_W <= level_w {
             let fu = (x as f64 + WIN_W as f64 / 2.0) * scale;
-            let fv = (y as f64 + FEET_FRAC * WIN_H as f64) * scale;
             if let Some(Cell {
                 lo_px: lo,
                 hi_px: hi,
-                ..
+                lean,
             }) = geo.at(fu, fv)
             {
                 let fits =
@@ -407,7 +407,7 @@ fn accepted_windows(
                     })
                 };
                 if fits && stands() {
-                    out.push((x, y));
+                    out.push((x, y, lean_bucket(lean)));
                 }
             }
             x += step;
@@ -597,7 +597,7 @@ pub fn detect_players(
                 let mut all = Vec::new();
                 for y in (0..=lh.saturating_sub(WIN_H)).step_by(step) {
                     for x in (0..=lw.saturating_sub(WIN_W)).step_by(step) {
-                        all.push((x, y));
+                        all.push((x, y, 0));
                     }
                 }
                 all
@@ -607,21 +607,14 @@ pub fn detect_players(
         // windows are scored on a rotated copy of the image that stands them upright.
         let mut leaning: std::collections::BTreeMap<i32, Vec<(usize, usize)>> =
             std::collections::BTreeMap::new();
-        let windows: Vec<(usize, usize)> = match &geo {
-            Some(g) => windows
-                .into_iter()
-                .filter(|&(x, y)| {
-                    let fu = (x as f64 + WIN_W as f64 / 2.0) * scale;
-                    let fv = (y as f64 + FEET_FRAC * WIN_H as f64) * scale;
-                    let k = g.at(fu, fv).map_or(0, |c| lean_bucket(c.lean));
-                    if k != 0 {
-                        leaning.entry(k).or_default().push((x, y));
-                    }
-                    k == 0
-                })
-                .collect(),
-            None => windows,
-        };
+        let mut upright = Vec::with_capacity(windows.len());
+        for (x, y, k) in windows {
+            if k == 0 {
+                upright.push((x, y));
+            } else {
+                leaning.entry(k).or_default().push((x, y));
+            }
+        }
         for (k, windows) in leaning {
             for group in column_groups(windows) {
                 let lean = f64::from(k) * LEAN_STEP_RAD;
@@ -629,7 +622,7 @@ pub fn detect_players(
             }
         }
         // Windows side by side share their gradients; groups apart are resized on their own.
-        for group in column_groups(windows) {
+        for group in column_groups(upright) {
             // The part of the level these windows cover, resized on its own.
             let x0 = group.iter().map(|p| p.0).min().unwrap_or(0);
             let y0 = group.iter().map(|p| p.1).min().unwrap_or(0);
