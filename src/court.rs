@@ -60,6 +60,13 @@ impl CourtPoint {
     pub fn distance(self, other: Self) -> f64 {
         (self.x - other.x).hypot(self.y - other.y)
     }
+
+    /// True when the point lies inside the court plus its run-off, widened by `margin_m`
+    /// (negative: narrowed).
+    pub fn within_runoff(self, margin_m: f64) -> bool {
+        self.x.abs() <= HALF_LENGTH_M + RUNOFF_BEHIND_M + margin_m
+            && self.y.abs() <= HALF_WIDTH_DOUBLES_M + RUNOFF_SIDE_M + margin_m
+    }
 }
 
 /// Which court line. The names are the ones used in every JSON output.

@@ -119,12 +119,76 @@ fn ball_on_shared_scenes() {
         }
     }
     eprintln!("shared: ball found {found}/{eligible} (≥ 4 px across)");
-    // The issue asks for 95 %; on this renderer's scenes balls under 3 px in radius are still
-    // missed (BENCHMARKS.md). This guards what works today against regressions.
-    assert!(found * 100 >= eligible * 65, "found {found}/{eligible}");
+    // 13/13 measured (the four smallest through the contrast stage).
+    assert!(found * 100 >= eligible * 95, "found {found}/{eligible}");
     if !errs.is_empty() {
         let e50 = pct(&mut errs, 0.5);
         assert!(e50 <= 0.03, "ground error median {e50}");
+    }
+}
+
+/// Real photos with a known ball: the iPhone corner photo 17 (ball near (856, 572), about 6 px
+/// across, on a line in tree shade) and the Roboflow broadcast frames 28–31 (annotated boxes).
+/// A ball counts as found when a reported ball's centre lies within 3 px of its box; its rank is
+/// printed. 17, 29 and 31 are asserted (measured ranks 1, 2, 2: in 29 and 31 the score panel's
+/// yellow serve dot, a perfect optic-yellow disc over the run-off, ranks first); 28 (a pale bump
+/// on the baseline) and 30 (a faint streak) are reported only.
+#[test]
+fn ball_on_real_photos() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/real");
+    let mut jobs: Vec<(String, [f64; 4])> = vec![(
+        "17_courtcam_iphone_corner-standing_green-hard_ball-players.jpg".into(),
+        [856.0, 572.0, 6.0, 6.0],
+    )];
+    for n in ["28", "29", "30", "31"] {
+        let Some(img) = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(Result::ok)
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .find(|f| f.starts_with(n) && f.ends_with(".jpg"))
+        else {
+            panic!("no image {n}");
+        };
+        let yolo = std::fs::read_to_string(dir.join(img.replace(".jpg", ".yolo.txt"))).unwrap();
+        let v: Vec<f64> = yolo
+            .split_whitespace()
+            .skip(1)
+            .map(|x| x.parse().unwrap())
+            .collect();
+        jobs.push((
+            img,
+            [v[0] * 1280.0, v[1] * 720.0, v[2] * 1280.0, v[3] * 720.0],
+        ));
+    }
+    let mut ranks = std::collections::BTreeMap::new();
+    for (file, [cx, cy, bw, bh]) in jobs {
+        let img = image::open(dir.join(&file)).unwrap().to_rgb8();
+        let a = analyze(&img, &CalibrationOptions::default());
+        let cam = a.calibration.as_ref().ok().map(|c| c.camera);
+        let balls = detect_balls(&img, cam.as_ref(), &BallOptions::default());
+        let off_box = |b: &ballboy::vision::ball::Ball| {
+            let dx = ((b.pixel[0] - cx).abs() - bw / 2.0).max(0.0);
+            let dy = ((b.pixel[1] - cy).abs() - bh / 2.0).max(0.0);
+            dx.hypot(dy)
+        };
+        let rank = balls.iter().position(|b| off_box(b) <= 3.0);
+        match rank {
+            Some(r) => eprintln!(
+                "{}: ball found, rank {} of {}, at ({:.1}, {:.1}), {:.1} px off the box",
+                &file[..2],
+                r + 1,
+                balls.len(),
+                balls[r].pixel[0],
+                balls[r].pixel[1],
+                off_box(&balls[r])
+            ),
+            None => eprintln!("{}: ball not found ({} others)", &file[..2], balls.len()),
+        }
+        ranks.insert(file[..2].to_string(), rank);
+    }
+    for n in ["17", "29", "31"] {
+        let r = ranks[n];
+        assert!(r.is_some_and(|r| r < 3), "image {n}: ball rank {r:?}");
     }
 }
 

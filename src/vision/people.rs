@@ -100,13 +100,6 @@ pub struct Player {
     pub support: usize,
 }
 
-/// True when the ground point `g` lies inside the court plus its run-off, widened by `margin_m`
-/// (negative: narrowed).
-fn in_search_area(g: CourtPoint, margin_m: f64) -> bool {
-    g.x.abs() <= court::HALF_LENGTH_M + court::RUNOFF_BEHIND_M + margin_m
-        && g.y.abs() <= court::HALF_WIDTH_DOUBLES_M + court::RUNOFF_SIDE_M + margin_m
-}
-
 /// What the geometry says about one cell of [`Geometry`].
 #[derive(Debug, Clone, Copy)]
 struct Cell {
@@ -138,7 +131,7 @@ impl Geometry {
             for c in 0..cols {
                 let px = ImagePoint::new(c as f64 * cell_px, r as f64 * cell_px);
                 span.push(cam.court_from_image(px).and_then(|g| {
-                    if !in_search_area(g, opts.area_margin_m) {
+                    if !g.within_runoff(opts.area_margin_m) {
                         return None;
                     }
                     let lo = pixel_height(cam, g, px, opts.height_m[0])?;
@@ -676,7 +669,7 @@ pub fn detect_players(
         if cam.is_some()
             && !p
                 .feet_court_m
-                .is_some_and(|g| in_search_area(CourtPoint::new(g[0], g[1]), opts.area_margin_m))
+                .is_some_and(|g| CourtPoint::new(g[0], g[1]).within_runoff(opts.area_margin_m))
         {
             continue;
         }
@@ -759,7 +752,10 @@ fn row_median(img: &RgbImage, v: u32, u0: u32, u1: u32, buf: &mut [Vec<u8>; 3]) 
 }
 
 /// Per-channel median of some pixels (`buf` is scratch space).
-fn channel_median(pixels: impl Iterator<Item = [u8; 3]>, buf: &mut [Vec<u8>; 3]) -> [f64; 3] {
+pub(crate) fn channel_median(
+    pixels: impl Iterator<Item = [u8; 3]>,
+    buf: &mut [Vec<u8>; 3],
+) -> [f64; 3] {
     for b in buf.iter_mut() {
         b.clear();
     }
@@ -778,7 +774,7 @@ fn channel_median(pixels: impl Iterator<Item = [u8; 3]>, buf: &mut [Vec<u8>; 3])
 
 /// True when pixel `p` is neither the ground colour `g` nor its shadow (darker, about the same
 /// colour: the sky light in a shadow shifts the chromaticity a little).
-fn differs_from_ground(p: [u8; 3], g: [f64; 3]) -> bool {
+pub(crate) fn differs_from_ground(p: [u8; 3], g: [f64; 3]) -> bool {
     let p = [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])];
     let (psum, gsum) = (p.iter().sum::<f64>(), g.iter().sum::<f64>().max(1.0));
     let chroma = (0..3)
@@ -790,7 +786,7 @@ fn differs_from_ground(p: [u8; 3], g: [f64; 3]) -> bool {
 
 /// True when pixel `p` looks like the white paint of a court line on ground `g`: neutral and
 /// brighter than the ground.
-fn is_paint(p: [u8; 3], g: [f64; 3]) -> bool {
+pub(crate) fn is_paint(p: [u8; 3], g: [f64; 3]) -> bool {
     let (lo, hi) = (p.iter().min().copied(), p.iter().max().copied());
     let spread = hi.unwrap_or(0) - lo.unwrap_or(0);
     let psum: f64 = p.iter().map(|&x| f64::from(x)).sum();
