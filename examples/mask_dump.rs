@@ -6,7 +6,12 @@ use ballboy::vision::mask::{white_line_mask, WhiteMaskOptions};
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let img = image::open(&a[1]).unwrap().to_rgb8();
-    let m = white_line_mask(&img, &WhiteMaskOptions::default());
+    let mut o = WhiteMaskOptions::default();
+    if let Some(c) = std::env::var("CONTRAST").ok().and_then(|s| s.parse().ok()) {
+        o.contrast_min = c;
+        o.ridge_contrast_min = o.ridge_contrast_min.max(c);
+    }
+    let m = white_line_mask(&img, &o);
     let mut out = image::RgbImage::new(m.width, m.height);
     for (i, &d) in m.data.iter().enumerate() {
         if d != 0 {

@@ -49,7 +49,8 @@ pub struct PlayerOptions {
     pub min_support: usize,
     /// Boxes overlapping more than this (intersection over union) merge into the best.
     pub nms_iou: f64,
-    /// Smallest pyramid scale (below 1 the image is enlarged, for people under 96 px tall).
+    /// Smallest pyramid scale (below 1 the image is enlarged, for people under 96 px tall); the
+    /// levels are `min_scale × scale_step^k`.
     pub min_scale: f64,
     /// How far beyond the run-off's edge a foot point may lie, metres (negative: inside it; the
     /// back and side fences stand on that edge and nobody stands in a fence).
@@ -73,7 +74,8 @@ impl Default for PlayerOptions {
             confident_score: 0.0,
             min_support: 8,
             nms_iou: 0.3,
-            min_scale: 0.5,
+            // Four levels below 0.5 (people down to about 40 px), on the same levels as before.
+            min_scale: 0.5 / 1.05f64.powi(4),
             area_margin_m: -0.3,
             max_players: 8,
             min_figure_rows: 0.5,
