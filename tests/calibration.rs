@@ -231,13 +231,55 @@ const COURTCHECK: [&str; 14] = [
     "near_service_centre",
 ];
 
+/// Pale speckled surfaces (real 19: the contrast test passes on the speckle almost everywhere):
+/// 12 rendered scenes, every channel lifted and per-pixel noise added, at three strengths. The
+/// speckle pass (the line contrast raised above the surface's own) must find the right camera
+/// (within 10 cm) on most and almost never a wrong one; without it (measured by hand with the
+/// pass disabled) none is right, 6 are wrong and 30 have no court.
+#[test]
+fn speckled_surfaces() {
+    use rand::{RngExt, SeedableRng};
+    let (mut right, mut wrong, mut none) = (0, 0, 0);
+    for (lift, amp) in [(60, 30), (40, 30), (70, 25)] {
+        for seed in 301..313u64 {
+            let scene = Scene::random(seed, 1280, 720, RandomSceneOptions::default());
+            let mut img = render(&scene);
+            let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+            for p in img.pixels_mut() {
+                let n: i32 = rng.random_range(-amp..=amp);
+                for c in p.0.iter_mut() {
+                    *c = (i32::from(*c) + lift + n).clamp(0, 255) as u8;
+                }
+            }
+            let a = analyze(&img, &CalibrationOptions::default());
+            let t = scene.camera.position_m;
+            match &a.calibration {
+                Ok(c) => {
+                    let p = c.camera.position_m;
+                    let e = ((p[0] - t[0]).powi(2) + (p[1] - t[1]).powi(2) + (p[2] - t[2]).powi(2))
+                        .sqrt();
+                    if e <= 0.1 {
+                        right += 1;
+                    } else {
+                        wrong += 1;
+                        eprintln!("lift {lift} noise {amp} seed {seed}: camera {e:.2} m off");
+                    }
+                }
+                Err(_) => none += 1,
+            }
+        }
+    }
+    eprintln!("speckled: right {right}, wrong {wrong}, no court {none} of 36");
+    assert!(right >= 20 && wrong <= 2, "right {right}, wrong {wrong}");
+}
+
 /// A real photo and its annotated points (with the keypoint name when known).
 type Job<'a> = (String, Vec<(Option<&'a str>, [f64; 2])>);
 
 /// The annotated real photos (CourtCheck 06 and 07 by keypoint name, cv-sport-geometry 08–10 to
 /// the nearest projected keypoint, whose names there are relative to the camera): keypoint error
-/// per image, printed; 08–10 within 5 px in the median, 06 within 8 px (6.4 measured: the issue
-/// asks 5), 07 and the strongly distorted 02 reported only (a wrong fit and no court).
+/// per image, printed; 06 and 08–10 within 5 px in the median, 07 and the strongly distorted 02
+/// reported only (a wrong fit and no court).
 #[test]
 fn real_photos_with_keypoints() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/real");

@@ -21,7 +21,7 @@ use crate::court::{
     SERVICE_LINE_X_M,
 };
 use crate::vision::lines::{centre_points, detect_lines_in_points, DetectedLine, LineOptions};
-use crate::vision::mask::{white_line_mask, Mask, WhiteMaskOptions};
+use crate::vision::mask::{surface_texture, white_line_mask, Mask, WhiteMaskOptions};
 use image::RgbImage;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -477,6 +477,29 @@ fn sorted_family(lines: &[DetectedLine], members: &[usize], centre: [f64; 2]) ->
 
 /// Run the whole analysis on an image.
 pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
+    // On a speckled pale surface the contrast test passes almost everywhere: the lines drown in
+    // the texture and the fit may even place the court in the noise. There the contrast asked of
+    // a line pixel is first raised above the surface's own speckle (twice its 75th percentile);
+    // if no court is found that way, the options as given are tried.
+    let (median, p75) = surface_texture(img, &opts.mask);
+    let contrast = 2.0 * f32::from(p75) / 255.0;
+    if median >= TEXTURED && contrast > opts.mask.contrast_min {
+        let mut raised = *opts;
+        raised.mask.contrast_min = contrast;
+        raised.mask.ridge_contrast_min = raised.mask.ridge_contrast_min.max(contrast);
+        let a = analyze_with(img, &raised);
+        if a.calibration.is_ok() {
+            return a;
+        }
+    }
+    analyze_with(img, opts)
+}
+
+/// Median |ΔV| (V's bytes, see [`surface_texture`]) from which a surface counts as speckled.
+const TEXTURED: u8 = 8;
+
+/// [`analyze`] with the options as given.
+fn analyze_with(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
     let mask = white_line_mask(img, &opts.mask);
     // The centre points feed both the line detector and the refinement: compute them once.
     let (w, h) = (f64::from(mask.width), f64::from(mask.height));
@@ -519,7 +542,7 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
     let centre = [w / 2.0, h / 2.0];
     let cap = |v: Vec<usize>| -> Vec<usize> {
         let mut v = v;
-        v.sort_by(|&x, &y| a.lines[y].length().total_cmp(&a.lines[x].length()));
+        v.sort_by_key(|&x| std::cmp::Reverse(a.lines[x].support));
         v.truncate(5);
         v
     };

@@ -199,6 +199,49 @@ pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
     }
 }
 
+/// How textured the bright unsaturated pixels (those passing the colour test of `opts` at
+/// `V > 0.5`) are: the median and the 75th percentile of |V(x) − V(x + 2)| along every fourth row,
+/// in V's bytes (0–255). A smooth court surface gives a median of 0–3; a speckled pale one, where
+/// the contrast test passes almost everywhere, 10 and more.
+pub fn surface_texture(img: &RgbImage, opts: &WhiteMaskOptions) -> (u8, u8) {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let raw = img.as_raw();
+    let mut hist = [0usize; 256];
+    let mut n = 0usize;
+    let mut v = Vec::with_capacity(w);
+    for y in (0..h).step_by(4) {
+        v.clear();
+        v.extend(raw[3 * y * w..3 * (y + 1) * w].chunks_exact(3).map(|p| {
+            let mx = p[0].max(p[1]).max(p[2]);
+            let mn = p[0].min(p[1]).min(p[2]);
+            (
+                mx,
+                mx > 127 && f32::from(mx - mn) < opts.s_max * f32::from(mx),
+            )
+        }));
+        for (a, b) in v.iter().zip(v.iter().skip(2)) {
+            if a.1 {
+                hist[usize::from(a.0.abs_diff(b.0))] += 1;
+                n += 1;
+            }
+        }
+    }
+    let quantile = |f: f64| {
+        let mut acc = 0;
+        for (i, &c) in hist.iter().enumerate() {
+            acc += c;
+            if acc as f64 >= f * n as f64 {
+                return i as u8;
+            }
+        }
+        u8::MAX
+    };
+    if n == 0 {
+        return (0, 0);
+    }
+    (quantile(0.5), quantile(0.75))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -222,6 +265,28 @@ mod tests {
         assert_eq!(m.get(50, 40), 1, "stripe");
         assert_eq!(m.get(10, 5), 0, "sky");
         assert_eq!(m.get(10, 40), 0, "surface");
+    }
+
+    /// A smooth pale surface has no texture; the same surface with ±30 levels of speckle has a
+    /// median neighbour difference well above the speckle threshold of the calibration (8).
+    #[test]
+    fn texture_of_smooth_and_speckled() {
+        let smooth = RgbImage::from_pixel(200, 100, Rgb([190, 200, 185]));
+        assert_eq!(
+            surface_texture(&smooth, &WhiteMaskOptions::default()),
+            (0, 0)
+        );
+        let mut speckled = smooth.clone();
+        let mut state = 12345u32;
+        for p in speckled.pixels_mut() {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            let n = ((state >> 16) % 61) as i32 - 30;
+            for c in p.0.iter_mut() {
+                *c = (i32::from(*c) + n).clamp(0, 255) as u8;
+            }
+        }
+        let (median, p75) = surface_texture(&speckled, &WhiteMaskOptions::default());
+        assert!(median >= 12 && p75 > median, "{median} {p75}");
     }
 
     /// Dilation grows a single pixel into a square.
