@@ -200,7 +200,7 @@ pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
 }
 
 /// How textured the bright unsaturated pixels (those passing the colour test of `opts` at
-/// `V > 0.5`) are: the median and the 75th percentile of |V(x) − V(x + 2)| along every fourth row,
+/// `V > 0.5`) are: the median and the 75th percentile of |V(x) − V(x + 2)| along every eighth row,
 /// in V's bytes (0–255). A smooth court surface gives a median of 0–3; a speckled pale one, where
 /// the contrast test passes almost everywhere, 10 and more.
 pub fn surface_texture(img: &RgbImage, opts: &WhiteMaskOptions) -> (u8, u8) {
@@ -209,7 +209,7 @@ pub fn surface_texture(img: &RgbImage, opts: &WhiteMaskOptions) -> (u8, u8) {
     let mut hist = [0usize; 256];
     let mut n = 0usize;
     let mut v = Vec::with_capacity(w);
-    for y in (0..h).step_by(4) {
+    for y in (0..h).step_by(8) {
         v.clear();
         v.extend(raw[3 * y * w..3 * (y + 1) * w].chunks_exact(3).map(|p| {
             let mx = p[0].max(p[1]).max(p[2]);
