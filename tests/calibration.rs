@@ -234,8 +234,9 @@ const COURTCHECK: [&str; 14] = [
 /// Pale speckled surfaces (real 19: the contrast test passes on the speckle almost everywhere):
 /// 12 rendered scenes, every channel lifted and per-pixel noise added, at three strengths. The
 /// speckle pass (the line contrast raised above the surface's own) must find the right camera
-/// (within 10 cm) on most and almost never a wrong one; without it (measured by hand with the
-/// pass disabled) none is right, 6 are wrong and 30 have no court.
+/// (within 10 cm) on most and almost never a wrong one (measured: 24 right, 0 wrong, 12 no
+/// court); without it (measured by hand with the pass disabled) none is right, 6 are wrong and 30
+/// have no court.
 #[test]
 fn speckled_surfaces() {
     use rand::{RngExt, SeedableRng};
@@ -270,7 +271,7 @@ fn speckled_surfaces() {
         }
     }
     eprintln!("speckled: right {right}, wrong {wrong}, no court {none} of 36");
-    assert!(right >= 20 && wrong <= 2, "right {right}, wrong {wrong}");
+    assert!(right >= 20 && wrong <= 1, "right {right}, wrong {wrong}");
 }
 
 /// A real photo and its annotated points (with the keypoint name when known).

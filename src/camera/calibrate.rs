@@ -477,30 +477,37 @@ fn sorted_family(lines: &[DetectedLine], members: &[usize], centre: [f64; 2]) ->
 
 /// Run the whole analysis on an image.
 pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
-    // On a speckled pale surface the contrast test passes almost everywhere: the lines drown in
-    // the texture and the fit may even place the court in the noise. There the contrast asked of
-    // a line pixel is first raised above the surface's own speckle (twice its 75th percentile);
-    // if no court is found that way, the options as given are tried.
-    let (median, p75) = surface_texture(img, &opts.mask);
-    let contrast = 2.0 * f32::from(p75) / 255.0;
-    if median >= TEXTURED && contrast > opts.mask.contrast_min {
-        let mut raised = *opts;
-        raised.mask.contrast_min = contrast;
-        raised.mask.ridge_contrast_min = raised.mask.ridge_contrast_min.max(contrast);
-        let a = analyze_with(img, &raised);
-        if a.calibration.is_ok() {
-            return a;
+    let mask = white_line_mask(img, &opts.mask);
+    // On a speckled pale surface the contrast test passes on the speckle itself: the mask floods
+    // (a painted court's covers a few per cent of the image, up to ~19 % with adjacent courts in
+    // view) and the lines drown, or the fit even places the court in the noise. There the contrast
+    // asked of a line pixel is first raised above the surface's own speckle (twice its 75th
+    // percentile); if no court is found that way, the options as given are tried.
+    let flooded = mask.count() as f64 > FLOODED * mask.data.len() as f64;
+    if flooded {
+        let (median, p75) = surface_texture(img, &opts.mask);
+        let contrast = 2.0 * f32::from(p75) / 255.0;
+        if median >= TEXTURED && contrast > opts.mask.contrast_min {
+            let mut raised = *opts;
+            raised.mask.contrast_min = contrast;
+            raised.mask.ridge_contrast_min = raised.mask.ridge_contrast_min.max(contrast);
+            let a = analyze_mask(white_line_mask(img, &raised.mask), &raised);
+            if a.calibration.is_ok() {
+                return a;
+            }
         }
     }
-    analyze_with(img, opts)
+    analyze_mask(mask, opts)
 }
+
+/// Share of the image in the line mask above which it counts as flooded.
+const FLOODED: f64 = 0.2;
 
 /// Median |ΔV| (V's bytes, see [`surface_texture`]) from which a surface counts as speckled.
 const TEXTURED: u8 = 8;
 
-/// [`analyze`] with the options as given.
-fn analyze_with(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
-    let mask = white_line_mask(img, &opts.mask);
+/// [`analyze`] on a white-line mask already made with `opts.mask`.
+fn analyze_mask(mask: Mask, opts: &CalibrationOptions) -> Analysis {
     // The centre points feed both the line detector and the refinement: compute them once.
     let (w, h) = (f64::from(mask.width), f64::from(mask.height));
     let max_run = ((opts.lines.max_run_frac * w).ceil() as usize).max(3);
@@ -660,6 +667,11 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
                 court.baseline_width_m = wb;
             }
         }
+    }
+    if !rms.is_finite() {
+        return Err(CalibrationError::NoFit(format!(
+            "the fit rests on {used} court lines, need 4 (two in each direction)"
+        )));
     }
     // Lens distortion, when bending the points straight explains them better.
     let lens = Lens::centred(a.mask.width, a.mask.height);
@@ -939,7 +951,15 @@ fn refine(
         used_lines[*k] = true;
     }
     let used = used_lines.iter().filter(|&&u| u).count();
-    if assigned.len() < 12 || used < 4 {
+    // A homography from lines needs two in each direction.
+    let per_direction = |const_x: bool| {
+        models
+            .iter()
+            .zip(&used_lines)
+            .filter(|(m, &u)| u && m.const_x == const_x)
+            .count()
+    };
+    if assigned.len() < 12 || per_direction(true) < 2 || per_direction(false) < 2 {
         return (h0, f64::INFINITY, used, 0);
     }
     let params =
