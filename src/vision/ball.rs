@@ -179,7 +179,7 @@ pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions)
     let mut class = vec![0u8; w * h];
     let mut seeds = Vec::new();
     let pre = PreTest::new(opts);
-    let spans = search_spans(camera, w, h, 0);
+    let spans = search_spans(camera, w, h);
     let mut pass = vec![0u8; w];
     for (y, row) in raw.chunks_exact(3 * w).enumerate() {
         let (u0, u1) = spans[y];
@@ -272,14 +272,9 @@ pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions)
         let mut score = 0.5 + 0.5 * (1.0 - 0.5 * ecc);
         let mut court_m = None;
         if let Some(cam) = camera {
-            let Some(p) = cam.back_project(ImagePoint::new(cx, cy), BALL_RADIUS_M) else {
+            let Some(p) = ball_point(cam, cx, cy) else {
                 continue;
             };
-            // A ball (lying, or flying over the court) is seen over the court or its run-off,
-            // not in the stands.
-            if !CourtPoint::new(p[0], p[1]).within_runoff(RUNOFF_MARGIN_M) {
-                continue;
-            }
             let expected = cam.focal_px * BALL_RADIUS_M / distance_m(cam, p);
             let expected_area = std::f64::consts::PI * expected * expected / cos_off.powi(3);
             let ratio = n / expected_area.max(1.0);
@@ -309,14 +304,22 @@ pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions)
 /// the point under it).
 const RUNOFF_MARGIN_M: f64 = 2.0;
 
+/// Where the camera ray through pixel (`u`, `v`) meets the height of a ball's centre, when that
+/// point is over the court or its run-off: a ball (lying, or flying over the court) is seen there,
+/// not in the stands. None elsewhere, and above the horizon.
+fn ball_point(cam: &Camera, u: f64, v: f64) -> Option<[f64; 3]> {
+    cam.back_project(ImagePoint::new(u, v), BALL_RADIUS_M)
+        .filter(|p| CourtPoint::new(p[0], p[1]).within_runoff(RUNOFF_MARGIN_M))
+}
+
 /// Cell size of [`search_spans`], pixels.
 const SPAN_CELL_PX: usize = 32;
 
 /// Per image row, the columns `[start, end)` where a ball could be seen: with a camera, the
 /// 32-px cells with a corner whose ray meets the ball's centre height within the run-off and its
 /// margin, and the cells next to those (the seen area is convex, so one run per row); without
-/// one, every column. `grow` more cells are added round about.
-fn search_spans(camera: Option<&Camera>, w: usize, h: usize, grow: usize) -> Vec<(usize, usize)> {
+/// one, every column.
+fn search_spans(camera: Option<&Camera>, w: usize, h: usize) -> Vec<(usize, usize)> {
     let Some(cam) = camera else {
         return vec![(0, w); h];
     };
@@ -329,12 +332,11 @@ fn search_spans(camera: Option<&Camera>, w: usize, h: usize, grow: usize) -> Vec
                 (i * SPAN_CELL_PX).min(w) as f64,
                 (j * SPAN_CELL_PX).min(h) as f64,
             );
-            cam.back_project(ImagePoint::new(u, v), BALL_RADIUS_M)
-                .is_some_and(|p| CourtPoint::new(p[0], p[1]).within_runoff(RUNOFF_MARGIN_M))
+            ball_point(cam, u, v).is_some()
         })
         .collect();
     let at = |i: usize, j: usize| corner[j * (cw + 1) + i];
-    let grow = grow + 1;
+    let grow = 1; // the cells next to those seen
     let mut cells = vec![(usize::MAX, 0usize); ch];
     for j in 0..ch {
         for i in 0..cw {
@@ -594,13 +596,7 @@ fn measure_spot(
     if cu - r - 1 < 0 || cv - r - 1 < 0 || cu + r + 1 >= w as i64 || cv + r + 1 >= h as i64 {
         return None;
     }
-    let in_area = |u: f64, v: f64| {
-        camera.is_none_or(|cam| {
-            cam.back_project(ImagePoint::new(u, v), BALL_RADIUS_M)
-                .is_some_and(|p| CourtPoint::new(p[0], p[1]).within_runoff(RUNOFF_MARGIN_M))
-        })
-    };
-    if !in_area(cu as f64, cv as f64) {
+    if camera.is_some_and(|cam| ball_point(cam, cu as f64, cv as f64).is_none()) {
         return None;
     }
     let px = |u: i64, v: i64| img.get_pixel(u as u32, v as u32).0;
@@ -721,10 +717,7 @@ fn measure_spot(
         * on_court;
     let mut court_m = None;
     if let Some(cam) = camera {
-        let p = cam.back_project(ImagePoint::new(cx, cy), BALL_RADIUS_M)?;
-        if !CourtPoint::new(p[0], p[1]).within_runoff(RUNOFF_MARGIN_M) {
-            return None;
-        }
+        let p = ball_point(cam, cx, cy)?;
         // Paint is neutral (on a blue court it is yellower than the ground, but not yellow).
         let [sr, sg, sb] = [0, 1, 2].map(|c| f64::from(ground[c]) + colour[c] / n);
         if sr.min(sg) - sb < 20.0 {
