@@ -156,8 +156,9 @@ fn no_court_is_an_error() {
 /// −0.14 on normalised coordinates, as webcams have) and two with none. Where the court is found
 /// right (keypoints, projected through the lens, median ≤ 1.5 px), the k1 estimated from the
 /// lines' straightness is within 0.01 of the truth in the median; straight lenses keep k1 = 0.
-/// Distortion still defeats the straight-line detector and the hypothesis search on a third of
-/// these scenes (no court, or a wrong one): the count of right fits is pinned at its measured 9.
+/// A plumb-line estimate of κ before the line detection straightens the lines first; it still
+/// misses 2 of the 16 (measured: one 1280×720 scene with no court, one fitted 5 px off): the
+/// count of right fits is pinned at its measured 14 (9 before the plumb-line pass).
 #[test]
 fn distorted_lenses() {
     let sizes = [(1280, 720), (1600, 900), (1920, 1080), (2304, 1536)];
@@ -209,7 +210,7 @@ fn distorted_lenses() {
     }
     let kmed = pct(&mut k1_err, 0.5);
     eprintln!("distorted: right {right}/16; k1 error median {kmed:.4}");
-    assert!(right >= 9, "right fits {right}/16");
+    assert!(right >= 14, "right fits {right}/16");
     assert!(kmed <= 0.01, "k1 error {kmed}");
 }
 
@@ -279,8 +280,8 @@ type Job<'a> = (String, Vec<(Option<&'a str>, [f64; 2])>);
 
 /// The annotated real photos (CourtCheck 06 and 07 by keypoint name, cv-sport-geometry 08–10 to
 /// the nearest projected keypoint, whose names there are relative to the camera): keypoint error
-/// per image, printed; 06 and 08–10 within 5 px in the median, 07 and the strongly distorted 02
-/// reported only (a wrong fit and no court).
+/// per image, printed; every one within 5 px in the median (the figure), 07 and the
+/// strongly distorted 02 included.
 #[test]
 fn real_photos_with_keypoints() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/real");
@@ -360,8 +361,8 @@ fn real_photos_with_keypoints() {
         );
         medians.insert(file[..2].to_string(), med);
     }
-    // Measured (BENCHMARKS.md): 06 2.6 px, 07 wrong (198 px), 08 3.3, 09 2.8, 10 3.9; 02 no court.
-    for k in ["06", "08", "09", "10"] {
+    // Measured (BENCHMARKS.md): 06 2.6 px, 07 4.6, 08 3.3, 09 2.8, 10 3.9, 02 4.5.
+    for k in ["06", "07", "08", "09", "10", "02"] {
         let limit = 5.0;
         let m = medians.get(k).copied().unwrap_or(f64::INFINITY);
         assert!(m <= limit, "image {k}: keypoint median {m:.1} px");

@@ -12,13 +12,14 @@
 //! The paper's route (vanishing points → levelled horizon → eqs 3–8) is computed from the same
 //! identified lines and reported beside it.
 
+use super::lens::{golden_section, plumb_line_kappa, Lens};
 use super::paper::{
     angles_from_vanishing_points, paper_from_pixel, position_from_lines, LineSlope, PaperParams,
 };
 use super::{Camera, Homography};
 use crate::court::{
     Court, CourtPoint, LineId, HALF_LENGTH_M, HALF_WIDTH_DOUBLES_M, HALF_WIDTH_SINGLES_M,
-    SERVICE_LINE_X_M,
+    NET_HEIGHT_CENTRE_M, NET_HEIGHT_POST_M, NET_POST_Y_M, SERVICE_LINE_X_M,
 };
 use crate::vision::lines::{centre_points, detect_lines_in_points, DetectedLine, LineOptions};
 use crate::vision::mask::{surface_texture, white_line_mask, Mask, WhiteMaskOptions};
@@ -73,6 +74,9 @@ pub struct Calibration {
     pub lines_used: usize,
     /// Baseline width measured in the image, metres.
     pub baseline_width_m: f64,
+    /// Placement score of the final fit: image length of the projected model lines (through
+    /// the lens) on line pixels minus half the length off them, pixels.
+    pub score: f64,
 }
 
 /// Everything the analysis found, for output and overlays (also when no court was found).
@@ -376,14 +380,22 @@ fn model_samples(court: &Court, step_m: f64) -> Vec<(LineId, CourtPoint)> {
 /// lines that lies on line pixels, minus half the length that does not. Pieces thinner than a
 /// pixel in the image (too far to be seen), pieces outside the image and pieces behind the camera
 /// (homogeneous scale of the other sign than `front`, the sign of a point known to be in view) do
-/// not count.
+/// not count. The model is projected through the lens `kappa` of `lens`. With `flood_check`, a
+/// piece whose line pixels continue on both sides of it (three line widths and 4 px away) counts
+/// neither way: railings, bleachers and nets are line pixels everywhere, and a wrong placement
+/// that lays the far court over them would otherwise score there.
 fn score(
     h: &Matrix3<f64>,
     samples: &[(LineId, CourtPoint)],
     mask: &Mask,
     front: f64,
+    lens: Lens,
+    kappa: f64,
+    flood_check: bool,
 ) -> Option<f64> {
     let (w, hh) = (f64::from(mask.width), f64::from(mask.height));
+    // The image of a 5 cm step across a line, added to a point's: H (x, y + 0.05, 1) etc.
+    let (step_x, step_y) = (h.column(0) * 0.05, h.column(1) * 0.05);
     let mut s = 0.0;
     let mut prev: Option<(LineId, f64, f64)> = None;
     for (id, p) in samples {
@@ -392,30 +404,56 @@ fn score(
             prev = None;
             continue;
         }
-        let (u, v) = (q.x / q.z, q.y / q.z);
+        let Some([u, v]) = lens.try_distort(kappa, [q.x / q.z, q.y / q.z]) else {
+            prev = None;
+            continue;
+        };
         let same_line = matches!(prev, Some((pid, _, _)) if pid == *id);
         let (pu, pv) = prev.map_or((u, v), |(_, pu, pv)| (pu, pv));
         prev = Some((*id, u, v));
         if !same_line || u < 0.0 || v < 0.0 || u > w - 1.0 || v > hh - 1.0 {
             continue;
         }
-        let seg2 = (u - pu) * (u - pu) + (v - pv) * (v - pv);
+        // Only the piece of the segment inside the image counts (the previous sample may lie
+        // far outside it, where the projection runs off towards the horizon).
+        let mut inside = 1.0f64;
+        for (c, pc, hi) in [(u, pu, w - 1.0), (v, pv, hh - 1.0)] {
+            if pc < 0.0 {
+                inside = inside.min(c / (c - pc));
+            } else if pc > hi {
+                inside = inside.min((hi - c) / (pc - c));
+            }
+        }
+        let seg2 = ((u - pu) * (u - pu) + (v - pv) * (v - pv)) * inside * inside;
         if seg2 <= 0.0 {
             continue;
         }
         // Apparent width of a 5 cm line here: skip pieces too thin to be in any mask.
-        let across = if id.along_x() {
-            Vector3::new(p.x, p.y + 0.05, 1.0)
-        } else {
-            Vector3::new(p.x + 0.05, p.y, 1.0)
-        };
-        let qa = h * across;
-        let (du, dv) = (qa.x / qa.z - u, qa.y / qa.z - v);
+        let qa = q + if id.along_x() { step_y } else { step_x };
+        let [au, av] = lens.distort(kappa, [qa.x / qa.z, qa.y / qa.z]);
+        let (du, dv) = (au - u, av - v);
         if du * du + dv * dv < 1.0 {
             continue;
         }
         let seg = seg2.sqrt();
-        if mask.get(u.round() as i64, v.round() as i64) != 0 {
+        // u, v ≥ 0 here: adding ½ and truncating rounds them.
+        if mask.get((u + 0.5) as i64, (v + 0.5) as i64) != 0 {
+            // Line pixels on both sides of the line as well: a flooded patch (railings,
+            // bleachers, a net) that any line through it would hit is no evidence either way.
+            if flood_check {
+                let full = seg / inside;
+                let n = [-(v - pv) / full, (u - pu) / full];
+                let off = 3.0 * (du * du + dv * dv).sqrt() + 4.0;
+                let on = |k: f64| {
+                    mask.get(
+                        (u + k * off * n[0]).round() as i64,
+                        (v + k * off * n[1]).round() as i64,
+                    ) != 0
+                };
+                if on(1.0) && on(-1.0) {
+                    continue;
+                }
+            }
             s += seg;
         } else {
             s -= 0.5 * seg;
@@ -430,7 +468,16 @@ pub fn placement_score(h: &Homography, mask: &Mask) -> Option<f64> {
     let dil = mask.dilate(1 + (f64::from(mask.width) / 1000.0) as usize);
     let m = h.matrix();
     let front = front_sign(&m, mask.width, mask.height)?;
-    score(&m, &model_samples(&Court::default(), 0.25), &dil, front)
+    let lens = Lens::centred(mask.width, mask.height);
+    score(
+        &m,
+        &model_samples(&Court::default(), 0.25),
+        &dil,
+        front,
+        lens,
+        0.0,
+        true,
+    )
 }
 
 /// Sign of the homogeneous scale of court points in front of the camera, from the ground point
@@ -500,6 +547,9 @@ pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
     analyze_mask(mask, opts)
 }
 
+/// The plumb-line κ times these are tried (see [`analyze_mask`]).
+const PLUMB_FACTORS: [f64; 3] = [1.0, 1.25, 1.5];
+
 /// Share of the image in the line mask above which it counts as flooded.
 const FLOODED: f64 = 0.2;
 
@@ -513,6 +563,44 @@ fn analyze_mask(mask: Mask, opts: &CalibrationOptions) -> Analysis {
     let max_run = ((opts.lines.max_run_frac * w).ceil() as usize).max(3);
     let pts = centre_points(&mask, max_run);
     let lines = detect_lines_in_points(&pts, w, h, &opts.lines);
+    let lens = Lens::centred(mask.width, mask.height);
+    // A lens that bends the lines (plumb-line test): find them again on points straightened by
+    // that κ and fit the court there as well; the placement that explains most of the mask
+    // wins. The plumb-line κ runs short of the court fit's on real lenses (measured: real 07's
+    // −0.079 against −0.10 to −0.11 from its keypoints), so stronger ones are tried too.
+    if let Some(kappa0) = plumb_line_kappa(&lines, &pts, lens) {
+        let mut best = analyze_lines(mask.clone(), lines, &pts, lens, 0.0);
+        for factor in PLUMB_FACTORS {
+            let kappa = kappa0 * factor;
+            let straight: Vec<[f64; 2]> = pts
+                .iter()
+                .filter_map(|&p| lens.try_undistort(kappa, p))
+                .collect();
+            let bent_lines = detect_lines_in_points(&straight, w, h, &opts.lines);
+            let bent = analyze_lines(mask.clone(), bent_lines, &pts, lens, kappa);
+            let better = match (&bent.calibration, &best.calibration) {
+                (Ok(b), Ok(p)) => b.score > p.score,
+                (Ok(_), Err(_)) => true,
+                _ => false,
+            };
+            if better {
+                best = bent;
+            }
+        }
+        return best;
+    }
+    analyze_lines(mask, lines, &pts, lens, 0.0)
+}
+
+/// The analysis from lines found on the centre points `pts` straightened by distortion `kappa`
+/// of `lens` (0: as they are); the lines are reported in image pixels.
+fn analyze_lines(
+    mask: Mask,
+    lines: Vec<DetectedLine>,
+    pts: &[[f64; 2]],
+    lens: Lens,
+    kappa: f64,
+) -> Analysis {
     let (families, vps) = line_families(&lines);
     let vanishing_points =
         vps.map(|v| v.and_then(|p| (p[2].abs() > 1e-12).then(|| [p[0] / p[2], p[1] / p[2]])));
@@ -525,17 +613,103 @@ fn analyze_mask(mask: Mask, opts: &CalibrationOptions) -> Analysis {
         paper: None,
         calibration: Err(CalibrationError::TooFewLines { found: 0 }),
     };
-    a.calibration = fit_court(&mut a, &pts);
+    a.calibration = fit_court(&mut a, pts, lens, kappa);
     if let Ok(cal) = &a.calibration {
         a.paper = paper_route(&a, cal);
+    }
+    if kappa != 0.0 {
+        for l in &mut a.lines {
+            let (p0, p1) = (lens.distort(kappa, l.p0), lens.distort(kappa, l.p1));
+            let len = (p1[0] - p0[0]).hypot(p1[1] - p0[1]).max(1e-12);
+            l.normal = [-(p1[1] - p0[1]) / len, (p1[0] - p0[0]) / len];
+            l.offset = l.normal[0] * p0[0] + l.normal[1] * p0[1];
+            l.p0 = p0;
+            l.p1 = p1;
+        }
     }
     a
 }
 
+/// The image of the net's top tape under the ground homography `h` (through the camera it
+/// implies, no lens distortion): two segments, post to centre to post (1.07 m high at the posts,
+/// 0.914 m at the centre); none when `h` gives no camera or the tape is behind it.
+fn net_tape_px(h: &Matrix3<f64>, width: u32, height: u32) -> Vec<[[f64; 2]; 2]> {
+    let mirror = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
+    // The tape is symmetric under the court's mirror: either camera sees it the same.
+    let Some(cam) = camera_from_homography(h, width, height)
+        .or_else(|| camera_from_homography(&(h * mirror), width, height))
+    else {
+        return Vec::new();
+    };
+    let at = |y: f64, z: f64| cam.project([0.0, y, z]).map(|p| [p.u, p.v]);
+    let (Some(a), Some(c), Some(b)) = (
+        at(-NET_POST_Y_M, NET_HEIGHT_POST_M),
+        at(0.0, NET_HEIGHT_CENTRE_M),
+        at(NET_POST_Y_M, NET_HEIGHT_POST_M),
+    ) else {
+        return Vec::new();
+    };
+    vec![[a, c], [c, b]]
+}
+
+/// Distance from a point to a segment, pixels.
+fn segment_distance(s: [[f64; 2]; 2], p: [f64; 2]) -> f64 {
+    let (d, q) = (
+        [s[1][0] - s[0][0], s[1][1] - s[0][1]],
+        [p[0] - s[0][0], p[1] - s[0][1]],
+    );
+    let len2 = d[0] * d[0] + d[1] * d[1];
+    let t = if len2 > 0.0 {
+        ((q[0] * d[0] + q[1] * d[1]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (q[0] - t * d[0]).hypot(q[1] - t * d[1])
+}
+
+/// The centre points not on the image of the net's top tape under `h` (see [`on_tape`]): seen
+/// from behind a baseline the tape is a long white line just below the far service line and
+/// baseline, and pulls the fit when its points are taken for theirs.
+fn off_net_tape(
+    pts: &[[f64; 2]],
+    h: &Matrix3<f64>,
+    court: &Court,
+    width: u32,
+    height: u32,
+    band_px: f64,
+) -> Vec<[f64; 2]> {
+    let tape = net_tape_px(h, width, height);
+    let ground = image_lines(&(h / h[(2, 2)]), &all_model_lines(court));
+    pts.iter()
+        .copied()
+        .filter(|&p| !on_tape(&tape, &ground, p, band_px))
+        .collect()
+}
+
+/// Whether `p` lies within `band_px` of the net tape's image and nearer it than every court
+/// line's (a court line the tape crosses or runs beside keeps its own points).
+fn on_tape(tape: &[[[f64; 2]; 2]], ground: &[[f64; 3]], p: [f64; 2], band_px: f64) -> bool {
+    let d = tape
+        .iter()
+        .map(|s| segment_distance(*s, p))
+        .fold(f64::INFINITY, f64::min);
+    d <= band_px && ground.iter().all(|&l| dist_line(l, p).abs() > d)
+}
+
+/// Hypotheses rescored with the flood check after the fine scoring.
+const FLOOD_RESCORE: usize = 64;
+
 /// Hypotheses kept from the coarse scoring for the fine one.
 const KEEP: usize = 1500;
 
-fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, CalibrationError> {
+/// Fit the court to the analysis's lines (found on points straightened by `kappa0` of `lens`)
+/// and the raw centre points `all_pts`.
+fn fit_court(
+    a: &mut Analysis,
+    all_pts: &[[f64; 2]],
+    lens: Lens,
+    kappa0: f64,
+) -> Result<Calibration, CalibrationError> {
     let fam: [Vec<usize>; 2] = [0u8, 1].map(|f| {
         (0..a.lines.len())
             .filter(|&i| a.families[i] == Some(f))
@@ -602,7 +776,7 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
                         };
                         // The correspondences are in view: their scale sign is "front".
                         let front = (hm * Vector3::new(src[0][0], src[0][1], 1.0)).z.signum();
-                        if let Some(sc) = score(&hm, &coarse, &dil, front) {
+                        if let Some(sc) = score(&hm, &coarse, &dil, front, lens, kappa0, false) {
                             best.push((sc, hm));
                             if best.len() > 4 * KEEP {
                                 best.sort_by(|x, y| y.0.total_cmp(&x.0));
@@ -624,7 +798,7 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
             .is_some_and(|c| c.focal_px > 0.2 * w && c.focal_px < 20.0 * w && c.position_m[2] > 0.2)
     };
     let fine = model_samples(&court, 0.25);
-    let pick = best
+    let mut cands: Vec<(f64, Matrix3<f64>)> = best
         .into_iter()
         .filter_map(|(_, hm)| {
             let hm = if plausible(&hm) {
@@ -635,10 +809,19 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
                 return None;
             };
             let front = front_sign(&hm, a.mask.width, a.mask.height)?;
-            score(&hm, &fine, &dil, front).map(|s| (s, hm))
+            score(&hm, &fine, &dil, front, lens, kappa0, false).map(|s| (s, hm))
         })
-        .max_by(|x, y| x.0.total_cmp(&y.0));
-    let Some((top_score, h0)) = pick else {
+        .collect();
+    // The best of them rescored without the evidence of flooded patches (see [`score`]).
+    cands.sort_by(|x, y| y.0.total_cmp(&x.0));
+    cands.truncate(FLOOD_RESCORE);
+    for c in &mut cands {
+        c.0 = front_sign(&c.1, a.mask.width, a.mask.height)
+            .and_then(|front| score(&c.1, &fine, &dil, front, lens, kappa0, true))
+            .unwrap_or(f64::NEG_INFINITY);
+    }
+    cands.sort_by(|x, y| y.0.total_cmp(&x.0));
+    let Some(&(top_score, _)) = cands.first() else {
         return Err(CalibrationError::NoFit(
             "no placement gives a real camera above the court".into(),
         ));
@@ -651,11 +834,26 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
     // Refine on centre points, then measure the baseline width and refine again.
     // A few thousand points pin eight parameters; thin the rest for speed.
     let stride = (all_pts.len() / 6000).max(1);
-    let pts: Vec<[f64; 2]> = all_pts.iter().copied().step_by(stride).collect();
-    let mut hm = h0;
+    let raw: Vec<[f64; 2]> = all_pts.iter().copied().step_by(stride).collect();
+    let pts: Vec<[f64; 2]> = if kappa0 == 0.0 {
+        raw.clone()
+    } else {
+        raw.iter()
+            .filter_map(|&p| lens.try_undistort(kappa0, p))
+            .collect()
+    };
+    let mut hm = cands[0].1;
     let mut rms = 0.0;
     let mut used = 0;
+    let (width, height) = (a.mask.width, a.mask.height);
+    // The net tape's points are set aside, first loosely (the hypothesis is rough), then
+    // closely with the first round's fit.
+    let straight = pts;
+    let mut pts = off_net_tape(&straight, &hm, &court, width, height, 8.0);
     for round in 0..2 {
+        if round == 1 {
+            pts = off_net_tape(&straight, &hm, &court, width, height, 4.0);
+        }
         for tol in [6.0, 3.0, 2.0] {
             let (hn, r, u, _) = refine(&hm, &pts, &court, tol);
             hm = hn;
@@ -663,7 +861,7 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
             used = u;
         }
         if round == 0 {
-            if let Some(wb) = measure_baseline_width(&hm, &a.mask) {
+            if let Some(wb) = measure_baseline_width(&hm, &a.mask, lens, kappa0) {
                 court.baseline_width_m = wb;
             }
         }
@@ -674,15 +872,25 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
         )));
     }
     // Lens distortion, when bending the points straight explains them better.
-    let lens = Lens::centred(a.mask.width, a.mask.height);
-    let kappa = match estimate_distortion(&hm, &pts, &court, lens) {
+    // The raw points off the net tape (judged on their straightened positions).
+    let raw: Vec<[f64; 2]> = {
+        let tape = net_tape_px(&hm, width, height);
+        let ground = image_lines(&(hm / hm[(2, 2)]), &all_model_lines(&court));
+        raw.into_iter()
+            .filter(|&p| {
+                lens.try_undistort(kappa0, p)
+                    .is_none_or(|q| !on_tape(&tape, &ground, q, 4.0))
+            })
+            .collect()
+    };
+    let kappa = match estimate_distortion(&hm, &raw, &court, lens, kappa0) {
         Some((kappa, h_u, r, u)) => {
             hm = h_u;
             rms = r;
             used = u;
             kappa
         }
-        None => 0.0,
+        None => kappa0,
     };
     // The camera stands at x ≥ 0: rotate the court frame by 180° when it does not.
     if camera_from_homography(&hm, a.mask.width, a.mask.height).is_none() {
@@ -696,7 +904,10 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
             .ok_or_else(|| CalibrationError::NoFit("the homography gives no real camera".into()))?;
     }
     // The last word goes to the camera: its 7 parameters fitted to the (undistorted) points.
-    let up: Vec<[f64; 2]> = pts.iter().map(|&p| lens.undistort(kappa, p)).collect();
+    let up: Vec<[f64; 2]> = raw
+        .iter()
+        .filter_map(|&p| lens.try_undistort(kappa, p))
+        .collect();
     for tol in [6.0, 3.0, 2.0] {
         if let Some((c, r)) = refine_camera(&camera, &up, &court, tol) {
             camera = c;
@@ -721,83 +932,54 @@ fn fit_court(a: &mut Analysis, all_pts: &[[f64; 2]]) -> Result<Calibration, Cali
         }
         a.court_lines[i] = best_id;
     }
+    let final_score = front_sign(&hm, a.mask.width, a.mask.height)
+        .and_then(|front| score(&hm, &fine, &dil, front, lens, kappa, true))
+        .unwrap_or(f64::NEG_INFINITY);
     Ok(Calibration {
         image_from_court: Homography::new(hm),
         camera,
         reprojection_rms_px: rms,
         lines_used: used,
         baseline_width_m: court.baseline_width_m,
+        score: final_score,
     })
-}
-
-/// The radial distortion model of the fit: `p_d = c + (p_u − c)(1 + κ r_u²)` with `r_u` the
-/// undistorted radius over `radius_px` (the half-diagonal), about the image centre `c` (the
-/// principal point of [`camera_from_homography`]). With `f` the focal length, the camera's
-/// `k1 = κ (f / radius_px)²`.
-#[derive(Debug, Clone, Copy)]
-struct Lens {
-    centre_px: [f64; 2],
-    radius_px: f64,
-}
-
-impl Lens {
-    fn centred(width: u32, height: u32) -> Self {
-        let (w, h) = (f64::from(width), f64::from(height));
-        Self {
-            centre_px: [(w - 1.0) / 2.0, (h - 1.0) / 2.0],
-            radius_px: 0.5 * w.hypot(h),
-        }
-    }
-
-    /// `r_u / r_d` at distorted radius² `rd2` (over the half-diagonal): it solves
-    /// `s (1 + κ r_d² s²) = 1` (fixed-point iteration).
-    fn undistort_scale(&self, kappa: f64, rd2: f64) -> f64 {
-        let mut s = 1.0;
-        for _ in 0..30 {
-            s = 1.0 / (1.0 + kappa * rd2 * s * s).max(0.2);
-        }
-        s
-    }
-
-    /// Remove distortion `kappa` from a pixel.
-    fn undistort(&self, kappa: f64, p: [f64; 2]) -> [f64; 2] {
-        let d = [
-            (p[0] - self.centre_px[0]) / self.radius_px,
-            (p[1] - self.centre_px[1]) / self.radius_px,
-        ];
-        let s = self.undistort_scale(kappa, d[0] * d[0] + d[1] * d[1]);
-        [
-            self.centre_px[0] + d[0] * s * self.radius_px,
-            self.centre_px[1] + d[1] * s * self.radius_px,
-        ]
-    }
 }
 
 /// How far from the straight fit's court lines a point may lie and still judge a distortion.
 const NEAR_PX: f64 = 16.0;
 
 /// The distortion κ (see [`Lens`]) that makes the centre points fit the court model best, with
-/// the homography refitted on the undistorted points: probes at ±0.03 (no gain: κ = 0), a grid
-/// over −0.35…0.15, then a golden section around the best. Each candidate is judged by the
-/// truncated squared distance of every point near the court lines to its model line (points
-/// farther than 2 px count 4 px²), so a κ cannot win by dropping points. None when no κ improves
-/// on 0 by 2 %.
+/// the homography refitted on the undistorted points. `h0` is the fit to the points straightened
+/// by `kappa0` (0: a straight fit). From a straight fit: probes at ±0.03 (no gain: None, keep
+/// κ = 0), a grid over −0.35…0.15, then a golden section around the best; from a plumb-line
+/// `kappa0`, the golden section around it. Each candidate is judged by the truncated squared
+/// distance of every point near the court lines to its model line (points farther than 2 px
+/// count 4 px²), so a κ cannot win by dropping points. None when no κ improves on `kappa0`
+/// (by 2 % from a straight fit).
 fn estimate_distortion(
     h0: &Matrix3<f64>,
     pts: &[[f64; 2]],
     court: &Court,
     lens: Lens,
+    kappa0: f64,
 ) -> Option<(f64, Matrix3<f64>, f64, usize)> {
     const TOL: f64 = 2.0;
-    // Judge every κ on the same points: those near the court lines under the straight fit (the
+    // Judge every κ on the same points: those near the court lines under the first fit (the
     // rest, fences and other courts, would only add the same constant to every cost).
     let models = all_model_lines(court);
-    let near: Vec<[f64; 2]> = assign(&(h0 / h0[(2, 2)]), pts, &models, NEAR_PX)?
+    let straight0: Vec<[f64; 2]> = pts
+        .iter()
+        .filter_map(|&p| lens.try_undistort(kappa0, p))
+        .collect();
+    let near: Vec<[f64; 2]> = assign(&(h0 / h0[(2, 2)]), &straight0, &models, NEAR_PX)?
         .into_iter()
-        .map(|(_, p)| p)
+        .map(|(_, p)| lens.distort(kappa0, p))
         .collect();
     let eval = |kappa: f64| {
-        let up: Vec<[f64; 2]> = near.iter().map(|&p| lens.undistort(kappa, p)).collect();
+        let up: Vec<[f64; 2]> = near
+            .iter()
+            .filter_map(|&p| lens.try_undistort(kappa, p))
+            .collect();
         let mut hm = *h0;
         let mut out = (hm, f64::INFINITY, 0, 0);
         for tol in [8.0, 4.0, TOL] {
@@ -810,57 +992,39 @@ fn estimate_distortion(
         } else {
             f64::INFINITY
         };
-        (cost, hm, rms, used)
+        (cost, (hm, rms, used))
     };
-    let base = eval(0.0);
-    let mut best = (0.0, base);
-    // A straight lens gives no gain a little either side of 0: stop there (the usual case).
-    for kappa in [-0.03, 0.03] {
-        let e = eval(kappa);
-        if e.0 < best.1 .0 {
-            best = (kappa, e);
+    let base = eval(kappa0);
+    let mut best = (kappa0, base);
+    if kappa0 == 0.0 {
+        // A straight lens gives no gain a little either side of 0: stop there (the usual case).
+        for kappa in [-0.03, 0.03] {
+            let e = eval(kappa);
+            if e.0 < best.1 .0 {
+                best = (kappa, e);
+            }
+        }
+        if best.0 == 0.0 {
+            return None;
+        }
+        for k in 0..=10 {
+            let kappa = -0.35 + 0.05 * f64::from(k);
+            if kappa.abs() < 1e-9 {
+                continue;
+            }
+            let e = eval(kappa);
+            if e.0 < best.1 .0 {
+                best = (kappa, e);
+            }
         }
     }
-    if best.0 == 0.0 {
-        return None;
+    let g = golden_section(best.0 - 0.05, best.0 + 0.05, 10, eval);
+    if g.1 .0 < best.1 .0 {
+        best = g;
     }
-    for k in 0..=10 {
-        let kappa = -0.35 + 0.05 * f64::from(k);
-        if kappa.abs() < 1e-9 {
-            continue;
-        }
-        let e = eval(kappa);
-        if e.0 < best.1 .0 {
-            best = (kappa, e);
-        }
-    }
-    // Golden section on [κ − 0.05, κ + 0.05].
-    let (mut lo, mut hi) = (best.0 - 0.05, best.0 + 0.05);
-    let g = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut a, mut b) = (hi - g * (hi - lo), lo + g * (hi - lo));
-    let (mut ea, mut eb) = (eval(a), eval(b));
-    for _ in 0..10 {
-        if ea.0 < eb.0 {
-            hi = b;
-            b = a;
-            eb = ea;
-            a = hi - g * (hi - lo);
-            ea = eval(a);
-        } else {
-            lo = a;
-            a = b;
-            ea = eb;
-            b = lo + g * (hi - lo);
-            eb = eval(b);
-        }
-    }
-    for (kappa, e) in [(a, ea), (b, eb)] {
-        if e.0 < best.1 .0 {
-            best = (kappa, e);
-        }
-    }
-    let (kappa, (cost, hm, rms, used)) = best;
-    (kappa != 0.0 && cost < 0.98 * base.0).then_some((kappa, hm, rms, used))
+    let gain = if kappa0 == 0.0 { 0.98 } else { 1.0 };
+    let (kappa, (cost, (hm, rms, used))) = best;
+    (kappa != kappa0 && cost < gain * base.0).then_some((kappa, hm, rms, used))
 }
 
 /// Image lines of the model lines under `h` (lines map by H⁻ᵀ: one inverse for all of them),
@@ -1108,7 +1272,8 @@ fn refine_camera(cam: &Camera, pts: &[[f64; 2]], court: &Court, tol: f64) -> Opt
 }
 
 /// Measure the painted width of the baselines in the mask, metres (None when not measurable).
-fn measure_baseline_width(h: &Matrix3<f64>, mask: &Mask) -> Option<f64> {
+/// (`h` maps to points straightened by `kappa` of `lens`.)
+fn measure_baseline_width(h: &Matrix3<f64>, mask: &Mask, lens: Lens, kappa: f64) -> Option<f64> {
     let inv = h.try_inverse()?;
     let mut widths = Vec::new();
     for sign in [-1.0, 1.0] {
@@ -1118,7 +1283,11 @@ fn measure_baseline_width(h: &Matrix3<f64>, mask: &Mask) -> Option<f64> {
             // Walk across the line in court metres, 0 to 20 cm inside the outer edge.
             let project = |x: f64| -> Option<(f64, f64)> {
                 let q = h * Vector3::new(x, y, 1.0);
-                (q.z.abs() > 1e-12).then(|| (q.x / q.z, q.y / q.z))
+                if q.z.abs() <= 1e-12 {
+                    return None;
+                }
+                let [u, v] = lens.try_distort(kappa, [q.x / q.z, q.y / q.z])?;
+                Some((u, v))
             };
             let (Some(a), Some(b)) = (project(x0 + sign * 0.05), project(x0 - sign * 0.25)) else {
                 continue;
@@ -1132,7 +1301,8 @@ fn measure_baseline_width(h: &Matrix3<f64>, mask: &Mask) -> Option<f64> {
                 let t = s as f64 / n as f64;
                 let (u, v) = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
                 if mask.get(u.round() as i64, v.round() as i64) != 0 {
-                    let g = inv * Vector3::new(u, v, 1.0);
+                    let [su, sv] = lens.undistort(kappa, [u, v]);
+                    let g = inv * Vector3::new(su, sv, 1.0);
                     on.push(g.x / g.z);
                 }
             }

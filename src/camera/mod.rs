@@ -13,6 +13,7 @@
 
 pub mod calibrate;
 mod homography;
+mod lens;
 pub mod manual;
 pub mod paper;
 
@@ -177,7 +178,13 @@ impl Camera {
         if pc.z <= 1e-9 {
             return None;
         }
-        let (xd, yd) = self.distort(pc.x / pc.z, pc.y / pc.z);
+        let (xn, yn) = (pc.x / pc.z, pc.y / pc.z);
+        // Past the fold of a barrel lens (where the distorted radius stops growing with the
+        // undistorted one) the model folds far-off points back into view: none is seen there.
+        if 1.0 + 3.0 * self.k1 * (xn * xn + yn * yn) <= 0.0 {
+            return None;
+        }
+        let (xd, yd) = self.distort(xn, yn);
         Some(ImagePoint::new(
             self.principal_px[0] + self.focal_px * xd,
             self.principal_px[1] + self.focal_px * yd,

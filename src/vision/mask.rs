@@ -64,20 +64,21 @@ impl Mask {
     pub fn dilate(&self, r: usize) -> Mask {
         let (w, h) = (self.width as usize, self.height as usize);
         let mut tmp = vec![0u8; w * h];
+        // Horizontally: the mask is sparse, so each line pixel paints its run (eight empty
+        // pixels at a time are skipped).
         for y in 0..h {
             let row = &self.data[y * w..(y + 1) * w];
-            // Running count over a window of 2r+1.
-            let mut count = 0usize;
-            for x in 0..(w + r) {
-                if x < w {
-                    count += row[x] as usize;
+            let out = &mut tmp[y * w..(y + 1) * w];
+            let mut x = 0;
+            while x < w {
+                if x + 8 <= w && row[x..x + 8].iter().all(|&b| b == 0) {
+                    x += 8;
+                    continue;
                 }
-                if x > 2 * r {
-                    count -= row[x - 2 * r - 1] as usize;
+                if row[x] != 0 {
+                    out[x.saturating_sub(r)..=(x + r).min(w - 1)].fill(1);
                 }
-                if x >= r && x - r < w {
-                    tmp[y * w + x - r] = u8::from(count > 0);
-                }
+                x += 1;
             }
         }
         // Vertically, a running count per column, one row at a time (cache-friendly).

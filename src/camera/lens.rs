@@ -1,0 +1,417 @@
+//! The radial distortion model of the line fit, and a plumb-line estimate of it.
+//!
+//! `p_d = c + (p_u − c)(1 + κ r_u²)` with `r_u` the undistorted radius over `radius_px` (the
+//! half-diagonal), about the image centre `c` (the principal point of
+//! [`super::calibrate::camera_from_homography`]). With `f` the focal length, the camera's
+//! `k1 = κ (f / radius_px)²`.
+//!
+//! Plumb line: the images of straight lines are straight only under the right κ. The lines found
+//! on the raw image (each the chord of a bent line, or one piece of it) gather the centre points
+//! near them; the κ that makes each group straightest is the lens's, found before any court line
+//! is identified. A barrel lens bends a long line by tens of pixels at the image border, which
+//! splits it into pieces that join no vanishing point; the lines found again on the straightened
+//! points do.
+
+use crate::vision::lines::{fit_line, DetectedLine};
+
+/// The fit's radial distortion model (see the module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Lens {
+    /// Centre of distortion, pixels.
+    pub centre_px: [f64; 2],
+    /// Radius normalising κ (half the image diagonal), pixels.
+    pub radius_px: f64,
+}
+
+impl Lens {
+    /// The model about the centre of a `width × height` image.
+    pub fn centred(width: u32, height: u32) -> Self {
+        let (w, h) = (f64::from(width), f64::from(height));
+        Self {
+            centre_px: [(w - 1.0) / 2.0, (h - 1.0) / 2.0],
+            radius_px: 0.5 * w.hypot(h),
+        }
+    }
+
+    /// `r_u / r_d` at distorted radius² `rd2` (over the half-diagonal): the root `s` of
+    /// `s (1 + κ r_d² s²) = 1` nearest 1 (Newton). None past the fold of a barrel lens, where no
+    /// undistorted radius maps to `r_d`.
+    fn undistort_scale(kappa: f64, rd2: f64) -> Option<f64> {
+        if kappa == 0.0 {
+            return Some(1.0);
+        }
+        let a = kappa * rd2;
+        let mut s: f64 = 1.0;
+        for _ in 0..20 {
+            let g = s * (1.0 + a * s * s) - 1.0;
+            let dg = 1.0 + 3.0 * a * s * s;
+            if dg <= 1e-3 {
+                return None;
+            }
+            let step = g / dg;
+            s -= step;
+            if step.abs() < 1e-13 {
+                break;
+            }
+        }
+        (s > 0.2 && s < 5.0 && (s * (1.0 + a * s * s) - 1.0).abs() < 1e-9).then_some(s)
+    }
+
+    /// Remove distortion `kappa` from a pixel; None past the fold of a barrel lens.
+    pub fn try_undistort(&self, kappa: f64, p: [f64; 2]) -> Option<[f64; 2]> {
+        let d = [
+            (p[0] - self.centre_px[0]) / self.radius_px,
+            (p[1] - self.centre_px[1]) / self.radius_px,
+        ];
+        let s = Self::undistort_scale(kappa, d[0] * d[0] + d[1] * d[1])?;
+        Some([
+            self.centre_px[0] + d[0] * s * self.radius_px,
+            self.centre_px[1] + d[1] * s * self.radius_px,
+        ])
+    }
+
+    /// Remove distortion `kappa` from a pixel (a pixel past the fold is left where it is).
+    pub fn undistort(&self, kappa: f64, p: [f64; 2]) -> [f64; 2] {
+        self.try_undistort(kappa, p).unwrap_or(p)
+    }
+
+    /// Apply distortion `kappa` to an undistorted pixel.
+    pub fn distort(&self, kappa: f64, p: [f64; 2]) -> [f64; 2] {
+        if kappa == 0.0 {
+            return p;
+        }
+        let d = [
+            (p[0] - self.centre_px[0]) / self.radius_px,
+            (p[1] - self.centre_px[1]) / self.radius_px,
+        ];
+        let s = 1.0 + kappa * (d[0] * d[0] + d[1] * d[1]);
+        [
+            self.centre_px[0] + d[0] * s * self.radius_px,
+            self.centre_px[1] + d[1] * s * self.radius_px,
+        ]
+    }
+
+    /// [`Self::distort`], or None past the fold of a barrel lens (where the distorted radius
+    /// stops growing with the undistorted one, and points far outside the view would fold back
+    /// into it).
+    pub fn try_distort(&self, kappa: f64, p: [f64; 2]) -> Option<[f64; 2]> {
+        let d = [
+            (p[0] - self.centre_px[0]) / self.radius_px,
+            (p[1] - self.centre_px[1]) / self.radius_px,
+        ];
+        (1.0 + 3.0 * kappa * (d[0] * d[0] + d[1] * d[1]) > 1e-3).then(|| self.distort(kappa, p))
+    }
+}
+
+/// Raw lines shorter than this fraction of the image diagonal carry too little bend to judge κ.
+const PLUMB_MIN_LEN: f64 = 0.1;
+/// How far a bent line may leave the chord the raw detector found, pixels.
+const PLUMB_BAND_PX: f64 = 40.0;
+/// Points within this distance of a traced curve belong to it, pixels.
+const PLUMB_TRACE_PX: f64 = 2.0;
+/// A gap along a traced curve wider than this ends it, pixels.
+const PLUMB_GAP_PX: f64 = 25.0;
+/// Residuals beyond this count as this (an outlier costs the same under every κ), pixels.
+const PLUMB_TRUNC_PX: f64 = 3.0;
+/// The straightest κ must cut the plumb-line cost of κ = 0 by this factor to count.
+const PLUMB_GAIN: f64 = 0.75;
+
+/// The centre points of the bent line whose chord (or a piece of it) is the raw line `l`: from
+/// the points on the chord, a parabola across the line's direction is fitted and followed along
+/// it, a sixth of the extent further each way per round, gathering the points within
+/// [`PLUMB_TRACE_PX`] of it. At most 200 points (evenly thinned); None when the curve is not a
+/// clean one (its points scatter about the parabola).
+fn trace_curve(l: &DetectedLine, pts: &[[f64; 2]]) -> Option<Vec<[f64; 2]>> {
+    let dir = l.direction();
+    let along = |p: &[f64; 2]| p[0] * dir[0] + p[1] * dir[1];
+    let (t0, t1) = (along(&l.p0), along(&l.p1));
+    let (lo, hi) = (t0.min(t1), t0.max(t1));
+    let len = hi - lo;
+    if len <= 0.0 {
+        return None;
+    }
+    // Local coordinates (t along, d across), t centred and scaled for a well-conditioned fit.
+    let mid = 0.5 * (lo + hi);
+    // Every other point: a painted line gives about one per pixel of length, plenty.
+    let pool: Vec<(f64, f64)> = pts
+        .iter()
+        .step_by(2)
+        .map(|p| ((along(p) - mid) / len, l.distance(*p)))
+        .filter(|&(t, d)| d.abs() <= PLUMB_BAND_PX && t.abs() <= 1.5)
+        .collect();
+    let mut sel: Vec<(f64, f64)> = pool
+        .iter()
+        .copied()
+        .filter(|&(t, d)| d.abs() <= PLUMB_TRACE_PX && t.abs() <= 0.5)
+        .collect();
+    let mut rms = f64::INFINITY;
+    for _ in 0..4 {
+        let coef = fit_parabola(&sel)?;
+        let at = |t: f64| coef[0] + coef[1] * t + coef[2] * t * t;
+        let (tmin, tmax) = sel
+            .iter()
+            .fold((f64::MAX, f64::MIN), |a, &(t, _)| (a.0.min(t), a.1.max(t)));
+        let grow = (tmax - tmin) / 6.0;
+        let mut next: Vec<(f64, f64)> = pool
+            .iter()
+            .copied()
+            .filter(|&(t, d)| {
+                t >= tmin - grow && t <= tmax + grow && (d - at(t)).abs() <= PLUMB_TRACE_PX
+            })
+            .collect();
+        // Keep the run that holds the chord's middle: stray points strung along the
+        // parabola's extrapolation are cut off at the first gap.
+        next.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let gap = PLUMB_GAP_PX / len;
+        let centre = next.partition_point(|&(t, _)| t < 0.0);
+        let mut first = centre.min(next.len().saturating_sub(1));
+        while first > 0 && next[first].0 - next[first - 1].0 <= gap {
+            first -= 1;
+        }
+        let mut last = first.max(centre.min(next.len().saturating_sub(1)));
+        while last + 1 < next.len() && next[last + 1].0 - next[last].0 <= gap {
+            last += 1;
+        }
+        let next: Vec<(f64, f64)> = next.get(first..=last).unwrap_or(&[]).to_vec();
+        if next.len() < 20 {
+            return None;
+        }
+        rms = (next.iter().map(|&(t, d)| (d - at(t)).powi(2)).sum::<f64>() / next.len() as f64)
+            .sqrt();
+        sel = next;
+    }
+    if rms > 1.0 {
+        return None;
+    }
+    let normal = l.normal;
+    let stride = (sel.len() / 200).max(1);
+    Some(
+        sel.into_iter()
+            .step_by(stride)
+            .map(|(t, d)| {
+                let (t, off) = (t * len + mid, d + l.offset);
+                [dir[0] * t + normal[0] * off, dir[1] * t + normal[1] * off]
+            })
+            .collect(),
+    )
+}
+
+/// Least-squares `d = c0 + c1 t + c2 t²` through `(t, d)` points; None when degenerate.
+fn fit_parabola(pts: &[(f64, f64)]) -> Option<[f64; 3]> {
+    if pts.len() < 3 {
+        return None;
+    }
+    let mut m = nalgebra::Matrix3::<f64>::zeros();
+    let mut b = nalgebra::Vector3::<f64>::zeros();
+    for &(t, d) in pts {
+        let v = nalgebra::Vector3::new(1.0, t, t * t);
+        m += v * v.transpose();
+        b += v * d;
+    }
+    let c = m.lu().solve(&b)?;
+    Some([c[0], c[1], c[2]])
+}
+
+/// The plumb-line κ of the lens from the lines found on the raw image and the centre points
+/// they were found in (see the module doc), or None when a straight lens explains them as well
+/// (within [`PLUMB_GAIN`]). Each group's cost is the truncated squared distance of its
+/// straightened points to their total-least-squares line, in pixels of the raw image; κ is
+/// searched over −0.35…0.15 (barrel to mild pincushion), after probes at ±0.03 that stop the
+/// search on a straight lens.
+pub(crate) fn plumb_line_kappa(
+    lines: &[DetectedLine],
+    pts: &[[f64; 2]],
+    lens: Lens,
+) -> Option<f64> {
+    let diag = 2.0 * lens.radius_px;
+    let mut long: Vec<&DetectedLine> = lines
+        .iter()
+        .filter(|l| l.length() >= PLUMB_MIN_LEN * diag)
+        .collect();
+    long.sort_by_key(|l| std::cmp::Reverse(l.support));
+    long.truncate(8);
+    if long.len() < 2 {
+        return None;
+    }
+    let groups: Vec<Vec<[f64; 2]>> = long.iter().filter_map(|l| trace_curve(l, pts)).collect();
+    if groups.len() < 2 {
+        return None;
+    }
+    // Each curve straightened by κ: the truncated squared distances of its points to their
+    // total-least-squares line, in raw-image pixels (the straightening stretches a curve by its
+    // mean scale).
+    let cost = |kappa: f64| -> f64 {
+        let t2 = PLUMB_TRUNC_PX * PLUMB_TRUNC_PX;
+        let mut total = 0.0;
+        for g in &groups {
+            let mut up = Vec::with_capacity(g.len());
+            let mut scale = 0.0;
+            for p in g {
+                match lens.try_undistort(kappa, *p) {
+                    Some(q) => {
+                        let (dp, dq) = (
+                            (p[0] - lens.centre_px[0]).hypot(p[1] - lens.centre_px[1]),
+                            (q[0] - lens.centre_px[0]).hypot(q[1] - lens.centre_px[1]),
+                        );
+                        scale += if dp > 1.0 { dq / dp } else { 1.0 };
+                        up.push(q);
+                    }
+                    None => total += t2,
+                }
+            }
+            let scale = scale / up.len() as f64;
+            // Total least squares, twice refitted to the points within the truncation.
+            let mut sel = up.clone();
+            let mut res: Vec<f64> = Vec::new();
+            for _ in 0..3 {
+                let Some((n, o, _)) = fit_line(&sel) else {
+                    break;
+                };
+                res = up
+                    .iter()
+                    .map(|q| (n[0] * q[0] + n[1] * q[1] - o) / scale)
+                    .collect();
+                sel = up
+                    .iter()
+                    .zip(&res)
+                    .filter(|(_, r)| r.abs() <= PLUMB_TRUNC_PX)
+                    .map(|(q, _)| *q)
+                    .collect();
+                if sel.len() < 10 {
+                    break;
+                }
+            }
+            total += if res.is_empty() {
+                t2 * up.len() as f64
+            } else {
+                res.iter().map(|r| (r * r).min(t2)).sum::<f64>()
+            };
+        }
+        total
+    };
+    let c0 = cost(0.0);
+    if c0 <= 0.0 {
+        return None;
+    }
+    let mut best = (0.0, c0);
+    for kappa in [-0.03, 0.03] {
+        let c = cost(kappa);
+        if c < best.1 {
+            best = (kappa, c);
+        }
+    }
+    if best.0 == 0.0 {
+        return None;
+    }
+    for k in 0..=20 {
+        let kappa = -0.35 + 0.025 * f64::from(k);
+        if kappa.abs() < 1e-9 {
+            continue;
+        }
+        let c = cost(kappa);
+        if c < best.1 {
+            best = (kappa, c);
+        }
+    }
+    let g = golden_section(best.0 - 0.025, best.0 + 0.025, 8, |k| (cost(k), ()));
+    if g.1 .0 < best.1 {
+        best = (g.0, g.1 .0);
+    }
+    (best.1 < PLUMB_GAIN * c0).then_some(best.0)
+}
+
+/// Golden-section search for the minimum of `f` (its cost first) on `[lo, hi]` with `iters`
+/// narrowings: the better of the last two probes, as `(x, f(x))`.
+pub(crate) fn golden_section<T>(
+    mut lo: f64,
+    mut hi: f64,
+    iters: usize,
+    f: impl Fn(f64) -> (f64, T),
+) -> (f64, (f64, T)) {
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut fa, mut fb) = (f(a), f(b));
+    for _ in 0..iters {
+        if fa.0 < fb.0 {
+            hi = b;
+            b = a;
+            fb = fa;
+            a = hi - g * (hi - lo);
+            fa = f(a);
+        } else {
+            lo = a;
+            a = b;
+            fa = fb;
+            b = lo + g * (hi - lo);
+            fb = f(b);
+        }
+    }
+    if fa.0 < fb.0 {
+        (a, fa)
+    } else {
+        (b, fb)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Points every pixel along straight lines (undistorted), through a lens of `kappa`.
+    fn bent_lines(lens: Lens, kappa: f64) -> Vec<[f64; 2]> {
+        let segs: [([f64; 2], [f64; 2]); 5] = [
+            ([100.0, 150.0], [1800.0, 250.0]),
+            ([150.0, 900.0], [1750.0, 980.0]),
+            ([300.0, 100.0], [500.0, 1000.0]),
+            ([1500.0, 80.0], [1300.0, 1000.0]),
+            ([200.0, 500.0], [1700.0, 600.0]),
+        ];
+        let mut pts = Vec::new();
+        for (a, b) in segs {
+            let n = (b[0] - a[0]).hypot(b[1] - a[1]) as usize;
+            for k in 0..=n {
+                let t = k as f64 / n as f64;
+                let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+                pts.push(lens.distort(kappa, p));
+            }
+        }
+        pts
+    }
+
+    /// The plumb-line estimate recovers a barrel lens's κ from the bent lines alone (the court
+    /// fit refines it later), and finds no distortion in straight ones.
+    #[test]
+    fn plumb_line_finds_the_bend() {
+        use crate::vision::lines::{detect_lines_in_points, LineOptions};
+        let lens = Lens::centred(1920, 1080);
+        for kappa in [-0.06, -0.12, -0.2] {
+            let pts = bent_lines(lens, kappa);
+            let lines = detect_lines_in_points(&pts, 1920.0, 1080.0, &LineOptions::default());
+            let est = plumb_line_kappa(&lines, &pts, lens).expect("a bend");
+            assert!((est - kappa).abs() < 0.2 * kappa.abs(), "κ {kappa}: {est}");
+        }
+        let pts = bent_lines(lens, 0.0);
+        let lines = detect_lines_in_points(&pts, 1920.0, 1080.0, &LineOptions::default());
+        assert_eq!(plumb_line_kappa(&lines, &pts, lens), None);
+    }
+
+    /// Undistort inverts distort across the image for barrel and pincushion κ, and a point past
+    /// a barrel lens's fold has no undistorted position.
+    #[test]
+    fn undistort_inverts_distort() {
+        let lens = Lens::centred(1920, 1080);
+        for kappa in [-0.3, -0.1, 0.0, 0.1] {
+            for (u, v) in [(0.0, 0.0), (1919.0, 1079.0), (400.0, 900.0), (960.0, 540.0)] {
+                let p = [u * 0.8 + 96.0, v * 0.8 + 54.0];
+                let d = lens.distort(kappa, p);
+                let back = lens.try_undistort(kappa, d).expect("inside the fold");
+                assert!(
+                    (back[0] - p[0]).hypot(back[1] - p[1]) < 1e-6,
+                    "κ {kappa} {p:?}"
+                );
+            }
+        }
+        // κ r² < −4/27 has no root: the corner of a −0.3 lens.
+        assert!(lens.try_undistort(-0.3, [0.0, 0.0]).is_none());
+    }
+}
