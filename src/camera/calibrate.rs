@@ -12,7 +12,7 @@
 //! The paper's route (vanishing points → levelled horizon → eqs 3–8) is computed from the same
 //! identified lines and reported beside it.
 
-use super::lens::{golden_section, plumb_line_kappa, Lens};
+use super::lens::{golden_section, plumb_line_kappa, search_kappa, Lens};
 use super::paper::{
     angles_from_vanishing_points, paper_from_pixel, position_from_lines, LineSlope, PaperParams,
 };
@@ -994,37 +994,18 @@ fn estimate_distortion(
         };
         (cost, (hm, rms, used))
     };
-    let base = eval(kappa0);
-    let mut best = (kappa0, base);
-    if kappa0 == 0.0 {
-        // A straight lens gives no gain a little either side of 0: stop there (the usual case).
-        for kappa in [-0.03, 0.03] {
-            let e = eval(kappa);
-            if e.0 < best.1 .0 {
-                best = (kappa, e);
-            }
-        }
-        if best.0 == 0.0 {
-            return None;
-        }
-        for k in 0..=10 {
-            let kappa = -0.35 + 0.05 * f64::from(k);
-            if kappa.abs() < 1e-9 {
-                continue;
-            }
-            let e = eval(kappa);
-            if e.0 < best.1 .0 {
-                best = (kappa, e);
-            }
-        }
-    }
-    let g = golden_section(best.0 - 0.05, best.0 + 0.05, 10, eval);
-    if g.1 .0 < best.1 .0 {
-        best = g;
-    }
+    let (best, base) = if kappa0 == 0.0 {
+        let (kappa, e, base) = search_kappa(&eval, 0.05, 10)?;
+        ((kappa, e), base)
+    } else {
+        let base = eval(kappa0);
+        let g = golden_section(kappa0 - 0.05, kappa0 + 0.05, 10, &eval);
+        let base_cost = base.0;
+        (if g.1 .0 < base.0 { g } else { (kappa0, base) }, base_cost)
+    };
     let gain = if kappa0 == 0.0 { 0.98 } else { 1.0 };
     let (kappa, (cost, (hm, rms, used))) = best;
-    (kappa != kappa0 && cost < gain * base.0).then_some((kappa, hm, rms, used))
+    (kappa != kappa0 && cost < gain * base).then_some((kappa, hm, rms, used))
 }
 
 /// Image lines of the model lines under `h` (lines map by H⁻ᵀ: one inverse for all of them),

@@ -289,35 +289,40 @@ pub(crate) fn plumb_line_kappa(
         }
         total
     };
-    let c0 = cost(0.0);
-    if c0 <= 0.0 {
-        return None;
-    }
-    let mut best = (0.0, c0);
+    let (kappa, (c, ()), c0) = search_kappa(|k| (cost(k), ()), 0.025, 8)?;
+    (c0 > 0.0 && c < PLUMB_GAIN * c0).then_some(kappa)
+}
+
+/// The κ minimising `f` (its cost first), from a straight lens: probes at ±0.03 (neither better
+/// than κ = 0: None, the usual case), a grid over −0.35…0.15 in `step`, then a golden section of
+/// `iters` narrowings within `step` of the best. Returns κ, `f(κ)` and the cost at κ = 0.
+pub(crate) fn search_kappa<T>(
+    f: impl Fn(f64) -> (f64, T),
+    step: f64,
+    iters: usize,
+) -> Option<(f64, (f64, T), f64)> {
+    let base = f(0.0).0;
+    let mut best: Option<(f64, (f64, T))> = None;
+    let consider = |best: &mut Option<(f64, (f64, T))>, kappa: f64, e: (f64, T)| {
+        if e.0 < best.as_ref().map_or(base, |b| b.1 .0) {
+            *best = Some((kappa, e));
+        }
+    };
     for kappa in [-0.03, 0.03] {
-        let c = cost(kappa);
-        if c < best.1 {
-            best = (kappa, c);
+        consider(&mut best, kappa, f(kappa));
+    }
+    best.as_ref()?;
+    let n = (0.5 / step).round() as i32;
+    for k in 0..=n {
+        let kappa = -0.35 + step * f64::from(k);
+        if kappa.abs() > 1e-9 {
+            consider(&mut best, kappa, f(kappa));
         }
     }
-    if best.0 == 0.0 {
-        return None;
-    }
-    for k in 0..=20 {
-        let kappa = -0.35 + 0.025 * f64::from(k);
-        if kappa.abs() < 1e-9 {
-            continue;
-        }
-        let c = cost(kappa);
-        if c < best.1 {
-            best = (kappa, c);
-        }
-    }
-    let g = golden_section(best.0 - 0.025, best.0 + 0.025, 8, |k| (cost(k), ()));
-    if g.1 .0 < best.1 {
-        best = (g.0, g.1 .0);
-    }
-    (best.1 < PLUMB_GAIN * c0).then_some(best.0)
+    let centre = best.as_ref().map_or(0.0, |b| b.0);
+    let (kappa, e) = golden_section(centre - step, centre + step, iters, &f);
+    consider(&mut best, kappa, e);
+    best.map(|(kappa, e)| (kappa, e, base))
 }
 
 /// Golden-section search for the minimum of `f` (its cost first) on `[lo, hi]` with `iters`
