@@ -995,11 +995,11 @@ fn estimate_distortion(
         (cost, (hm, rms, used))
     };
     let (best, base) = if kappa0 == 0.0 {
-        let (kappa, e, base) = search_kappa(&eval, 0.05, 10)?;
+        let (kappa, e, base) = search_kappa(eval, 0.05, 10)?;
         ((kappa, e), base)
     } else {
         let base = eval(kappa0);
-        let g = golden_section(kappa0 - 0.05, kappa0 + 0.05, 10, &eval);
+        let g = golden_section(kappa0 - 0.05, kappa0 + 0.05, 10, eval);
         let base_cost = base.0;
         (if g.1 .0 < base.0 { g } else { (kappa0, base) }, base_cost)
     };
