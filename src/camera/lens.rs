@@ -33,6 +33,22 @@ impl Lens {
         }
     }
 
+    /// A pixel's offset from the centre, over the radius.
+    fn normalised(&self, p: [f64; 2]) -> [f64; 2] {
+        [
+            (p[0] - self.centre_px[0]) / self.radius_px,
+            (p[1] - self.centre_px[1]) / self.radius_px,
+        ]
+    }
+
+    /// The pixel at normalised offset `d` scaled by `s`.
+    fn pixel(&self, d: [f64; 2], s: f64) -> [f64; 2] {
+        [
+            self.centre_px[0] + d[0] * s * self.radius_px,
+            self.centre_px[1] + d[1] * s * self.radius_px,
+        ]
+    }
+
     /// `r_u / r_d` at distorted radius² `rd2` (over the half-diagonal): the root `s` of
     /// `s (1 + κ r_d² s²) = 1` nearest 1 (Newton). None past the fold of a barrel lens, where no
     /// undistorted radius maps to `r_d`.
@@ -59,15 +75,9 @@ impl Lens {
 
     /// Remove distortion `kappa` from a pixel; None past the fold of a barrel lens.
     pub fn try_undistort(&self, kappa: f64, p: [f64; 2]) -> Option<[f64; 2]> {
-        let d = [
-            (p[0] - self.centre_px[0]) / self.radius_px,
-            (p[1] - self.centre_px[1]) / self.radius_px,
-        ];
+        let d = self.normalised(p);
         let s = Self::undistort_scale(kappa, d[0] * d[0] + d[1] * d[1])?;
-        Some([
-            self.centre_px[0] + d[0] * s * self.radius_px,
-            self.centre_px[1] + d[1] * s * self.radius_px,
-        ])
+        Some(self.pixel(d, s))
     }
 
     /// Remove distortion `kappa` from a pixel (a pixel past the fold is left where it is).
@@ -80,26 +90,20 @@ impl Lens {
         if kappa == 0.0 {
             return p;
         }
-        let d = [
-            (p[0] - self.centre_px[0]) / self.radius_px,
-            (p[1] - self.centre_px[1]) / self.radius_px,
-        ];
-        let s = 1.0 + kappa * (d[0] * d[0] + d[1] * d[1]);
-        [
-            self.centre_px[0] + d[0] * s * self.radius_px,
-            self.centre_px[1] + d[1] * s * self.radius_px,
-        ]
+        let d = self.normalised(p);
+        self.pixel(d, 1.0 + kappa * (d[0] * d[0] + d[1] * d[1]))
     }
 
     /// [`Self::distort`], or None past the fold of a barrel lens (where the distorted radius
     /// stops growing with the undistorted one, and points far outside the view would fold back
     /// into it).
     pub fn try_distort(&self, kappa: f64, p: [f64; 2]) -> Option<[f64; 2]> {
-        let d = [
-            (p[0] - self.centre_px[0]) / self.radius_px,
-            (p[1] - self.centre_px[1]) / self.radius_px,
-        ];
-        (1.0 + 3.0 * kappa * (d[0] * d[0] + d[1] * d[1]) > 1e-3).then(|| self.distort(kappa, p))
+        if kappa == 0.0 {
+            return Some(p);
+        }
+        let d = self.normalised(p);
+        let r2 = d[0] * d[0] + d[1] * d[1];
+        (1.0 + 3.0 * kappa * r2 > 1e-3).then(|| self.pixel(d, 1.0 + kappa * r2))
     }
 }
 
