@@ -1,5 +1,6 @@
 //! Dev tool: on rendered scenes (seeds from SEED0, default 301), the balls reported besides the
-//! true one, with and without a ball in the scene: how many, and their best score.
+//! true one, with and without a ball in the scene: how many, and their best score. `DUMP_SCENE=K`
+//! saves scene K's image to /tmp/ball_false_scene.png.
 use ballboy::camera::calibrate::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use ballboy::vision::ball::{detect_balls, BallOptions};
@@ -22,6 +23,9 @@ fn main() {
             let scene = Scene::random(k + seed0, w, h, opts);
             let truth = scene.truth();
             let img = render(&scene);
+            if std::env::var("DUMP_SCENE").ok() == Some(format!("{k}")) {
+                img.save("/tmp/ball_false_scene.png").unwrap();
+            }
             let cam = analyze(&img, &CalibrationOptions::default())
                 .calibration
                 .ok()

@@ -186,10 +186,121 @@ fn ball_on_real_photos() {
         }
         ranks.insert(file[..2].to_string(), rank);
     }
-    for n in ["17", "29", "31"] {
+    for n in ["17", "29", "30", "31"] {
         let r = ranks[n];
         assert!(r.is_some_and(|r| r < 3), "image {n}: ball rank {r:?}");
     }
+}
+
+/// Paint a flying ball's motion streak into `img`: a bar `len_px` long and `width_px` wide (soft
+/// edged) along `dir` through `c`, the ground blended with a pale broadcast ball by
+/// `share` (about the ball's diameter over the bar's length: each pixel sees it that share of
+/// the exposure).
+fn paint_streak(
+    img: &mut image::RgbImage,
+    c: [f64; 2],
+    dir: [f64; 2],
+    len_px: f64,
+    width_px: f64,
+    share: f64,
+) {
+    let ball = [200.0, 235.0, 255.0];
+    let (x0, x1) = ((c[0] - len_px) as u32, (c[0] + len_px) as u32);
+    let (y0, y1) = ((c[1] - len_px) as u32, (c[1] + len_px) as u32);
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            let (dx, dy) = (f64::from(x) - c[0], f64::from(y) - c[1]);
+            let along = (dx * dir[0] + dy * dir[1]).abs();
+            let across = (-dx * dir[1] + dy * dir[0]).abs();
+            let cover = (0.5 + len_px / 2.0 - along).clamp(0.0, 1.0)
+                * (0.5 + width_px / 2.0 - across).clamp(0.0, 1.0);
+            if cover > 0.0 {
+                let p = img.get_pixel_mut(x, y);
+                for (c, b) in p.0.iter_mut().zip(ball) {
+                    let g = f64::from(*c);
+                    *c = (g + cover * share * (b - g)).round() as u8;
+                }
+            }
+        }
+    }
+}
+
+/// A served ball's faint motion streak on an empty hard court (what broadcast frame 30 shows)
+/// is found with the camera, at the streak's centre; not without a camera (nothing says how big
+/// a ball is there), not with the streak threshold raised to the full one, and not when the same
+/// streak lies along a court line.
+#[test]
+fn motion_streak_found() {
+    use ballboy::court::CourtPoint;
+    use ballboy::sim::scene::BALL_RADIUS_M;
+    use ballboy::sim::{Surface, Viewpoint};
+    let opts = RandomSceneOptions {
+        surface: Some(Surface::HardBlue),
+        viewpoint: Some(Viewpoint::Behind),
+        net_and_player: Some(false),
+        balls: Some(0),
+        robot: Some(false),
+    };
+    let scene = Scene::random(11, 1920, 1080, opts);
+    let cam = scene.camera;
+    let clean = render(&scene);
+    let streak_at = |p: CourtPoint| {
+        let q = cam.project([p.x, p.y, BALL_RADIUS_M]).unwrap();
+        let dist = ((p.x - cam.position_m[0]).powi(2)
+            + (p.y - cam.position_m[1]).powi(2)
+            + (BALL_RADIUS_M - cam.position_m[2]).powi(2))
+        .sqrt();
+        let diameter = 2.0 * cam.focal_px * BALL_RADIUS_M / dist;
+        (q, diameter)
+    };
+    let found_near = |img: &image::RgbImage,
+                      cam: Option<&ballboy::camera::Camera>,
+                      o: &BallOptions,
+                      c: [f64; 2]| {
+        detect_balls(img, cam, o)
+            .into_iter()
+            .find(|b| (b.pixel[0] - c[0]).hypot(b.pixel[1] - c[1]) <= 2.0)
+    };
+    // Behind the near service line, away from every line, rising to the right.
+    let (q, d) = streak_at(CourtPoint::new(9.0, 2.0));
+    eprintln!(
+        "streak at ({:.1}, {:.1}), ball diameter {d:.1} px",
+        q.u, q.v
+    );
+    assert!((2.5..8.0).contains(&d), "ball diameter {d}");
+    let dir = [0.3f64.cos(), -(0.3f64.sin())];
+    // Faint: 85 levels of R + G + B over the ground, under the contrast stage's 100 (a ball
+    // darker than white, three diameters long).
+    let g = clean.get_pixel(q.u.round() as u32, q.v.round() as u32).0;
+    let share = 85.0 / (690.0 - g.iter().map(|&c| f64::from(c)).sum::<f64>());
+    let mut img = clean.clone();
+    paint_streak(&mut img, [q.u, q.v], dir, 3.0 * d, d, share);
+    let defaults = BallOptions::default();
+    let b = found_near(&img, Some(&cam), &defaults, [q.u, q.v]).expect("streak found");
+    eprintln!("found {b:?}");
+    assert!(b.score > 0.05 && b.score < 0.5, "{b:?}");
+    assert!(found_near(&img, None, &defaults, [q.u, q.v]).is_none());
+    let no_streaks = BallOptions {
+        streak_bright: defaults.contrast_bright,
+        ..defaults
+    };
+    assert!(found_near(&img, Some(&cam), &no_streaks, [q.u, q.v]).is_none());
+    // The same streak along the near service line (x = 6.4) is a piece of that line.
+    let (a, _) = streak_at(CourtPoint::new(6.4, 1.5));
+    let (b2, _) = streak_at(CourtPoint::new(6.4, 2.5));
+    let (du, dv) = (b2.u - a.u, b2.v - a.v);
+    let n = du.hypot(dv);
+    let mut on_line = clean.clone();
+    let (q2, d2) = streak_at(CourtPoint::new(6.4, 2.0));
+    paint_streak(
+        &mut on_line,
+        [q2.u, q2.v],
+        [du / n, dv / n],
+        3.5 * d2,
+        d2,
+        1.0 / 3.5,
+    );
+    assert!(found_near(&on_line, Some(&cam), &defaults, [q2.u, q2.v]).is_none());
 }
 
 /// One rendered scene with a player: (players in truth, found, false detections, feet errors).

@@ -58,6 +58,9 @@ pub struct BallOptions {
     pub contrast_yellow: f32,
     /// Contrast stage: how much brighter (R + G + B, 0–765) than every ring sample a spot must be.
     pub contrast_bright: f32,
+    /// Contrast stage: a spot brighter than every ring sample by less than `contrast_bright` but
+    /// by this much counts only as a flying ball's motion streak (needs a camera).
+    pub streak_bright: f32,
 }
 
 impl Default for BallOptions {
@@ -77,6 +80,7 @@ impl Default for BallOptions {
             contrast: true,
             contrast_yellow: 18.0,
             contrast_bright: 100.0,
+            streak_bright: 70.0,
         }
     }
 }
@@ -435,6 +439,15 @@ fn contrast_balls(
         (4.0 * opts.contrast_yellow).round() as i16,
         (4.0 * opts.contrast_bright).round() as i16,
     ];
+    // Fainter bright spots are looked for too, as streaks, when the camera says how big a ball is.
+    let search = [
+        thresholds[0],
+        if camera.is_some() {
+            thresholds[1].min((4.0 * opts.streak_bright).round() as i16)
+        } else {
+            thresholds[1]
+        },
+    ];
     let rings: Vec<Vec<isize>> = RING_RADII
         .iter()
         .map(|&r| {
@@ -448,11 +461,11 @@ fn contrast_balls(
         let s = hw as isize;
         [-s - 1, -s, -s + 1, -1, 1, s - 1, s, s + 1]
     };
-    // (half-resolution index, ring index, plane): 0 yellowness, 1 brightness.
+    // (half-resolution index, ring indices, plane (0 yellowness, 1 brightness), streak only).
     let mut spots = Vec::new();
     let mut best = vec![i16::MIN; hw];
     for (which, plane) in planes.iter().enumerate() {
-        let t = thresholds[which];
+        let t = search[which];
         for y in margin..hh - margin {
             let (x0, x1) = half_span(y, 0);
             let (x0, x1) = (x0.max(margin), x1.min(hw - margin));
@@ -484,13 +497,30 @@ fn contrast_balls(
                 {
                     continue;
                 }
-                let passing = rings.iter().enumerate().filter(|(_, ring)| {
-                    ring.iter()
-                        .all(|&o| v - plane[(c as isize + o) as usize] >= t)
-                });
-                let ks: Vec<usize> = passing.map(|(k, _)| k).collect();
-                if !ks.is_empty() {
-                    spots.push((c, ks, which));
+                // Each ring's contrast: how much darker its brightest sample is.
+                let margins: Vec<(usize, i16)> = rings
+                    .iter()
+                    .enumerate()
+                    .map(|(k, ring)| {
+                        let m = ring
+                            .iter()
+                            .map(|&o| v - plane[(c as isize + o) as usize])
+                            .min()
+                            .unwrap_or(0);
+                        (k, m)
+                    })
+                    .filter(|&(_, m)| m >= t)
+                    .collect();
+                if !margins.is_empty() {
+                    // The rings a spot passes at the full threshold, or, for a faint spot (a
+                    // streak or nothing), the rings it passes at the streak threshold.
+                    let strong = margins.iter().any(|&(_, m)| m >= thresholds[which]);
+                    let ks: Vec<usize> = margins
+                        .into_iter()
+                        .filter(|&(_, m)| !strong || m >= thresholds[which])
+                        .map(|(k, _)| k)
+                        .collect();
+                    spots.push((c, ks, which, !strong));
                 }
             }
         }
@@ -500,14 +530,21 @@ fn contrast_balls(
         .unwrap_or_default();
     let lines = camera.map(court_polylines).unwrap_or_default();
     let mut out: Vec<Ball> = Vec::new();
-    for (c, ks, which) in spots {
+    for (c, ks, which, faint) in spots {
         let (u0, v0) = (2 * (c % hw), 2 * (c / hw));
         // Measured with every ring that passed; the best measurement stands.
         let ball = ks
             .iter()
             .filter_map(|&k| {
                 let ring_px = 2 * RING_RADII[k] as usize;
-                measure_spot(img, camera, &grounds, &lines, u0, v0, ring_px, which)
+                let spot = Spot {
+                    u0,
+                    v0,
+                    ring_px,
+                    which,
+                    streak_only: faint,
+                };
+                measure_spot(img, camera, &grounds, &lines, spot)
             })
             .max_by(|a, b| a.score.total_cmp(&b.score));
         if let Some(ball) = ball {
@@ -578,17 +615,23 @@ fn ground_colours(img: &RgbImage, cam: &Camera) -> Vec<[f64; 3]> {
 /// (part of something bigger) or is too small, or with a camera when it lies off the court and
 /// its run-off, is not ball-sized for a ball lying there, or is a spot on a court line that is
 /// not yellow itself (far lines break up into dashes of paint).
-#[allow(clippy::too_many_arguments)]
+///
+/// A spot may also be a flying ball's motion streak (see [`streak_score`]): then it scores as
+/// one, if that is more. A spot found only as a streak (`streak_only`) is None unless it is one.
 fn measure_spot(
     img: &RgbImage,
     camera: Option<&Camera>,
     grounds: &[[f64; 3]],
     lines: &[Vec<ImagePoint>],
-    u0: usize,
-    v0: usize,
-    ring_px: usize,
-    which: usize,
+    spot: Spot,
 ) -> Option<Ball> {
+    let Spot {
+        u0,
+        v0,
+        ring_px,
+        which,
+        streak_only,
+    } = spot;
     let (w, h) = (img.width() as usize, img.height() as usize);
     // The spot may reach a little past the ring between its samples: measured out to 1.5 rings.
     let r = (3 * ring_px / 2) as i64 + 1;
@@ -739,6 +782,25 @@ fn measure_spot(
         }
         score *= (-(ratio.ln()).powi(2) / 4.0).exp();
         court_m = Some([p[0], p[1]]);
+        let streak = (which == 1)
+            .then(|| {
+                let headroom = 765 - ground.iter().map(|&c| i32::from(c)).sum::<i32>();
+                let bar = Bar {
+                    moments: m,
+                    centre: [cx, cy],
+                    peak,
+                    headroom,
+                };
+                streak_score(img, grounds, lines, bar, 2.0 * expected, contrast, even)
+            })
+            .flatten();
+        match streak {
+            Some(s) => score = score.max(s),
+            None if streak_only => return None,
+            None => {}
+        }
+    } else if streak_only {
+        return None;
     }
     Some(Ball {
         pixel: [cx, cy],
@@ -746,6 +808,154 @@ fn measure_spot(
         radius_px,
         score,
     })
+}
+
+/// A spot of the contrast stage: the top-left full-resolution pixel (`u0`, `v0`) of its 2×2
+/// cell, the radius of the ring it passed (full-resolution pixels), the plane (0 yellowness,
+/// 1 brightness), and whether it passed only the fainter streak threshold.
+#[derive(Debug, Clone, Copy)]
+struct Spot {
+    u0: usize,
+    v0: usize,
+    ring_px: usize,
+    which: usize,
+    streak_only: bool,
+}
+
+/// A bright region of the contrast stage, as a candidate streak: its moments (n, Σx, Σy, Σxx,
+/// Σyy, Σxy), centre (pixels), peak excess brightness over the ground (R + G + B) and the most
+/// any object could have there (white less the ground).
+#[derive(Debug, Clone, Copy)]
+struct Bar {
+    moments: [f64; 6],
+    centre: [f64; 2],
+    peak: i32,
+    headroom: i32,
+}
+
+/// A flying ball's motion streak (beyond the paper): a broadcast camera's exposure smears a
+/// served or struck ball into a faint straight bar, a ball wide and several long. Each pixel in
+/// it sees the ball for about a diameter's share of the bar's length, so the bar is paler than
+/// the ball by that share. The bar is a streak when
+/// - it is at least 2.5 times as long as wide, two ball diameters (`diameter_px`, for a ball at
+///   that spot) long and at most 30, and 0.55–1.5 diameters (and 1 px) wide (the slide marks of
+///   a clay court and line pieces are thinner than the ball there);
+/// - it is no brighter than a white ball diluted by its length allows, with 20 % to spare
+///   (sunlit stripes between shadows and white shoes are far brighter);
+/// - it does not run along a court line of `lines` (within 15° and 3 px plus its width: a far
+///   line seen through the net's mesh breaks into such bars);
+/// - the frame around it is bare ground (≥ 90 % of its samples): shoes, chairs and posts touch
+///   something else;
+/// - its surroundings are even: a faint bar can only be told from a surface's marks on an even
+///   surface, so the ring's spread must be within about 8 % of the bar's peak (`even` ≥ 0.85;
+///   clay courts' slide marks measured 0.66–0.85, a served ball's streak on a hard court 0.94, a
+///   rendered one with sensor noise 0.86).
+///
+/// Its score, under 0.5 like every contrast ball, then rests on its `contrast`, evenness and
+/// bare frame, not on roundness, yellowness or area (a streak has none of a ball's).
+fn streak_score(
+    img: &RgbImage,
+    grounds: &[[f64; 3]],
+    lines: &[Vec<ImagePoint>],
+    bar: Bar,
+    diameter_px: f64,
+    contrast: f64,
+    even: f64,
+) -> Option<f64> {
+    if grounds.is_empty() || even < 0.85 {
+        return None;
+    }
+    let (len, wid, axis) = principal_axes(&bar.moments);
+    if len < 2.5 * wid
+        || len < 2.0 * diameter_px
+        || len > 30.0 * diameter_px
+        || wid > 1.5 * diameter_px + 1.0
+        || wid < 0.55 * diameter_px
+        || f64::from(bar.peak) * len / diameter_px > 1.2 * f64::from(bar.headroom)
+    {
+        return None;
+    }
+    let c = ImagePoint::new(bar.centre[0], bar.centre[1]);
+    let along_line = lines.iter().any(|l| {
+        l.windows(2).any(|ab| {
+            let (du, dv) = (ab[1].u - ab[0].u, ab[1].v - ab[0].v);
+            let sin = (axis[0] * dv - axis[1] * du).abs() / du.hypot(dv).max(1e-9);
+            sin < 0.26 && segment_distance_px(c, ab[0], ab[1]) <= 3.0 + wid
+        })
+    });
+    if along_line {
+        return None;
+    }
+    let gap = (wid / 2.0).max(2.0);
+    let bare = frame_bare(img, grounds, bar.centre, axis, len / 2.0, wid / 2.0, gap);
+    (bare >= 0.9).then(|| 0.5 * (1.0 - (-contrast).exp()) * even * bare)
+}
+
+/// Length and width (pixels) of the rectangle with the region moments `m` (n, Σx, Σy, Σxx, Σyy,
+/// Σxy), and the unit direction of its length.
+fn principal_axes(m: &[f64; 6]) -> (f64, f64, [f64; 2]) {
+    let n = m[0].max(1.0);
+    let (mx, my) = (m[1] / n, m[2] / n);
+    let (vxx, vyy, vxy) = (m[3] / n - mx * mx, m[4] / n - my * my, m[5] / n - mx * my);
+    let tr = vxx + vyy;
+    let disc = ((vxx - vyy).powi(2) / 4.0 + vxy * vxy).sqrt();
+    let (l1, l2) = (tr / 2.0 + disc, (tr / 2.0 - disc).max(0.0));
+    let phi = 0.5 * (2.0 * vxy).atan2(vxx - vyy);
+    // A uniform bar of length L has variance L²/12 along it (pixels are 1 wide: +1).
+    (
+        (12.0 * l1).sqrt().max(1.0),
+        (12.0 * l2).sqrt().max(1.0),
+        [phi.cos(), phi.sin()],
+    )
+}
+
+/// Share of samples on the frame `gap` px outside the rectangle centred at `c` with half-length
+/// `half_len` along `axis` and half-width `half_wid` that look like bare ground (one of
+/// `grounds` or its shadow).
+fn frame_bare(
+    img: &RgbImage,
+    grounds: &[[f64; 3]],
+    c: [f64; 2],
+    axis: [f64; 2],
+    half_len: f64,
+    half_wid: f64,
+    gap: f64,
+) -> f64 {
+    let (w, h) = (f64::from(img.width()), f64::from(img.height()));
+    let normal = [-axis[1], axis[0]];
+    let (a, b) = (half_len + gap, half_wid + gap);
+    let mut samples = Vec::new();
+    let steps = |extent: f64| ((2.0 * extent / 2.0).ceil() as usize).max(2);
+    let nl = steps(a);
+    for k in 0..=nl {
+        let t = -a + 2.0 * a * k as f64 / nl as f64;
+        samples.push((t, b));
+        samples.push((t, -b));
+    }
+    let nw = steps(b);
+    for k in 1..nw {
+        let s = -b + 2.0 * b * k as f64 / nw as f64;
+        samples.push((a, s));
+        samples.push((-a, s));
+    }
+    let (mut bare, mut seen) = (0usize, 0usize);
+    for (t, s) in samples {
+        let (u, v) = (
+            c[0] + t * axis[0] + s * normal[0],
+            c[1] + t * axis[1] + s * normal[1],
+        );
+        if u < 0.0 || v < 0.0 || u > w - 1.0 || v > h - 1.0 {
+            continue;
+        }
+        seen += 1;
+        let p = img.get_pixel(u.round() as u32, v.round() as u32).0;
+        bare += usize::from(grounds.iter().any(|&g| !differs_from_ground(p, g)));
+    }
+    if seen == 0 {
+        0.0
+    } else {
+        bare as f64 / seen as f64
+    }
 }
 
 /// Every court line's centre line as seen by `cam`: image points every metre along it (so the
