@@ -497,19 +497,21 @@ fn contrast_balls(
                 {
                     continue;
                 }
-                // Each ring's contrast: how much darker its brightest sample is.
+                // Each passing ring's contrast: how much darker its brightest sample is (a ring
+                // is left as soon as one sample fails).
                 let margins: Vec<(usize, i16)> = rings
                     .iter()
                     .enumerate()
-                    .map(|(k, ring)| {
-                        let m = ring
-                            .iter()
-                            .map(|&o| v - plane[(c as isize + o) as usize])
-                            .min()
-                            .unwrap_or(0);
-                        (k, m)
+                    .filter_map(|(k, ring)| {
+                        let mut m = i16::MAX;
+                        for &o in ring {
+                            m = m.min(v - plane[(c as isize + o) as usize]);
+                            if m < t {
+                                return None;
+                            }
+                        }
+                        Some((k, m))
                     })
-                    .filter(|&(_, m)| m >= t)
                     .collect();
                 if !margins.is_empty() {
                     // The rings a spot passes at the full threshold, or, for a faint spot (a
