@@ -186,7 +186,7 @@ fn ball_on_real_photos() {
         }
         ranks.insert(file[..2].to_string(), rank);
     }
-    for n in ["17", "29", "30", "31"] {
+    for n in ["17", "28", "29", "30", "31"] {
         let r = ranks[n];
         assert!(r.is_some_and(|r| r < 3), "image {n}: ball rank {r:?}");
     }
@@ -301,6 +301,61 @@ fn motion_streak_found() {
         1.0 / 3.5,
     );
     assert!(found_near(&on_line, Some(&cam), &defaults, [q2.u, q2.v]).is_none());
+}
+
+/// A pale ball just over the net's top tape (what broadcast frame 28 shows: a ball crossing the
+/// net, seen from behind a baseline) is found there; the same scene without it reports nothing
+/// on the tape.
+#[test]
+fn ball_over_the_net_found() {
+    use ballboy::court::{NET_HEIGHT_CENTRE_M, NET_HEIGHT_POST_M, NET_POST_Y_M};
+    use ballboy::sim::scene::BALL_RADIUS_M;
+    use ballboy::sim::{Surface, Viewpoint};
+    let opts = RandomSceneOptions {
+        surface: Some(Surface::HardBlue),
+        viewpoint: Some(Viewpoint::Behind),
+        net_and_player: Some(true),
+        balls: Some(0),
+        robot: Some(false),
+    };
+    let scene = Scene::random(5, 1920, 1080, opts);
+    let cam = scene.camera;
+    let clean = render(&scene);
+    let y: f64 = -1.7;
+    let z =
+        NET_HEIGHT_CENTRE_M + (NET_HEIGHT_POST_M - NET_HEIGHT_CENTRE_M) * y.abs() / NET_POST_Y_M;
+    // The ball's centre a radius above the tape.
+    let q = cam.project([0.0, y, z + BALL_RADIUS_M]).unwrap();
+    let dist = (cam.position_m[0].powi(2)
+        + (y - cam.position_m[1]).powi(2)
+        + (z - cam.position_m[2]).powi(2))
+    .sqrt();
+    let r = cam.focal_px * BALL_RADIUS_M / dist;
+    eprintln!(
+        "ball over the net at ({:.1}, {:.1}), radius {r:.1} px",
+        q.u, q.v
+    );
+    let mut img = clean.clone();
+    let ball = [200.0, 235.0, 255.0];
+    for v in (q.v - r - 2.0) as u32..=(q.v + r + 2.0) as u32 {
+        for u in (q.u - r - 2.0) as u32..=(q.u + r + 2.0) as u32 {
+            let d = (f64::from(u) - q.u).hypot(f64::from(v) - q.v);
+            let cover = (r + 0.5 - d).clamp(0.0, 1.0);
+            let p = img.get_pixel_mut(u, v);
+            for (c, b) in p.0.iter_mut().zip(ball) {
+                *c = (f64::from(*c) + cover * (b - f64::from(*c))).round() as u8;
+            }
+        }
+    }
+    let near = |img: &image::RgbImage| {
+        detect_balls(img, Some(&cam), &BallOptions::default())
+            .into_iter()
+            .find(|b| (b.pixel[0] - q.u).hypot(b.pixel[1] - q.v) <= 2.0 + r)
+    };
+    let b = near(&img).expect("ball over the net found");
+    eprintln!("found {b:?}");
+    assert!(b.score < 0.5, "{b:?}");
+    assert!(near(&clean).is_none());
 }
 
 /// One rendered scene with a player: (players in truth, found, false detections, feet errors).
