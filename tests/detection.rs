@@ -225,6 +225,24 @@ fn paint_streak(
     }
 }
 
+/// A rendered 1920×1080 blue hard court seen from behind a baseline, without balls (with the net
+/// and a player when `net`): its true camera and image.
+fn empty_hard_court_from_behind(
+    seed: u64,
+    net: bool,
+) -> (ballboy::camera::Camera, image::RgbImage) {
+    use ballboy::sim::{Surface, Viewpoint};
+    let opts = RandomSceneOptions {
+        surface: Some(Surface::HardBlue),
+        viewpoint: Some(Viewpoint::Behind),
+        net_and_player: Some(net),
+        balls: Some(0),
+        robot: Some(false),
+    };
+    let scene = Scene::random(seed, 1920, 1080, opts);
+    (scene.camera, render(&scene))
+}
+
 /// A served ball's faint motion streak on an empty hard court (what broadcast frame 30 shows)
 /// is found with the camera, at the streak's centre; not without a camera (nothing says how big
 /// a ball is there), not with the streak threshold raised to the full one, and not when the same
@@ -233,17 +251,7 @@ fn paint_streak(
 fn motion_streak_found() {
     use ballboy::court::CourtPoint;
     use ballboy::sim::scene::BALL_RADIUS_M;
-    use ballboy::sim::{Surface, Viewpoint};
-    let opts = RandomSceneOptions {
-        surface: Some(Surface::HardBlue),
-        viewpoint: Some(Viewpoint::Behind),
-        net_and_player: Some(false),
-        balls: Some(0),
-        robot: Some(false),
-    };
-    let scene = Scene::random(11, 1920, 1080, opts);
-    let cam = scene.camera;
-    let clean = render(&scene);
+    let (cam, clean) = empty_hard_court_from_behind(11, false);
     let streak_at = |p: CourtPoint| {
         let q = cam.project([p.x, p.y, BALL_RADIUS_M]).unwrap();
         let dist = ((p.x - cam.position_m[0]).powi(2)
@@ -310,17 +318,7 @@ fn motion_streak_found() {
 fn ball_over_the_net_found() {
     use ballboy::court::{NET_HEIGHT_CENTRE_M, NET_HEIGHT_POST_M, NET_POST_Y_M};
     use ballboy::sim::scene::BALL_RADIUS_M;
-    use ballboy::sim::{Surface, Viewpoint};
-    let opts = RandomSceneOptions {
-        surface: Some(Surface::HardBlue),
-        viewpoint: Some(Viewpoint::Behind),
-        net_and_player: Some(true),
-        balls: Some(0),
-        robot: Some(false),
-    };
-    let scene = Scene::random(5, 1920, 1080, opts);
-    let cam = scene.camera;
-    let clean = render(&scene);
+    let (cam, clean) = empty_hard_court_from_behind(5, true);
     let y: f64 = -1.7;
     let z =
         NET_HEIGHT_CENTRE_M + (NET_HEIGHT_POST_M - NET_HEIGHT_CENTRE_M) * y.abs() / NET_POST_Y_M;

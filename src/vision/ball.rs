@@ -1114,6 +1114,9 @@ fn net_balls(img: &RgbImage, cam: &Camera, lines: &[Vec<ImagePoint>]) -> Vec<Bal
         let nrm = samples[(start + k) / 2].2;
         let off = f64::from(smooth[(start + k) / 2]) + 11.0;
         let (bu, bv) = (mid.u + off * nrm[0], mid.v + off * nrm[1]);
+        if bu < 0.0 || bv < 0.0 || bu > w - 1.0 || bv > h - 1.0 {
+            continue;
+        }
         let behind = img.get_pixel(bu.round() as u32, bv.round() as u32).0;
         if !grounds.iter().any(|&g| is_ground_lit(behind, g)) {
             continue;
