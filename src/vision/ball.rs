@@ -296,11 +296,15 @@ pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions)
         });
     }
     if opts.contrast {
-        let more = contrast_balls(img, camera, opts, &out, &spans);
+        // The court's colours and lines, as the camera sees them, for both stages below.
+        let grounds = camera
+            .map(|cam| ground_colours(img, cam))
+            .unwrap_or_default();
+        let lines = camera.map(court_polylines).unwrap_or_default();
+        let more = contrast_balls(img, camera, opts, &out, &spans, (&grounds, &lines));
         out.extend(more);
         if let Some(cam) = camera {
-            let over = net_balls(img, cam, &court_polylines(cam));
-            out.extend(over);
+            out.extend(net_balls(img, cam, &grounds, &lines));
         }
     }
     out.sort_by(|a, b| b.score.total_cmp(&a.score));
@@ -403,6 +407,7 @@ fn contrast_balls(
     opts: &BallOptions,
     found: &[Ball],
     spans: &[(usize, usize)],
+    (grounds, lines): (&[[f64; 3]], &[Vec<ImagePoint>]),
 ) -> Vec<Ball> {
     let (w, h) = (img.width() as usize, img.height() as usize);
     let (hw, hh) = (w / 2, h / 2);
@@ -531,10 +536,6 @@ fn contrast_balls(
             }
         }
     }
-    let grounds = camera
-        .map(|cam| ground_colours(img, cam))
-        .unwrap_or_default();
-    let lines = camera.map(court_polylines).unwrap_or_default();
     let mut out: Vec<Ball> = Vec::new();
     for (c, ks, which, faint) in spots {
         let (u0, v0) = (2 * (c % hw), 2 * (c / hw));
@@ -550,7 +551,7 @@ fn contrast_balls(
                     which,
                     streak_only: faint,
                 };
-                measure_spot(img, camera, &grounds, &lines, spot)
+                measure_spot(img, camera, grounds, lines, spot)
             })
             .max_by(|a, b| a.score.total_cmp(&b.score));
         if let Some(ball) = ball {
@@ -931,7 +932,8 @@ fn frame_bare(
     let normal = [-axis[1], axis[0]];
     let (a, b) = (half_len + gap, half_wid + gap);
     let mut samples = Vec::new();
-    let steps = |extent: f64| ((2.0 * extent / 2.0).ceil() as usize).max(2);
+    // A sample about every 2 px along each side (extent is half the side).
+    let steps = |extent: f64| (extent.ceil() as usize).max(2);
     let nl = steps(a);
     for k in 0..=nl {
         let t = -a + 2.0 * a * k as f64 / nl as f64;
@@ -970,7 +972,12 @@ fn frame_bare(
 /// smoothed along it), and what stands just above it (2–5 px) is compared with the ground behind
 /// (9–13 px): a run of samples brighter there than the tape's own blur leaves elsewhere along
 /// it, ball-sized and not where a court line (`lines`) crosses the tape, is a ball.
-fn net_balls(img: &RgbImage, cam: &Camera, lines: &[Vec<ImagePoint>]) -> Vec<Ball> {
+fn net_balls(
+    img: &RgbImage,
+    cam: &Camera,
+    grounds: &[[f64; 3]],
+    lines: &[Vec<ImagePoint>],
+) -> Vec<Ball> {
     use crate::court::{NET_HEIGHT_CENTRE_M, NET_HEIGHT_POST_M, NET_POST_Y_M};
     let (w, h) = (f64::from(img.width()), f64::from(img.height()));
     let tape = |y: f64| {
@@ -1014,11 +1021,7 @@ fn net_balls(img: &RgbImage, cam: &Camera, lines: &[Vec<ImagePoint>]) -> Vec<Bal
         let peak = (0..13)
             .max_by(|&x, &y| profile[x].total_cmp(&profile[y]))
             .unwrap_or(6);
-        let dist = ((cam.position_m[0]).powi(2)
-            + (y - cam.position_m[1]).powi(2)
-            + (z - cam.position_m[2]).powi(2))
-        .sqrt();
-        let diameter = 2.0 * cam.focal_px * BALL_RADIUS_M / dist;
+        let diameter = 2.0 * cam.focal_px * BALL_RADIUS_M / distance_m(cam, [0.0, y, z]);
         samples.push((y, p, nrm, peak as i32 - 6, profile, diameter));
     }
     if samples.len() < 50 {
@@ -1053,7 +1056,6 @@ fn net_balls(img: &RgbImage, cam: &Camera, lines: &[Vec<ImagePoint>]) -> Vec<Bal
     if median(&tape_contrast) < 90.0 {
         return Vec::new();
     }
-    let grounds = ground_colours(img, cam);
     let bump: Vec<f64> = (0..excess.len())
         .map(|i| {
             let mut win: Vec<f64> =
@@ -1105,9 +1107,6 @@ fn net_balls(img: &RgbImage, cam: &Camera, lines: &[Vec<ImagePoint>]) -> Vec<Bal
         if run.clone().any(|i| crossed_at[i]) || median(&tape_contrast[near]) < 90.0 {
             continue;
         }
-        // One ball on an otherwise even tape: the rest of the tape (clear of lines, 3 diameters
-        // away) bumps at most a third as high; a fence, stands or a far court behind the net
-        // bump all along it.
         // What stands behind the ball is the ground itself, lit (a player behind the net's end,
         // or the wall behind a far net seen from low down, is not).
         let mid = samples[(start + k) / 2].1;
@@ -1121,6 +1120,9 @@ fn net_balls(img: &RgbImage, cam: &Camera, lines: &[Vec<ImagePoint>]) -> Vec<Bal
         if !grounds.iter().any(|&g| is_ground_lit(behind, g)) {
             continue;
         }
+        // One ball on an otherwise even tape: the rest of the tape (clear of lines, 3 diameters
+        // away) bumps at most a third as high; a fence, stands or a far court behind the net
+        // bump all along it.
         let rest = (0..bump.len())
             .filter(|&i| !crossed_at[i] && (i + margin < start || i > k + margin))
             .map(|i| bump[i])
