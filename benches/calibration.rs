@@ -1,6 +1,6 @@
 //! Calibration alone on a 2304×1536 rendered scene (target in the issue: ≤ 60 ms), and its stages.
 
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use ballboy::vision::lines::{detect_lines, LineOptions};
 use ballboy::vision::mask::{white_line_mask, WhiteMaskOptions};

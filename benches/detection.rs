@@ -2,7 +2,7 @@
 //! (issue targets: ball ≤ 15 ms, geometry-aware player detection ≤ 100 ms), and the whole-image
 //! HOG scan it replaces.
 
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use ballboy::vision::ball::{detect_balls, BallOptions};
 use ballboy::vision::hog::LinearSvm;

@@ -1,7 +1,7 @@
 //! Dev tool: on rendered scenes (seeds from SEED0, default 301), the balls reported besides the
 //! true one, with and without a ball in the scene: how many, and their best score. `DUMP_SCENE=K`
 //! saves scene K's image to /tmp/ball_false_scene.png.
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use ballboy::vision::ball::{detect_balls, BallOptions};
 

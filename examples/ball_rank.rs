@@ -1,7 +1,7 @@
 //! Dev tool: every ball candidate on a real photo with an annotated ball, ranked, and where the
 //! annotated ball is among them. `ball_rank IMAGE CX CY W H` (the box in pixels); env
 //! `CONTRAST_BRIGHT` and `MAX_BALLS` override the options.
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::vision::ball::{detect_balls, BallOptions};
 
 fn main() {

@@ -1,7 +1,7 @@
 //! Dev tool: the ball detector's time on the benchmark scene (2304×1536, calibration given), with
 //! the colour stage alone, without the streak search and with everything: median and fastest of
 //! 31 interleaved runs.
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use ballboy::vision::ball::{detect_balls, BallOptions};
 use std::time::Instant;

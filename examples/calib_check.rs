@@ -1,6 +1,6 @@
 //! Calibrates rendered scenes and prints the keypoint error against their truth (a tuning aid).
 //! `cargo run --release --no-default-features --example calib_check -- [N] [W] [H]`
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use std::time::Instant;
 

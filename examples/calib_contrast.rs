@@ -1,6 +1,6 @@
 //! Dev tool: the calibration of one image with the white mask's contrast set to each value given.
 //! `calib_contrast IMAGE C1 C2 …`
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let img = image::open(&a[1]).unwrap().to_rgb8();

@@ -1,5 +1,5 @@
 //! Prints the detected lines of one rendered scene with the court line each one truly is.
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::court::Court;
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 
@@ -43,7 +43,7 @@ fn main() {
     println!("vps {:?}", a.vanishing_points);
     println!(
         "truth score {:?}",
-        ballboy::camera::calibrate::placement_score(&cam.image_from_court(), &a.mask)
+        ballboy::calibration::placement_score(&cam.image_from_court(), &a.mask)
     );
     println!("{:?}", a.calibration.as_ref().map(|c| c.camera));
     let _ = Court::default();

@@ -1,5 +1,5 @@
 //! Times each calibration stage on a 2304×1536 rendered scene (a tuning aid).
-use ballboy::camera::calibrate::{analyze, line_families, CalibrationOptions};
+use ballboy::calibration::{analyze, line_families, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use ballboy::vision::lines::{centre_points, detect_lines, LineOptions};
 use ballboy::vision::mask::{white_line_mask, WhiteMaskOptions};

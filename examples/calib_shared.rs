@@ -1,5 +1,5 @@
 //! Calibrates ../shared/scenes/synthetic and prints per-image errors against their truth.
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::camera::Homography;
 use ballboy::court::Court;
 use std::time::Instant;

@@ -40,7 +40,7 @@ fn main() {
         .collect();
     if let Some(path) = a.get(4) {
         let img = image::open(path).unwrap().to_rgb8();
-        let an = ballboy::camera::calibrate::analyze(&img, &Default::default());
+        let an = ballboy::calibration::analyze(&img, &Default::default());
         let cal = an.calibration.expect("a court");
         for (n, p) in NAMES.iter().zip(&kps) {
             // The court's 180° symmetry: the nearer of the keypoint and its rotation.

@@ -1,6 +1,6 @@
 //! Dev tool: the lines detected in an image (optionally with the mask's contrast raised), with
 //! their family, support and length. `lines_dump IMAGE [CONTRAST]`
-use ballboy::camera::calibrate::{line_families, CalibrationOptions};
+use ballboy::calibration::{line_families, CalibrationOptions};
 use ballboy::vision::lines::{centre_points, detect_lines_in_points};
 use ballboy::vision::mask::white_line_mask;
 

@@ -1,9 +1,7 @@
 //! Dev tool: the placement score of a hand-made correspondence (court metres → pixels) against
 //! the automatic fit's, on one image. `place_check IMAGE x,y=u,v ...`
-use ballboy::camera::calibrate::{
-    analyze, camera_from_homography, placement_score, CalibrationOptions,
-};
-use ballboy::camera::Homography;
+use ballboy::calibration::{analyze, placement_score, CalibrationOptions};
+use ballboy::camera::{camera_from_homography, Homography};
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();

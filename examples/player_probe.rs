@@ -1,6 +1,6 @@
 //! Dev tool: player detection on rendered scenes against the truth (found, feet error, false
 //! detections, time). `cargo run --release --no-default-features --example player_probe [N]`
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use ballboy::vision::hog::LinearSvm;
 use ballboy::vision::people::{detect_players, PlayerOptions};

@@ -1,7 +1,7 @@
 //! Dev tool: players found on one real image with the calibration fitted to it, under a few
 //! option sets (defaults; smaller scales; no figure filter; weaker support), near a pixel.
 //! `player_real IMAGE U V`
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::vision::hog::LinearSvm;
 use ballboy::vision::people::{detect_players, PlayerOptions};
 

@@ -1,5 +1,5 @@
 //! Dev tool: players on the shared synthetic scenes, with and without the calibration.
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::vision::hog::LinearSvm;
 use ballboy::vision::people::{detect_players, PlayerOptions};
 fn main() {

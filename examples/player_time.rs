@@ -1,5 +1,5 @@
 //! Dev tool: time the geometry-aware player search on one 2304×1536 scene (for perf).
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use ballboy::vision::hog::LinearSvm;
 use ballboy::vision::people::{detect_players, PlayerOptions};

@@ -1,7 +1,6 @@
 //! Dev tool: the simulator scenario's first frame, the ball detector's candidates and the truth.
 use ballboy::sim::closed_loop::{ball_radius_px, scenario};
 use ballboy::sim::render::render;
-use ballboy::sim::scene::RobotPose;
 use ballboy::vision::ball::{detect_balls, BallOptions};
 
 fn main() {
@@ -11,10 +10,7 @@ fn main() {
         .unwrap_or(1);
     let sc = scenario(seed, 1280, 720, 2.0, 3.0).expect("scenario");
     let mut s = sc.scene.clone();
-    s.robot = Some(RobotPose {
-        position_m: sc.start.point(),
-        heading_deg: sc.start.heading_rad.to_degrees(),
-    });
+    s.robot = Some(sc.start);
     let img = render(&s);
     img.save(format!("/tmp/sim/ball{seed}.png")).unwrap();
     let b = s.balls[0];

@@ -1,7 +1,6 @@
 //! Dev tool: render a simulator scenario's first frame with the robot and report the marker.
 use ballboy::sim::closed_loop::scenario;
 use ballboy::sim::render::render;
-use ballboy::sim::scene::RobotPose;
 use ballboy::vision::tracker::{find_marker, MarkerConfig};
 
 fn main() {
@@ -15,10 +14,7 @@ fn main() {
         .unwrap_or(3.0);
     let sc = scenario(seed, 1280, 720, 2.0, min_leg).expect("scenario");
     let mut s = sc.scene.clone();
-    s.robot = Some(RobotPose {
-        position_m: sc.start.point(),
-        heading_deg: sc.start.heading_rad.to_degrees(),
-    });
+    s.robot = Some(sc.start);
     let img = render(&s);
     img.save(format!("/tmp/sim/frame{seed}.png")).unwrap();
     let d = find_marker(&img, None, Some(&s.camera), &MarkerConfig::default());

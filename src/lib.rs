@@ -20,13 +20,18 @@
 
 #[cfg(feature = "gui")]
 pub mod app;
+pub mod backoff;
+pub mod calibration;
 pub mod camera;
 pub mod cli;
 pub mod court;
+pub mod geometry;
 pub mod link;
 pub mod live;
 pub mod planning;
+pub mod retrieval;
 pub mod robot;
 pub mod sim;
 pub mod source;
 pub mod vision;
+pub mod world;

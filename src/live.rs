@@ -1,17 +1,16 @@
 //! The retrieval on live frames, in real time: frames from a [`FrameSource`] (a webcam, a phone's
 //! stream, a folder), the camera calibrated and the ball found in the first one, the robot tracked
-//! in every frame, and the [`Mission`] driving a [`Brick`] — a real EV3 on `/dev/rfcomm0`, or the
-//! simulated one. This is the edge twin of [`crate::sim::closed_loop`], which owns its clock.
+//! in every frame, and the mission driving a [`Brick`] — a real EV3 on `/dev/rfcomm0`, or the
+//! simulated one. The loop is [`crate::retrieval::Retrieval`], the same one the simulator
+//! ([`crate::sim::closed_loop`]) drives; this edge owns the wall clock and the frame source.
 
-use crate::camera::calibrate::{analyze, CalibrationOptions};
 use crate::camera::Camera;
 use crate::court::CourtPoint;
-use crate::robot::brick::Brick;
-use crate::robot::drive::Pose;
-use crate::robot::mission::{Mission, MissionConfig, Observation, Phase};
+use crate::retrieval::{first_frame, NoHooks, Retrieval, RetrievalConfig, SetupError};
+use crate::robot::brick::{Brick, BrickError};
+use crate::robot::mission::{MissionConfig, Phase};
 use crate::source::{FrameSource, SourceError};
-use crate::vision::ball::{detect_balls, BallOptions};
-use crate::vision::tracker::RobotTracker;
+use crate::world::Pose;
 use serde::Serialize;
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
@@ -89,15 +88,12 @@ pub enum LiveError {
     /// The source failed before the first frame.
     #[error("{0}")]
     Source(#[from] SourceError),
-    /// No court in the first frame.
-    #[error("calibration failed on the first frame: {0}")]
-    Calibration(String),
-    /// No ball in the first frame.
-    #[error("no ball found in the first frame")]
-    NoBall,
+    /// No court or no ball in the first frame.
+    #[error("{0}")]
+    Setup(#[from] SetupError),
     /// The brick does not answer.
     #[error("the brick does not answer: {0}")]
-    Brick(String),
+    Brick(#[from] BrickError),
 }
 
 /// What a live run shows of each frame to its observer.
@@ -143,31 +139,17 @@ pub fn run_live_observed<T: Read + Write>(
     observer: &mut dyn FnMut(&LiveFrame<'_>) -> bool,
 ) -> Result<LiveReport, LiveError> {
     let first = source.next_frame()?;
-    let camera = match opts.camera {
-        Some(c) => c,
-        None => {
-            analyze(&first, &CalibrationOptions::default())
-                .calibration
-                .map_err(|e| LiveError::Calibration(e.to_string()))?
-                .camera
-        }
+    let (camera, ball) = first_frame(&first, opts.camera, opts.ball_m)?;
+    brick.beep()?;
+    let cfg = RetrievalConfig {
+        mission: opts.mission,
+        dead_man_ms: opts.dead_man_ms,
+        poll_every: opts.poll_every,
     };
-    let ball = match opts.ball_m {
-        Some(b) => b,
-        None => detect_balls(&first, Some(&camera), &BallOptions::default())
-            .iter()
-            .find_map(|b| b.court_m)
-            .map(|c| CourtPoint::new(c[0], c[1]))
-            .ok_or(LiveError::NoBall)?,
-    };
-    brick.beep().map_err(|e| LiveError::Brick(e.to_string()))?;
-    let mut tracker = RobotTracker::new(camera);
+    let mut run = Retrieval::waiting(camera, ball, opts.drop_m, cfg);
     let t0 = Instant::now();
     let mut last = t0;
     let mut frame = Some(first);
-    let mut mission: Option<Mission> = None;
-    let mut frames = 0u64;
-    let mut link_ok = true;
     let mut failure = None;
     let mut frame_times: Vec<f64> = Vec::new();
     while t0.elapsed() < opts.max_time {
@@ -186,58 +168,35 @@ pub fn run_live_observed<T: Read + Write>(
         let dt = (now - last).as_secs_f64().max(1e-3);
         last = now;
         let t = (now - t0).as_secs_f64();
-        frames += 1;
         frame_times.push(t);
-        let est = tracker.track(&img, dt);
-        if frames.is_multiple_of(u64::from(opts.poll_every.max(1))) {
-            link_ok = brick.battery().is_ok();
-        }
-        // The drop point is where the robot was first seen, unless given.
-        if mission.is_none() {
-            if let Some(p) = est {
-                let drop = opts.drop_m.unwrap_or(p.point());
-                mission =
-                    Some(Mission::new(ball, drop, opts.mission).with_camera(camera.position_m));
-            }
-        }
-        let actions = match mission.as_mut() {
-            Some(m) => m.step(&Observation {
-                t_s: t,
-                pose: est,
-                lost_for_s: tracker.lost_for_s(),
-                players: &opts.players_m,
-                link_ok,
-            }),
-            None => Vec::new(),
-        };
-        for a in actions {
-            if a.send(brick, opts.dead_man_ms, &opts.mission).is_err() {
-                link_ok = false;
-            }
-        }
+        let est = run.track(&img, dt);
+        run.supervise_link(brick, t, &mut NoHooks);
+        run.control(t, est, &opts.players_m, brick, &mut NoHooks);
         let shown = LiveFrame {
             t_s: t,
-            number: frames,
+            number: run.frames(),
             image: &img,
             tracked: est,
-            phase: mission
-                .as_ref()
+            phase: run
+                .mission()
                 .map_or("waiting to see the robot".into(), |m| {
                     format!("{:?}", m.phase)
                 }),
-            path: mission.as_ref().map_or(&[], |m| m.path()),
+            path: run.mission().map_or(&[], |m| m.path()),
         };
         if !observer(&shown) {
-            let _ = brick.stop(true);
+            run.stop(t, brick, &mut NoHooks);
             failure = Some("stopped by the operator".into());
             break;
         }
-        if mission.as_ref().is_some_and(Mission::finished) {
+        if run.finished() {
             break;
         }
     }
+    let frames = run.frames();
+    let mission = run.mission();
     let _ = brick.stop(true);
-    let (done, stops) = match &mission {
+    let (done, stops) = match mission {
         Some(m) => {
             if let Phase::Failed(w) = &m.phase {
                 failure.get_or_insert_with(|| w.clone());

@@ -2,7 +2,7 @@
 //! in ../shared/scenes/synthetic, distorted lenses, and the annotated real photos in
 //! ../shared/scenes/real.
 
-use ballboy::camera::calibrate::{analyze, Calibration, CalibrationOptions};
+use ballboy::calibration::{analyze, Calibration, CalibrationOptions};
 use ballboy::camera::{Homography, ImagePoint};
 use ballboy::court::{Court, CourtPoint};
 use ballboy::sim::{render, RandomSceneOptions, Scene};

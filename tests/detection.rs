@@ -1,6 +1,6 @@
 //! Ball detection on rendered scenes, placed on the court with the *fitted* calibration.
 
-use ballboy::camera::calibrate::{analyze, CalibrationOptions};
+use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use ballboy::vision::ball::{detect_balls, BallOptions};
 use ballboy::vision::hog::LinearSvm;
@@ -250,7 +250,7 @@ fn empty_hard_court_from_behind(
 #[test]
 fn motion_streak_found() {
     use ballboy::court::CourtPoint;
-    use ballboy::sim::scene::BALL_RADIUS_M;
+    use ballboy::world::BALL_RADIUS_M;
     let (cam, clean) = empty_hard_court_from_behind(11, false);
     let streak_at = |p: CourtPoint| {
         let q = cam.project([p.x, p.y, BALL_RADIUS_M]).unwrap();
@@ -317,7 +317,7 @@ fn motion_streak_found() {
 #[test]
 fn ball_over_the_net_found() {
     use ballboy::court::{NET_HEIGHT_CENTRE_M, NET_HEIGHT_POST_M, NET_POST_Y_M};
-    use ballboy::sim::scene::BALL_RADIUS_M;
+    use ballboy::world::BALL_RADIUS_M;
     let (cam, clean) = empty_hard_court_from_behind(5, true);
     let y: f64 = -1.7;
     let z =

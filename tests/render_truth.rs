@@ -3,8 +3,8 @@
 
 use ballboy::camera::ImagePoint;
 use ballboy::court::{CourtPoint, LineId};
-use ballboy::sim::scene::BALL_RADIUS_M;
 use ballboy::sim::{render, RandomSceneOptions, Scene};
+use ballboy::world::BALL_RADIUS_M;
 use image::RgbImage;
 
 fn luma(img: &RgbImage, p: ImagePoint) -> Option<f64> {

@@ -5,7 +5,8 @@
 use ballboy::court::CourtPoint;
 use ballboy::planning::{check_path, plan, GaConfig, Problem};
 use ballboy::robot::brick::{Brick, SimLink};
-use ballboy::robot::drive::{DiffDrive, FollowerConfig, PathFollower, Pose};
+use ballboy::robot::drive::{DiffDrive, FollowerConfig, PathFollower};
+use ballboy::world::Pose;
 
 const DT: f64 = 1.0 / 30.0;
 

@@ -137,14 +137,10 @@ fn live_frames_from_a_folder() {
     use ballboy::live::{run_live, LiveOptions};
     use ballboy::sim::closed_loop::scenario;
     use ballboy::sim::render::render;
-    use ballboy::sim::scene::RobotPose;
     use ballboy::source::{open, SourceSpec};
     let sc = scenario(4, 1280, 720, 2.0, 3.0).expect("scenario");
     let mut scene = sc.scene.clone();
-    scene.robot = Some(RobotPose {
-        position_m: sc.start.point(),
-        heading_deg: sc.start.heading_rad.to_degrees(),
-    });
+    scene.robot = Some(sc.start);
     let img = render(&scene);
     let dir = std::env::temp_dir().join(format!("ballboy-live-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

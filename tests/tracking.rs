@@ -2,12 +2,12 @@
 //! the court with the camera, against the renderer's truth.
 
 use ballboy::court::CourtPoint;
-use ballboy::robot::drive::wrap;
 use ballboy::sim::closed_loop::{marker_area_px, scenario, MIN_MARKER_PX};
 use ballboy::sim::render::render;
-use ballboy::sim::scene::RobotPose;
 use ballboy::sim::scene::{RandomSceneOptions, Scene};
 use ballboy::vision::tracker::{find_marker, MarkerConfig, RobotTracker};
+use ballboy::world::wrap;
+use ballboy::world::Pose;
 
 /// Random scenes at 1280×720 with the robot anywhere in view, the first 25 whose marker covers at
 /// least `MIN_MARKER_PX` pixels (the smaller ones are counted, not rendered): the marker is found
@@ -31,7 +31,7 @@ fn marker_pose_on_rendered_frames() {
             },
         );
         let Some(r) = scene.robot else { continue };
-        let area = marker_area_px(&scene.camera, r.position_m);
+        let area = marker_area_px(&scene.camera, r.point());
         if area < MIN_MARKER_PX {
             small += 1;
             continue;
@@ -44,10 +44,8 @@ fn marker_pose_on_rendered_frames() {
             continue;
         };
         found += 1;
-        let e = pose.point().distance(r.position_m);
-        let h = wrap(pose.heading_rad - r.heading_deg.to_radians())
-            .abs()
-            .to_degrees();
+        let e = pose.point().distance(r.point());
+        let h = wrap(pose.heading_rad - r.heading_rad).abs().to_degrees();
         println!(
             "seed {seed}: area {area:.0} px, error {:.1} cm, heading {h:.1}°",
             e * 100.0
@@ -85,10 +83,7 @@ fn tracker_follows_and_reacquires() {
         let d = 0.01 * f64::from(k);
         let mut s = sc.scene.clone();
         let truth = CourtPoint::new(sc.start.x_m + d * h.cos(), sc.start.y_m + d * h.sin());
-        s.robot = Some(RobotPose {
-            position_m: truth,
-            heading_deg: h.to_degrees(),
-        });
+        s.robot = Some(Pose::at(truth, h));
         let hidden = (4..7).contains(&k);
         let img = if hidden {
             image::RgbImage::new(1280, 720)

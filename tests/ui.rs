@@ -338,7 +338,7 @@ fn click_to_calibrate_undo_save_and_load() {
     let path = std::env::temp_dir().join(format!("ballboy-ui-cal-{}.json", std::process::id()));
     h.state().save_calibration(&path).unwrap();
     let saved =
-        ballboy::cli::analyze_cmd::camera_from_json(&std::fs::read_to_string(&path).unwrap())
+        ballboy::calibration::file::camera_from_json(&std::fs::read_to_string(&path).unwrap())
             .unwrap();
     assert!((saved.focal_px - cam.focal_px).abs() < 1e-6);
     h.get_by_label("Done clicking").click();

@@ -7,10 +7,11 @@
 
 use crate::court::CourtPoint;
 use crate::link::{open_serial, PtyBrick, SerialLink};
+use crate::robot::brick::BrickSide;
 use crate::robot::brick::{Battery, Brick};
-use crate::robot::drive::Pose;
-use crate::sim::closed_loop::{run_with, BrickSide, FrameInfo, SimOptions, SimReport};
+use crate::sim::closed_loop::{run_with, FrameInfo, SimOptions, SimReport};
 use crate::sim::scene::Scene;
+use crate::world::Pose;
 use image::RgbImage;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{channel, Receiver, RecvTimeoutError, Sender};

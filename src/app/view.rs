@@ -1,8 +1,8 @@
 //! Drawing: the image view with overlays, the top-down court map, the fitness plot.
 
 use super::{Frame, PlanView, RobotTrack, Settings};
-use crate::camera::calibrate::Analysis;
-use crate::camera::manual::{ClickedPoint, ManualCalibration};
+use crate::calibration::manual::{ClickedPoint, ManualCalibration};
+use crate::calibration::Analysis;
 use crate::camera::Camera;
 use crate::court::{self, Court, CourtPoint};
 use crate::planning::post_discs;
@@ -259,7 +259,7 @@ pub fn image_view_ui(
             painter.text(
                 hover + Vec2::new(14.0, 14.0),
                 egui::Align2::LEFT_TOP,
-                crate::camera::manual::describe(k.name),
+                crate::calibration::manual::describe(k.name),
                 egui::FontId::proportional(14.0),
                 Color32::from_rgb(0, 255, 120),
             );

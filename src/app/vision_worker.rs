@@ -2,7 +2,7 @@
 //! the UI thread.
 
 use super::planner_worker::Waker;
-use crate::camera::calibrate::{analyze, Analysis, CalibrationOptions};
+use crate::calibration::{analyze, Analysis, CalibrationOptions};
 use crate::vision::ball::{detect_balls, Ball, BallOptions};
 use crate::vision::hog::LinearSvm;
 use crate::vision::people::{detect_players, Player, PlayerOptions};

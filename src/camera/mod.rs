@@ -1,4 +1,5 @@
-//! Pinhole camera model, homographies, and the paper's parameterisation.
+//! Pinhole camera model, lens, homographies, the pose from a ground homography, and the paper's
+//! parameterisation. Ground floor: it imports only [`crate::court`].
 //!
 //! Pixels: origin at the centre of the top-left pixel, `u` to the right, `v` down. The principal
 //! point defaults to `((W−1)/2, (H−1)/2)`. Camera axes (OpenCV): `x` right, `y` down, `z` along
@@ -11,13 +12,13 @@
 //! Lens distortion: one radial coefficient `k1` on normalised coordinates,
 //! `x_d = x_u · (1 + k1 · r_u²)` with `r_u² = x_u² + y_u²`.
 
-pub mod calibrate;
 mod homography;
-mod lens;
-pub mod manual;
+pub mod lens;
 pub mod paper;
+mod pose;
 
 pub use homography::Homography;
+pub use pose::camera_from_homography;
 
 use crate::court::CourtPoint;
 use nalgebra::{Matrix3, Vector3};

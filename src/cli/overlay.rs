@@ -1,6 +1,6 @@
 //! Drawing analysis overlays onto an image (anti-aliasing is not needed for a check image).
 
-use crate::camera::calibrate::Analysis;
+use crate::calibration::Analysis;
 use crate::camera::Camera;
 use crate::court::Court;
 use image::RgbImage;

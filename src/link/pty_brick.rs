@@ -96,7 +96,7 @@ impl PtyBrick {
     }
 }
 
-impl crate::sim::closed_loop::BrickSide for PtyBrick {
+impl crate::robot::brick::BrickSide for PtyBrick {
     fn outputs(&self) -> [i32; 4] {
         let b = self.brick();
         [0, 1, 2, 3].map(|k| b.output_power(k))

@@ -219,14 +219,7 @@ pub fn post_discs() -> [Disc; 2] {
 
 /// Distance from `p` to the segment `a`–`b`.
 pub fn point_segment_distance(p: CourtPoint, a: CourtPoint, b: CourtPoint) -> f64 {
-    let (dx, dy) = (b.x - a.x, b.y - a.y);
-    let l2 = dx * dx + dy * dy;
-    let t = if l2 > 0.0 {
-        (((p.x - a.x) * dx + (p.y - a.y) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(CourtPoint::new(a.x + t * dx, a.y + t * dy))
+    crate::geometry::point_segment_distance([p.x, p.y], [a.x, a.y], [b.x, b.y])
 }
 
 /// True when segment `a`–`b` crosses the net wall (x = 0 between the posts).

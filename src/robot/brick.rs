@@ -407,6 +407,21 @@ impl SimBrick {
     }
 }
 
+/// The far side of a brick link as the simulator needs it: the motor outputs, the clock, and a
+/// switch that cuts the radio.
+pub trait BrickSide {
+    /// Effective power of outputs A–D (0 when stopped).
+    fn outputs(&self) -> [i32; 4];
+    /// Let `ms` of simulated time pass on the brick (timed moves run out) and set its tacho counts.
+    fn advance(&self, ms: f64, tacho_deg: [i32; 4]);
+    /// Frames the brick has executed.
+    fn frames(&self) -> usize;
+    /// Wait (in real time) until the brick has executed `frames` frames; false on timeout.
+    fn sync(&self, frames: usize) -> bool;
+    /// Cut or restore the radio link.
+    fn set_cut(&self, cut: bool);
+}
+
 /// An in-memory byte link to a [`SimBrick`], with fault switches for tests.
 #[derive(Debug, Default)]
 pub struct SimLink {

@@ -1,25 +1,8 @@
 //! Differential-drive model and the PID path follower (pure step functions; time is the caller's).
 
 use crate::court::CourtPoint;
+use crate::world::{wrap, Pose};
 use serde::{Deserialize, Serialize};
-
-/// Robot pose in the court frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-pub struct Pose {
-    /// Position, metres.
-    pub x_m: f64,
-    /// Position, metres.
-    pub y_m: f64,
-    /// Heading, radians from +x towards +y.
-    pub heading_rad: f64,
-}
-
-impl Pose {
-    /// Position as a court point.
-    pub fn point(&self) -> CourtPoint {
-        CourtPoint::new(self.x_m, self.y_m)
-    }
-}
 
 /// A differential-drive robot: each wheel's speed follows its motor power with a first-order lag.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -63,15 +46,6 @@ impl DiffDrive {
         self.pose.y_m += v * h.sin() * dt_s;
         self.pose.heading_rad = wrap(self.pose.heading_rad + w * dt_s);
     }
-}
-
-/// Wrap an angle to (−π, π].
-pub fn wrap(a: f64) -> f64 {
-    let mut x = a.rem_euclid(std::f64::consts::TAU);
-    if x > std::f64::consts::PI {
-        x -= std::f64::consts::TAU;
-    }
-    x
 }
 
 /// Gains and limits of [`PathFollower`].

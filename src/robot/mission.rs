@@ -4,9 +4,10 @@
 //! simulator and the app's robot worker both run it.
 
 use super::brick::{Brick, BrickError};
-use super::drive::{DriveCommand, FollowerConfig, PathFollower, Pose};
+use super::drive::{DriveCommand, FollowerConfig, PathFollower};
 use crate::court::CourtPoint;
 use crate::planning::{check_path, plan, Disc, GaConfig, Path, Problem, DEFAULT_KEEP_OUT_M};
+use crate::world::Pose;
 use serde::{Deserialize, Serialize};
 
 /// Tunables of a retrieval.

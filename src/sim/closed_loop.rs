@@ -5,42 +5,28 @@
 //! a pseudo-terminal ([`crate::link::PtyBrick`]). Faults can be injected: the radio link cut, a
 //! camera blackout, a player walking into the path.
 //!
-//! Players are placed on the court from the scene (player detection is the detection issue's);
-//! everything else the controller knows comes from the images and the brick.
+//! The loop itself is [`crate::retrieval::Retrieval`], the same one the live loop drives; this
+//! module owns the simulated clock, the world it renders and the faults it injects, and scores
+//! the run against the truth. Players are placed on the court from the scene; everything else
+//! the controller knows comes from the images and the brick.
 
-use super::render::{render, render_region};
-use super::scene::{Player, RandomSceneOptions, RobotPose, Scene, BALL_RADIUS_M, ROBOT_SIZE_M};
-use crate::camera::calibrate::{analyze, CalibrationOptions};
-use crate::camera::Camera;
-use crate::court::{self, CourtPoint};
-use crate::planning::check_path;
-use crate::planning::Disc;
-use crate::robot::brick::{Brick, BrickError};
-use crate::robot::drive::{DiffDrive, Pose};
-use crate::robot::mission::{Action, Mission, MissionConfig, Observation, Phase};
-use crate::vision::ball::{detect_balls, BallOptions};
-use crate::vision::tracker::RobotTracker;
+use super::frames::FrameMaker;
+use super::scenario::walker_for;
+pub use super::scenario::{ball_radius_px, marker_area_px, scenario, Scenario, MIN_MARKER_PX};
+use super::scene::{Player, Scene};
+use crate::court::CourtPoint;
+use crate::planning::{check_path, path_length, Disc};
+use crate::retrieval::{first_frame, LinkHooks, Retrieval, RetrievalConfig, SetupError};
+use crate::robot::brick::{Brick, BrickError, BrickSide};
+use crate::robot::drive::DiffDrive;
+use crate::robot::mission::{Action, Mission, MissionConfig, Phase};
+use crate::world::{wrap, Pose, BALL_RADIUS_M, ROBOT_SIZE_M};
 use image::RgbImage;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use std::io::{Read, Write};
 use thiserror::Error;
-
-/// The far side of a brick link as the simulator needs it: the motor outputs, the clock, and a
-/// switch that cuts the radio.
-pub trait BrickSide {
-    /// Effective power of outputs A–D (0 when stopped).
-    fn outputs(&self) -> [i32; 4];
-    /// Let `ms` of simulated time pass on the brick (timed moves run out) and set its tacho counts.
-    fn advance(&self, ms: f64, tacho_deg: [i32; 4]);
-    /// Frames the brick has executed.
-    fn frames(&self) -> usize;
-    /// Wait (in real time) until the brick has executed `frames` frames; false on timeout.
-    fn sync(&self, frames: usize) -> bool;
-    /// Cut or restore the radio link.
-    fn set_cut(&self, cut: bool);
-}
 
 /// Faults to inject.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -168,265 +154,15 @@ pub struct SimReport {
 /// Why a simulation could not run.
 #[derive(Debug, Error)]
 pub enum SimError {
-    /// The first frame did not calibrate.
-    #[error("calibration failed on the first frame: {0}")]
-    Calibration(String),
-    /// No ball was found in the first frame.
-    #[error("no ball found in the first frame")]
-    NoBall,
+    /// No court or no ball in the first frame.
+    #[error("{0}")]
+    Setup(#[from] SetupError),
     /// The brick did not answer at the start.
     #[error("the brick does not answer: {0}")]
     Brick(#[from] BrickError),
     /// No usable scene for this seed.
     #[error("{0}")]
     Scene(String),
-}
-
-/// A scene for the simulator: the static court (ball, players, no robot), the robot's start
-/// pose (also the drop point), all visible to the camera.
-#[derive(Debug, Clone)]
-pub struct Scenario {
-    /// The scene without the robot.
-    pub scene: Scene,
-    /// The robot's start pose.
-    pub start: Pose,
-}
-
-/// A seeded random scenario: a random viewpoint and surface, the ball and the robot's start in
-/// view, `min_leg_m` to `min_leg_m + 7` m apart (at least 3 m), clear of the players' keep-out
-/// discs.
-///
-/// # Errors
-/// No valid placement for this seed.
-pub fn scenario(
-    seed: u64,
-    width: u32,
-    height: u32,
-    keep_out_m: f64,
-    min_leg_m: f64,
-) -> Result<Scenario, SimError> {
-    let mut scene = Scene::random(
-        seed,
-        width,
-        height,
-        RandomSceneOptions {
-            balls: Some(0),
-            ..RandomSceneOptions::default()
-        },
-    );
-    // Frames in the loop are raw (no JPEG) so the re-rendered patches match the background.
-    scene.jpeg_quality = None;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x513c_e4a1);
-    let cam = scene.camera;
-    let in_view = |p: CourtPoint, m: f64| {
-        cam.project([p.x, p.y, 0.0]).is_some_and(|q| {
-            q.u > m * f64::from(width)
-                && q.u < (1.0 - m) * f64::from(width)
-                && q.v > m * f64::from(height)
-                && q.v < (1.0 - m) * f64::from(height)
-        })
-    };
-    let clear = |p: CourtPoint, players: &[Player]| {
-        players
-            .iter()
-            .all(|pl| pl.feet_m.distance(p) > keep_out_m + 0.6)
-    };
-    for _ in 0..2000 {
-        let draw = |rng: &mut ChaCha8Rng| {
-            CourtPoint::new(
-                rng.random_range(0.8..court::HALF_LENGTH_M + 0.5),
-                rng.random_range(
-                    -court::HALF_WIDTH_DOUBLES_M - 0.5..court::HALF_WIDTH_DOUBLES_M + 0.5,
-                ),
-            )
-        };
-        let (ball, start) = (draw(&mut rng), draw(&mut rng));
-        let d = ball.distance(start);
-        if !(min_leg_m..=min_leg_m.max(3.0) + 7.0).contains(&d)
-            || !in_view(ball, 0.1)
-            || !in_view(start, 0.1)
-            || !clear(ball, &scene.players)
-            || !clear(start, &scene.players)
-            || !court::Court::in_play_area(ball)
-            || !court::Court::in_play_area(start)
-        {
-            continue;
-        }
-        // The midpoint stays in view too, and the camera sees the marker and the ball well
-        // enough: the marker's top face covers at least `MIN_MARKER_PX` pixels at both ends, the
-        // ball is at least 5 px across.
-        let mid = CourtPoint::new(0.5 * (ball.x + start.x), 0.5 * (ball.y + start.y));
-        if !in_view(mid, 0.08)
-            || marker_area_px(&cam, start) < MIN_MARKER_PX
-            || marker_area_px(&cam, ball) < MIN_MARKER_PX
-            || ball_radius_px(&cam, ball) < 2.5
-        {
-            continue;
-        }
-        scene.balls = vec![ball];
-        let heading_rad = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-        return Ok(Scenario {
-            scene,
-            start: Pose {
-                x_m: start.x,
-                y_m: start.y,
-                heading_rad,
-            },
-        });
-    }
-    Err(SimError::Scene(format!(
-        "seed {seed}: no placement of the ball and the robot in view"
-    )))
-}
-
-/// Smallest image area of the robot's marker the simulator's scenes allow, pixels.
-pub const MIN_MARKER_PX: f64 = 60.0;
-
-/// Image area of the marker (the robot's top face inside its rim) at `p`, the smaller of the
-/// headings along and across the view, pixels.
-pub fn marker_area_px(cam: &Camera, p: CourtPoint) -> f64 {
-    let (hl, hw) = (ROBOT_SIZE_M[0] / 2.0 - 0.015, ROBOT_SIZE_M[1] / 2.0 - 0.015);
-    let z = ROBOT_SIZE_M[2];
-    let mut best = f64::MAX;
-    for heading in [0.0f64, std::f64::consts::FRAC_PI_2, 0.8, 2.4] {
-        let (s, c) = heading.sin_cos();
-        let corners = [(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)]
-            .map(|(a, b)| cam.project([p.x + a * c - b * s, p.y + a * s + b * c, z]));
-        let mut area = 0.0;
-        for i in 0..4 {
-            let (Some(a), Some(b)) = (corners[i], corners[(i + 1) % 4]) else {
-                return 0.0;
-            };
-            area += a.u * b.v - b.u * a.v;
-        }
-        best = best.min(0.5 * area.abs());
-    }
-    best
-}
-
-/// Apparent radius of a ball lying at `p`, pixels.
-pub fn ball_radius_px(cam: &Camera, p: CourtPoint) -> f64 {
-    let c = cam.centre();
-    let d = ((p.x - c.x).powi(2) + (p.y - c.y).powi(2) + (BALL_RADIUS_M - c.z).powi(2)).sqrt();
-    cam.focal_px * BALL_RADIUS_M / d.max(1e-6)
-}
-
-/// Renders frames quickly: the static background once, then only the rectangles around the
-/// moving objects.
-struct FrameMaker {
-    scene: Scene,
-    base: RgbImage,
-    frame: RgbImage,
-    dirty: Vec<[u32; 4]>,
-    noise_seed: u64,
-}
-
-impl FrameMaker {
-    fn new(scene: Scene) -> Self {
-        let base = render(&scene);
-        Self {
-            frame: base.clone(),
-            base,
-            scene,
-            dirty: Vec::new(),
-            noise_seed: 0,
-        }
-    }
-
-    /// The static scene changed everywhere: render the background again.
-    fn set_background(&mut self, scene: Scene) {
-        self.scene = scene;
-        self.base = render(&self.scene);
-        self.frame = self.base.clone();
-        self.dirty.clear();
-    }
-
-    /// The static scene changed around `at` (a ball picked up or put down): re-render that part
-    /// of the background.
-    fn set_static(&mut self, scene: Scene, at: CourtPoint) {
-        self.scene = scene;
-        if let Some(r) = Self::rect(&self.scene, at, 0.3, 2.0 * BALL_RADIUS_M) {
-            self.noise_seed += 1;
-            let (patch, r) =
-                render_region(&self.scene, r, self.scene.seed ^ (self.noise_seed << 20));
-            image::imageops::replace(&mut self.base, &patch, i64::from(r[0]), i64::from(r[1]));
-            image::imageops::replace(&mut self.frame, &patch, i64::from(r[0]), i64::from(r[1]));
-        }
-    }
-
-    /// Image rectangle of an object standing at `centre` (a box `half_m` around it, `top_m`
-    /// high) and its shadow on the ground, plus a margin for the blur.
-    fn rect(scene: &Scene, centre: CourtPoint, half_m: f64, top_m: f64) -> Option<[u32; 4]> {
-        let cam = &scene.camera;
-        let (sa, ca) = scene.sun_azimuth_deg.to_radians().sin_cos();
-        let el = scene.sun_elevation_deg.to_radians().max(0.1);
-        // The shadow of the top falls this far from the foot, away from the sun.
-        let reach = top_m / el.tan();
-        let (sx, sy) = (-ca * reach, -sa * reach);
-        let mut b = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
-        let mut any = false;
-        for dx in [-half_m, half_m] {
-            for dy in [-half_m, half_m] {
-                for (z, ox, oy) in [(0.0, 0.0, 0.0), (top_m, 0.0, 0.0), (0.0, sx, sy)] {
-                    if let Some(q) = cam.project([centre.x + dx + ox, centre.y + dy + oy, z]) {
-                        b = [b[0].min(q.u), b[1].min(q.v), b[2].max(q.u), b[3].max(q.v)];
-                        any = true;
-                    }
-                }
-            }
-        }
-        let (w, h) = (f64::from(cam.width), f64::from(cam.height));
-        if !any || b[2] < 0.0 || b[3] < 0.0 || b[0] > w || b[1] > h {
-            return None;
-        }
-        let c = |x: f64, m: f64| x.clamp(0.0, m) as u32;
-        Some([
-            c(b[0] - 3.0, w),
-            c(b[1] - 3.0, h),
-            c(b[2] + 4.0, w),
-            c(b[3] + 4.0, h),
-        ])
-    }
-
-    /// The frame with the moving objects drawn: the robot, a carried ball, walking players.
-    fn frame(
-        &mut self,
-        robot: RobotPose,
-        carried: Option<CourtPoint>,
-        walkers: &[Player],
-    ) -> &RgbImage {
-        // Restore last frame's rectangles.
-        for r in self.dirty.drain(..) {
-            for y in r[1]..r[3] {
-                for x in r[0]..r[2] {
-                    self.frame.put_pixel(x, y, *self.base.get_pixel(x, y));
-                }
-            }
-        }
-        let mut s = self.scene.clone();
-        s.robot = Some(robot);
-        if let Some(b) = carried {
-            s.balls.push(b);
-        }
-        s.players.extend_from_slice(walkers);
-        let mut rects = Vec::new();
-        // Robot (any heading fits in its circumscribed square) and its shadow.
-        let half = 0.5 * ROBOT_SIZE_M[0].hypot(ROBOT_SIZE_M[1]) + 0.01;
-        rects.extend(Self::rect(&s, robot.position_m, half, ROBOT_SIZE_M[2]));
-        if let Some(b) = carried {
-            rects.extend(Self::rect(&s, b, BALL_RADIUS_M + 0.01, 2.0 * BALL_RADIUS_M));
-        }
-        for w in walkers {
-            rects.extend(Self::rect(&s, w.feet_m, 0.6, w.height_m + 0.1));
-        }
-        for r in rects {
-            self.noise_seed += 1;
-            let (patch, r) = render_region(&s, r, self.scene.seed ^ (self.noise_seed << 20));
-            image::imageops::replace(&mut self.frame, &patch, i64::from(r[0]), i64::from(r[1]));
-            self.dirty.push(r);
-        }
-        &self.frame
-    }
 }
 
 /// Fault onsets waiting for the wheels to stop.
@@ -492,416 +228,535 @@ pub type FrameObserver<'a> = &'a mut dyn FnMut(&FrameInfo<'_>) -> bool;
 ///
 /// # Errors
 /// As [`run`].
-#[allow(clippy::too_many_lines)]
 pub fn run_with<T: Read + Write, S: BrickSide>(
     opts: &SimOptions,
     brick: &mut Brick<T>,
     side: &S,
-    mut mirror: Option<Mirror<'_>>,
+    mirror: Option<Mirror<'_>>,
     mut observer: Option<FrameObserver<'_>>,
 ) -> Result<SimReport, SimError> {
-    let sc = match &opts.scene {
-        Some(s) => {
-            let mut scene = s.clone();
-            let r = scene
-                .robot
-                .take()
-                .ok_or_else(|| SimError::Scene("the scene has no robot (its start pose)".into()))?;
-            scene.jpeg_quality = None;
-            Scenario {
-                scene,
-                start: Pose {
-                    x_m: r.position_m.x,
-                    y_m: r.position_m.y,
-                    heading_rad: r.heading_deg.to_radians(),
-                },
-            }
-        }
-        None => scenario(
-            opts.seed,
-            opts.width,
-            opts.height,
-            opts.mission.keep_out_m,
-            // A player can only walk onto a path long enough to leave room around the ball.
-            if opts.faults.player_walks { 6.5 } else { 3.0 },
-        )?,
+    let mut run = SimRun::start(opts, brick)?;
+    let mut hooks = SimHooks {
+        side,
+        cut: false,
+        expected: side.frames(),
+        synced_sent: brick.sent(),
+        mirror,
     };
-    let true_ball = *sc
-        .scene
-        .balls
-        .first()
-        .ok_or_else(|| SimError::Scene("the scene has no ball".into()))?;
-    let dt = 1.0 / opts.fps;
-    let substeps = 3;
-    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x000d_15c0);
-    let mut robot = DiffDrive::ev3(sc.start);
-    let robot_pose = |p: &Pose| RobotPose {
-        position_m: p.point(),
-        heading_deg: p.heading_rad.to_degrees(),
-    };
-    let mut maker = FrameMaker::new(sc.scene.clone());
-    // First frame: calibrate and find the ball with the real vision code.
-    let first = maker.frame(robot_pose(&robot.pose), None, &[]).clone();
-    let camera = if opts.truth_camera {
-        sc.scene.camera
-    } else {
-        let a = analyze(&first, &CalibrationOptions::default());
-        a.calibration
-            .map_err(|e| SimError::Calibration(e.to_string()))?
-            .camera
-    };
-    let balls = detect_balls(&first, Some(&camera), &BallOptions::default());
-    let ball_m = balls
-        .iter()
-        .find_map(|b| b.court_m)
-        .map(|c| CourtPoint::new(c[0], c[1]))
-        .ok_or(SimError::NoBall)?;
-    let ball_error_m = ball_m.distance(true_ball);
-    // Link check, as the app does on connect.
-    brick.beep()?;
-    let mut expected = side.frames();
-    let mut synced_sent = brick.sent();
-    let mut sync = |brick: &Brick<T>, side: &S, cut: bool, expected: &mut usize| {
-        let d = brick.sent() - synced_sent;
-        synced_sent = brick.sent();
-        if !cut {
-            *expected += d as usize;
-            side.sync(*expected);
-        }
-    };
-    sync(brick, side, false, &mut expected);
-
-    let mut tracker = RobotTracker::new(camera);
-    let mut mcfg = opts.mission;
-    mcfg.ga.seed = opts.seed;
-    let mut mission = Mission::new(ball_m, sc.start.point(), mcfg).with_camera(camera.position_m);
-
-    let mut players: Vec<Player> = sc.scene.players.clone();
-    let mut walkers: Vec<(Player, CourtPoint)> = Vec::new();
-    let mut carried = false;
-    let mut ball_pos = true_ball;
-    let mut pickup_error_m = None;
-    let mut returned = false;
-    let mut min_clear: Option<f64> = None;
-    let mut track_err = Vec::new();
-    let mut head_err = Vec::new();
-    let mut clock = StopClock::default();
-    let mut onsets: Vec<(&'static str, f64)> = Vec::new();
-    let mut link_cut_at: Option<f64> = None;
-    let mut link_cut_done = false;
-    let mut blackout_at: Option<f64> = None;
-    let mut blackout_done = false;
-    let mut walk_started = false;
-    let mut walk_onset = false;
-    let mut link_ok = true;
-    let mut backoff = crate::link::Backoff::new(0.25, 2.0);
-    let mut first_leg_len: Option<f64> = None;
-    let mut tacho = [0f64; 4];
-    let mut frames = 0u64;
-    let mut t = 0.0;
-    let mut gripper_closed_at: Option<f64> = None;
-    let mut stopped_by_operator = false;
-
-    while t < opts.max_time_s && !mission.finished() {
-        // --- faults ---
-        let phase = mission.phase.clone();
-        let remaining_m = {
-            let rem = mission.remaining(&robot.pose);
-            crate::planning::path_length(&rem)
-        };
-        if phase == Phase::ToBall && first_leg_len.is_none() && mission.path().len() > 1 {
-            first_leg_len = Some(crate::planning::path_length(mission.path()));
-        }
-        let leg = first_leg_len.unwrap_or(f64::INFINITY);
-        let mid_first_leg = phase == Phase::ToBall
-            && mission.halted().is_none()
-            && remaining_m < 0.6 * leg
-            && remaining_m > 1.0;
-        if opts.faults.link_cut && !link_cut_done && link_cut_at.is_none() && mid_first_leg {
-            link_cut_at = Some(t);
-            side.set_cut(true);
-            onsets.push(("link_lost", t));
-            clock.pending.push((onsets.len() - 1, t));
-        }
-        if let Some(c) = link_cut_at {
-            if t - c >= 1.5 {
-                side.set_cut(false);
-                link_cut_at = None;
-                link_cut_done = true;
-            }
-        }
-        let mid_second_leg = phase == Phase::ToDrop
-            && mission.halted().is_none()
-            && mission.path().len() > 1
-            && remaining_m < 0.6 * crate::planning::path_length(mission.path())
-            && remaining_m > 1.0;
-        if opts.faults.blackout && !blackout_done && blackout_at.is_none() && mid_second_leg {
-            blackout_at = Some(t);
-            onsets.push(("tracking_lost", t));
-            clock.pending.push((onsets.len() - 1, t));
-        }
-        if let Some(b) = blackout_at {
-            if t - b >= 1.0 {
-                blackout_at = None;
-                blackout_done = true;
-            }
-        }
-        let early_first_leg =
-            phase == Phase::ToBall && mission.halted().is_none() && remaining_m < leg - 0.5;
-        if opts.faults.player_walks && !walk_started && early_first_leg {
-            if let Some((p, target)) =
-                walker_for(&mission, &robot.pose, &players, &mcfg, &sc.scene.camera)
-            {
-                walk_started = true;
-                walkers.push((p, target));
-            }
-        }
-        // --- the camera frame at time t ---
-        let walker_players: Vec<Player> = walkers.iter().map(|w| w.0).collect();
-        let carried_at = carried.then(|| front_of(&robot.pose));
-        let black;
-        let frame: &RgbImage = if blackout_at.is_some() {
-            black = RgbImage::new(maker.base.width(), maker.base.height());
-            &black
-        } else {
-            maker.frame(robot_pose(&robot.pose), carried_at, &walker_players)
-        };
-        frames += 1;
-        let est = tracker.track(frame, dt);
+    hooks.after_io(brick);
+    while run.t < opts.max_time_s && !run.retrieval.finished() {
+        run.inject_faults(side);
+        hooks.cut = run.link_cut.active();
+        let est = run.camera_frame();
         if let Some(obs) = observer.as_mut() {
-            let out = side.outputs();
-            let info = FrameInfo {
-                t_s: t,
-                image: frame,
-                true_pose: robot.pose,
-                tracked: est,
-                phase: &mission.phase,
-                path: mission.path(),
-                motors_off: out[1] == 0 && out[2] == 0,
-            };
-            if !obs(&info) {
+            if !obs(&run.frame_info(est, side)) {
                 // STOP: the wheels first, then the report.
-                let _ = mission.stop_pressed(t);
-                let _ = brick.stop(true);
-                sync(brick, side, link_cut_at.is_some(), &mut expected);
-                stopped_by_operator = true;
+                run.retrieval.stop(run.t, brick, &mut hooks);
+                run.stopped_by_operator = true;
                 break;
             }
         }
-        if let (Some(e), true) = (est, tracker.lost_for_s() == 0.0) {
-            track_err.push(e.point().distance(robot.pose.point()));
-            head_err.push(
-                crate::robot::drive::wrap(e.heading_rad - robot.pose.heading_rad)
-                    .abs()
-                    .to_degrees(),
-            );
-        }
-        // --- link supervision: a replied poll every few frames; reconnect with back-off ---
-        let cut = link_cut_at.is_some();
-        if link_ok {
-            if frames.is_multiple_of(u64::from(opts.poll_every.max(1))) {
-                match brick.battery() {
-                    Ok(_) => {}
-                    Err(_) => {
-                        link_ok = false;
-                        backoff.failed(t);
-                    }
-                }
-                sync(brick, side, cut, &mut expected);
-            }
-        } else if backoff.due(t) {
-            if brick.battery().is_ok() {
-                link_ok = true;
-                backoff.succeeded();
-            } else {
-                backoff.failed(t);
-            }
-            sync(brick, side, cut, &mut expected);
-        }
-        // The walking player's onset: its keep-out (with the controller's 10 cm margin) first
-        // touching the path ahead, judged on the truth before the controller sees the frame.
-        if walk_started && !walk_onset {
-            let rem = mission.remaining(&robot.pose);
-            let discs: Vec<Disc> = walkers
-                .iter()
-                .map(|w| Disc {
-                    centre: w.0.feet_m,
-                    radius_m: mcfg.keep_out_m + 0.1,
-                })
-                .collect();
-            if rem.len() > 1 && !check_path(&rem, &discs).ok() {
-                walk_onset = true;
-                onsets.push(("player_in_path", t));
-                clock.pending.push((onsets.len() - 1, t));
-            }
-        }
-        // --- the controller ---
-        let all_players: Vec<CourtPoint> = players
-            .iter()
-            .chain(walkers.iter().map(|w| &w.0))
-            .map(|p| p.feet_m)
-            .collect();
-        let actions = mission.step(&Observation {
-            t_s: t,
-            pose: est,
-            lost_for_s: tracker.lost_for_s(),
-            players: &all_players,
-            link_ok,
-        });
-        for a in actions {
-            if let Some(m) = mirror.as_mut() {
-                if m(&a, opts.dead_man_ms).is_err() {
-                    link_ok = false;
-                }
-            }
-            // The world's side of the gripper: the ball is picked up or put down.
-            if let Action::Gripper(close) = a {
-                if close {
-                    gripper_closed_at = Some(t);
-                    let e = robot.pose.point().distance(ball_pos);
-                    pickup_error_m = Some(e);
-                    carried = e < 0.10;
-                    if carried {
-                        // The ball leaves the ground: re-render the background without it.
-                        let mut s = maker.scene.clone();
-                        s.balls.clear();
-                        maker.set_static(s, ball_pos);
-                    }
-                } else if carried {
-                    carried = false;
-                    ball_pos = front_of(&robot.pose);
-                    returned = robot.pose.point().distance(sc.start.point()) < 0.15;
-                    let mut s = maker.scene.clone();
-                    s.balls = vec![ball_pos];
-                    maker.set_static(s, ball_pos);
-                }
-            }
-            // Sending to a dead link fails or is lost; the dead-man time stops the wheels.
-            let _ = a.send(brick, opts.dead_man_ms, &mcfg);
-            sync(brick, side, cut, &mut expected);
-        }
-        // --- the world for one frame period ---
-        for _ in 0..substeps {
-            let h = dt / f64::from(substeps);
-            let out = side.outputs();
-            let n = [
-                opts.wheel_noise_mps * gauss(&mut rng),
-                opts.wheel_noise_mps * gauss(&mut rng),
-            ];
-            robot.step([out[1], out[2]], h, n);
-            let circ = std::f64::consts::PI * 0.056;
-            for k in 0..2 {
-                tacho[k + 1] += robot.wheel_mps[k] * h / circ * 360.0;
-            }
-            side.advance(
-                h * 1000.0,
-                [0, tacho[1].round() as i32, tacho[2].round() as i32, 0],
-            );
-            let after = side.outputs();
-            if after[1] == 0 && after[2] == 0 {
-                let te = t + h;
-                for (i, t0) in clock.pending.drain(..) {
-                    clock.resolved.push((i, t0, te));
-                }
-            }
-            for (p, target) in &mut walkers {
-                let d = target.distance(p.feet_m);
-                let step = 1.2 * h;
-                if d > 1e-6 {
-                    let k = (step / d).min(1.0);
-                    p.feet_m = CourtPoint::new(
-                        p.feet_m.x + k * (target.x - p.feet_m.x),
-                        p.feet_m.y + k * (target.y - p.feet_m.y),
-                    );
-                    p.facing_deg = (target.y - p.feet_m.y)
-                        .atan2(target.x - p.feet_m.x)
-                        .to_degrees();
-                }
-            }
-        }
-        t += dt;
-        // A walker who arrived stands still: draw them into the background once.
-        if walkers
-            .iter()
-            .any(|(p, target)| p.feet_m.distance(*target) < 1e-6)
-        {
-            let (arrived, walking): (Vec<_>, Vec<_>) = walkers
-                .drain(..)
-                .partition(|(p, target)| p.feet_m.distance(*target) < 1e-6);
-            walkers = walking;
-            players.extend(arrived.into_iter().map(|w| w.0));
-            let mut s = maker.scene.clone();
-            s.players.clone_from(&players);
-            maker.set_background(s);
-        }
-        // Clearance to every player's keep-out.
-        for p in players.iter().chain(walkers.iter().map(|w| &w.0)) {
-            let c = robot.pose.point().distance(p.feet_m) - mcfg.keep_out_m;
-            min_clear = Some(min_clear.map_or(c, |m: f64| m.min(c)));
-        }
-        if let Some(g) = gripper_closed_at {
-            if t - g > 10.0 && !carried && pickup_error_m.is_some_and(|e| e >= 0.10) {
-                break;
-            }
+        run.score_tracking(est);
+        run.notice_walker_onset();
+        run.retrieval.supervise_link(brick, run.t, &mut hooks);
+        let players = run.players_m();
+        let actions = run
+            .retrieval
+            .control(run.t, est, &players, brick, &mut hooks);
+        run.apply_actions(&actions);
+        run.advance_world(side);
+        if run.gave_up_on_pickup() {
+            break;
         }
     }
     let _ = brick.stop(true);
     side.set_cut(false);
-    let mut stops: Vec<StopReport> = mission
-        .halts
-        .iter()
-        .map(|h| StopReport {
-            reason: h.reason.name().to_string(),
-            at_s: h.at_s,
-            stopped_after_ms: None,
-        })
-        .collect();
-    // Each injected fault: its stop is the controller's first halt for that reason after it (or
-    // the dead-man's, for a cut link noticed later), timed from the fault.
-    for (i, t0, te) in &clock.resolved {
-        let (reason, _) = onsets[*i];
-        let ms = (te - t0) * 1000.0;
-        if let Some(s) = stops.iter_mut().find(|s| {
-            s.stopped_after_ms.is_none()
-                && s.at_s >= *t0 - 1e-9
-                && reason_matches(reason, &s.reason)
-        }) {
-            s.stopped_after_ms = Some(ms);
-        } else {
-            stops.push(StopReport {
-                reason: reason.to_string(),
-                at_s: *t0,
-                stopped_after_ms: Some(ms),
-            });
+    Ok(run.report(brick.sent()))
+}
+
+/// The simulator's side of each brick exchange: wait until the simulated brick has executed
+/// what was sent (unless the link is cut, when it never will), and mirror each action.
+struct SimHooks<'s, 'm, S> {
+    side: &'s S,
+    cut: bool,
+    expected: usize,
+    synced_sent: u64,
+    mirror: Option<Mirror<'m>>,
+}
+
+impl<T: Read + Write, S: BrickSide> LinkHooks<T> for SimHooks<'_, '_, S> {
+    fn before_send(&mut self, action: &Action, dead_man_ms: i32) -> Result<(), BrickError> {
+        match self.mirror.as_mut() {
+            Some(m) => m(action, dead_man_ms),
+            None => Ok(()),
         }
     }
-    let med = |v: &mut Vec<f64>| -> Option<f64> {
-        if v.is_empty() {
-            return None;
+
+    fn after_io(&mut self, brick: &Brick<T>) {
+        let d = brick.sent() - self.synced_sent;
+        self.synced_sent = brick.sent();
+        if !self.cut {
+            self.expected += d as usize;
+            self.side.sync(self.expected);
         }
-        v.sort_by(f64::total_cmp);
-        Some(v[v.len() / 2])
-    };
-    let failure = match &mission.phase {
-        _ if stopped_by_operator => Some(format!("stopped by the operator at {t:.2} s")),
-        Phase::Failed(w) => Some(w.clone()),
-        Phase::Done => None,
-        _ => Some(format!("not finished after {t:.1} s ({:?})", mission.phase)),
-    };
-    Ok(SimReport {
-        reached: pickup_error_m.is_some_and(|e| e < 0.10),
-        pickup_error_m,
-        returned,
-        min_clearance_m: min_clear,
-        duration_s: t,
-        frames,
-        commands_sent: brick.sent(),
-        stops,
-        tracking_error_median_m: med(&mut track_err),
-        heading_error_median_deg: med(&mut head_err),
-        ball_error_m,
-        failure,
-    })
+    }
+}
+
+/// A fault that happens once and lasts a while.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+enum FaultWindow {
+    /// Not yet.
+    #[default]
+    Waiting,
+    /// Since this time, seconds.
+    Active(f64),
+    /// Over.
+    Done,
+}
+
+impl FaultWindow {
+    fn active(self) -> bool {
+        matches!(self, Self::Active(_))
+    }
+
+    /// Start it at `t_s` if it is waiting and `when` holds; true when it starts.
+    fn start_if(&mut self, when: bool, t_s: f64) -> bool {
+        let start = *self == Self::Waiting && when;
+        if start {
+            *self = Self::Active(t_s);
+        }
+        start
+    }
+
+    /// End it at `t_s` once it has lasted `length_s`; true when it ends.
+    fn end_after(&mut self, length_s: f64, t_s: f64) -> bool {
+        let end = matches!(*self, Self::Active(since) if t_s - since >= length_s);
+        if end {
+            *self = Self::Done;
+        }
+        end
+    }
+}
+
+/// One simulation between frames: the world (the robot's true motion, the ball, the players),
+/// the faults, the retrieval, and the truth it is scored against.
+struct SimRun<'o> {
+    opts: &'o SimOptions,
+    start: Pose,
+    dt: f64,
+    t: f64,
+    rng: ChaCha8Rng,
+    robot: DiffDrive,
+    tacho: [f64; 4],
+    maker: FrameMaker,
+    black: Option<RgbImage>,
+    retrieval: Retrieval,
+    players: Vec<Player>,
+    walkers: Vec<(Player, CourtPoint)>,
+    carried: bool,
+    ball_pos: CourtPoint,
+    ball_error_m: f64,
+    pickup_error_m: Option<f64>,
+    gripper_closed_at: Option<f64>,
+    returned: bool,
+    min_clear: Option<f64>,
+    track_err: Vec<f64>,
+    head_err: Vec<f64>,
+    clock: StopClock,
+    onsets: Vec<(&'static str, f64)>,
+    link_cut: FaultWindow,
+    blackout: FaultWindow,
+    walk_started: bool,
+    walk_onset: bool,
+    first_leg_len: Option<f64>,
+    stopped_by_operator: bool,
+}
+
+impl<'o> SimRun<'o> {
+    /// The scenario, the first frame (calibrated, the ball found with the real vision code) and
+    /// the link checked, as the app does on connect.
+    fn start<T: Read + Write>(
+        opts: &'o SimOptions,
+        brick: &mut Brick<T>,
+    ) -> Result<Self, SimError> {
+        let sc = match &opts.scene {
+            Some(s) => {
+                let mut scene = s.clone();
+                let start = scene.robot.take().ok_or_else(|| {
+                    SimError::Scene("the scene has no robot (its start pose)".into())
+                })?;
+                scene.jpeg_quality = None;
+                Scenario { scene, start }
+            }
+            None => scenario(
+                opts.seed,
+                opts.width,
+                opts.height,
+                opts.mission.keep_out_m,
+                // A player can only walk onto a path long enough to leave room around the ball.
+                if opts.faults.player_walks { 6.5 } else { 3.0 },
+            )?,
+        };
+        let true_ball = *sc
+            .scene
+            .balls
+            .first()
+            .ok_or_else(|| SimError::Scene("the scene has no ball".into()))?;
+        let robot = DiffDrive::ev3(sc.start);
+        let mut maker = FrameMaker::new(sc.scene.clone());
+        let first = maker.frame(robot.pose, None, &[]).clone();
+        let truth = opts.truth_camera.then_some(sc.scene.camera);
+        let (camera, ball_m) = first_frame(&first, truth, None)?;
+        brick.beep()?;
+        let mut cfg = RetrievalConfig {
+            mission: opts.mission,
+            dead_man_ms: opts.dead_man_ms,
+            poll_every: opts.poll_every,
+        };
+        cfg.mission.ga.seed = opts.seed;
+        let mission =
+            Mission::new(ball_m, sc.start.point(), cfg.mission).with_camera(camera.position_m);
+        Ok(Self {
+            opts,
+            start: sc.start,
+            dt: 1.0 / opts.fps,
+            t: 0.0,
+            rng: ChaCha8Rng::seed_from_u64(opts.seed ^ 0x000d_15c0),
+            robot,
+            tacho: [0.0; 4],
+            maker,
+            black: None,
+            retrieval: Retrieval::started(camera, mission, cfg),
+            players: sc.scene.players.clone(),
+            walkers: Vec::new(),
+            carried: false,
+            ball_pos: true_ball,
+            ball_error_m: ball_m.distance(true_ball),
+            pickup_error_m: None,
+            gripper_closed_at: None,
+            returned: false,
+            min_clear: None,
+            track_err: Vec::new(),
+            head_err: Vec::new(),
+            clock: StopClock::default(),
+            onsets: Vec::new(),
+            link_cut: FaultWindow::Waiting,
+            blackout: FaultWindow::Waiting,
+            walk_started: false,
+            walk_onset: false,
+            first_leg_len: None,
+            stopped_by_operator: false,
+        })
+    }
+
+    fn mission(&self) -> &Mission {
+        self.retrieval
+            .mission()
+            .expect("the simulator's mission starts planned")
+    }
+
+    /// A fault began at `t`: its stop is timed from now.
+    fn onset(&mut self, reason: &'static str) {
+        self.onsets.push((reason, self.t));
+        self.clock.pending.push((self.onsets.len() - 1, self.t));
+    }
+
+    /// The injected faults: the link cut mid-way to the ball for 1.5 s, the camera covered
+    /// mid-way back for 1 s, a player set walking onto the path early on the way to the ball.
+    fn inject_faults<S: BrickSide>(&mut self, side: &S) {
+        let (t, faults) = (self.t, self.opts.faults);
+        let mission = self.mission();
+        let phase = mission.phase.clone();
+        let halted = mission.halted().is_some();
+        let remaining_m = path_length(&mission.remaining(&self.robot.pose));
+        let path_m = path_length(mission.path());
+        let planned = mission.path().len() > 1;
+        if phase == Phase::ToBall && self.first_leg_len.is_none() && planned {
+            self.first_leg_len = Some(path_m);
+        }
+        let leg = self.first_leg_len.unwrap_or(f64::INFINITY);
+        let mid_first_leg =
+            phase == Phase::ToBall && !halted && remaining_m < 0.6 * leg && remaining_m > 1.0;
+        if self.link_cut.start_if(faults.link_cut && mid_first_leg, t) {
+            side.set_cut(true);
+            self.onset("link_lost");
+        }
+        if self.link_cut.end_after(1.5, t) {
+            side.set_cut(false);
+        }
+        let mid_second_leg = phase == Phase::ToDrop
+            && !halted
+            && planned
+            && remaining_m < 0.6 * path_m
+            && remaining_m > 1.0;
+        if self.blackout.start_if(faults.blackout && mid_second_leg, t) {
+            self.onset("tracking_lost");
+        }
+        self.blackout.end_after(1.0, t);
+        let early_first_leg = phase == Phase::ToBall && !halted && remaining_m < leg - 0.5;
+        if faults.player_walks && !self.walk_started && early_first_leg {
+            let walker = walker_for(
+                self.mission(),
+                &self.robot.pose,
+                &self.players,
+                &self.retrieval.config().mission,
+                &self.maker.scene.camera,
+            );
+            if let Some(w) = walker {
+                self.walk_started = true;
+                self.walkers.push(w);
+            }
+        }
+    }
+
+    /// The camera frame at `t` (black while covered), tracked.
+    fn camera_frame(&mut self) -> Option<Pose> {
+        if self.blackout.active() {
+            let (w, h) = (self.maker.base.width(), self.maker.base.height());
+            let black = self.black.get_or_insert_with(|| RgbImage::new(w, h));
+            return self.retrieval.track(black, self.dt);
+        }
+        let walkers: Vec<Player> = self.walkers.iter().map(|w| w.0).collect();
+        let carried_at = self.carried.then(|| front_of(&self.robot.pose));
+        let frame = self.maker.frame(self.robot.pose, carried_at, &walkers);
+        self.retrieval.track(frame, self.dt)
+    }
+
+    /// The frame last made, as [`camera_frame`](Self::camera_frame) saw it.
+    fn frame(&self) -> &RgbImage {
+        match &self.black {
+            Some(b) if self.blackout.active() => b,
+            _ => self.maker.current(),
+        }
+    }
+
+    fn frame_info<'a, S: BrickSide>(&'a self, est: Option<Pose>, side: &S) -> FrameInfo<'a> {
+        let out = side.outputs();
+        let mission = self.mission();
+        FrameInfo {
+            t_s: self.t,
+            image: self.frame(),
+            true_pose: self.robot.pose,
+            tracked: est,
+            phase: &mission.phase,
+            path: mission.path(),
+            motors_off: out[1] == 0 && out[2] == 0,
+        }
+    }
+
+    /// The tracking error of a fresh fix against the truth.
+    fn score_tracking(&mut self, est: Option<Pose>) {
+        if let (Some(e), true) = (est, self.retrieval.tracker().lost_for_s() == 0.0) {
+            let truth = self.robot.pose;
+            self.track_err.push(e.point().distance(truth.point()));
+            self.head_err
+                .push(wrap(e.heading_rad - truth.heading_rad).abs().to_degrees());
+        }
+    }
+
+    /// The walking player's onset: its keep-out (with the controller's 10 cm margin) first
+    /// touching the path ahead, judged on the truth before the controller sees the frame.
+    fn notice_walker_onset(&mut self) {
+        if !self.walk_started || self.walk_onset {
+            return;
+        }
+        let rem = self.mission().remaining(&self.robot.pose);
+        let keep_out_m = self.retrieval.config().mission.keep_out_m;
+        let discs: Vec<Disc> = self
+            .walkers
+            .iter()
+            .map(|w| Disc {
+                centre: w.0.feet_m,
+                radius_m: keep_out_m + 0.1,
+            })
+            .collect();
+        if rem.len() > 1 && !check_path(&rem, &discs).ok() {
+            self.walk_onset = true;
+            self.onset("player_in_path");
+        }
+    }
+
+    /// Every player's feet (standing and walking), metres.
+    fn players_m(&self) -> Vec<CourtPoint> {
+        self.players
+            .iter()
+            .chain(self.walkers.iter().map(|w| &w.0))
+            .map(|p| p.feet_m)
+            .collect()
+    }
+
+    /// The world's side of the gripper: the ball is picked up or put down.
+    fn apply_actions(&mut self, actions: &[Action]) {
+        for a in actions {
+            let Action::Gripper(close) = *a else {
+                continue;
+            };
+            if close {
+                self.gripper_closed_at = Some(self.t);
+                let e = self.robot.pose.point().distance(self.ball_pos);
+                self.pickup_error_m = Some(e);
+                self.carried = e < 0.10;
+                if self.carried {
+                    // The ball leaves the ground: re-render the background without it.
+                    let mut s = self.maker.scene.clone();
+                    s.balls.clear();
+                    self.maker.set_static(s, self.ball_pos);
+                }
+            } else if self.carried {
+                self.carried = false;
+                self.ball_pos = front_of(&self.robot.pose);
+                self.returned = self.robot.pose.point().distance(self.start.point()) < 0.15;
+                let mut s = self.maker.scene.clone();
+                s.balls = vec![self.ball_pos];
+                self.maker.set_static(s, self.ball_pos);
+            }
+        }
+    }
+
+    /// The world for one frame period: the robot drives on the brick's motor powers (with lag
+    /// and wheel noise), the brick's clock and tachos follow, walkers walk; a walker who arrived
+    /// stands still from then on; the clearance to every true keep-out is measured.
+    fn advance_world<S: BrickSide>(&mut self, side: &S) {
+        let substeps = 3;
+        let h = self.dt / f64::from(substeps);
+        for _ in 0..substeps {
+            let out = side.outputs();
+            let noise_mps = self.opts.wheel_noise_mps;
+            let n = [
+                noise_mps * gauss(&mut self.rng),
+                noise_mps * gauss(&mut self.rng),
+            ];
+            self.robot.step([out[1], out[2]], h, n);
+            let circ = std::f64::consts::PI * 0.056;
+            for k in 0..2 {
+                self.tacho[k + 1] += self.robot.wheel_mps[k] * h / circ * 360.0;
+            }
+            let tacho = [
+                0,
+                self.tacho[1].round() as i32,
+                self.tacho[2].round() as i32,
+                0,
+            ];
+            side.advance(h * 1000.0, tacho);
+            let after = side.outputs();
+            if after[1] == 0 && after[2] == 0 {
+                let te = self.t + h;
+                for (i, t0) in self.clock.pending.drain(..) {
+                    self.clock.resolved.push((i, t0, te));
+                }
+            }
+            for (p, target) in &mut self.walkers {
+                walk(p, *target, 1.2 * h);
+            }
+        }
+        self.t += self.dt;
+        self.settle_walkers();
+        let keep_out_m = self.retrieval.config().mission.keep_out_m;
+        for p in self.players.iter().chain(self.walkers.iter().map(|w| &w.0)) {
+            let c = self.robot.pose.point().distance(p.feet_m) - keep_out_m;
+            self.min_clear = Some(self.min_clear.map_or(c, |m: f64| m.min(c)));
+        }
+    }
+
+    /// A walker who arrived stands still: drawn into the background once.
+    fn settle_walkers(&mut self) {
+        let arrived = |(p, target): &(Player, CourtPoint)| p.feet_m.distance(*target) < 1e-6;
+        if !self.walkers.iter().any(arrived) {
+            return;
+        }
+        let (done, walking): (Vec<_>, Vec<_>) = self.walkers.drain(..).partition(arrived);
+        self.walkers = walking;
+        self.players.extend(done.into_iter().map(|w| w.0));
+        let mut s = self.maker.scene.clone();
+        s.players.clone_from(&self.players);
+        self.maker.set_background(s);
+    }
+
+    /// The gripper closed on nothing more than 10 s ago: the run cannot succeed.
+    fn gave_up_on_pickup(&self) -> bool {
+        self.gripper_closed_at.is_some_and(|g| {
+            self.t - g > 10.0 && !self.carried && self.pickup_error_m.is_some_and(|e| e >= 0.10)
+        })
+    }
+
+    /// The report: every halt, each injected fault's stop timed from the fault, the errors
+    /// against the truth.
+    fn report(mut self, commands_sent: u64) -> SimReport {
+        let mission = self.mission();
+        let mut stops: Vec<StopReport> = mission
+            .halts
+            .iter()
+            .map(|h| StopReport {
+                reason: h.reason.name().to_string(),
+                at_s: h.at_s,
+                stopped_after_ms: None,
+            })
+            .collect();
+        // Each injected fault: its stop is the controller's first halt for that reason after it
+        // (or the dead-man's, for a cut link noticed later), timed from the fault.
+        for (i, t0, te) in &self.clock.resolved {
+            let (reason, _) = self.onsets[*i];
+            let ms = (te - t0) * 1000.0;
+            if let Some(s) = stops.iter_mut().find(|s| {
+                s.stopped_after_ms.is_none()
+                    && s.at_s >= *t0 - 1e-9
+                    && reason_matches(reason, &s.reason)
+            }) {
+                s.stopped_after_ms = Some(ms);
+            } else {
+                stops.push(StopReport {
+                    reason: reason.to_string(),
+                    at_s: *t0,
+                    stopped_after_ms: Some(ms),
+                });
+            }
+        }
+        let t = self.t;
+        let failure = match &mission.phase {
+            _ if self.stopped_by_operator => Some(format!("stopped by the operator at {t:.2} s")),
+            Phase::Failed(w) => Some(w.clone()),
+            Phase::Done => None,
+            _ => Some(format!("not finished after {t:.1} s ({:?})", mission.phase)),
+        };
+        SimReport {
+            reached: self.pickup_error_m.is_some_and(|e| e < 0.10),
+            pickup_error_m: self.pickup_error_m,
+            returned: self.returned,
+            min_clearance_m: self.min_clear,
+            duration_s: t,
+            frames: self.retrieval.frames(),
+            commands_sent,
+            stops,
+            tracking_error_median_m: median(&mut self.track_err),
+            heading_error_median_deg: median(&mut self.head_err),
+            ball_error_m: self.ball_error_m,
+            failure,
+        }
+    }
+}
+
+/// Median of `v` (sorted in place), None when empty.
+fn median(v: &mut [f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+/// Move `p` up to `step_m` towards `target`, facing where it goes.
+fn walk(p: &mut Player, target: CourtPoint, step_m: f64) {
+    let d = target.distance(p.feet_m);
+    if d > 1e-6 {
+        let k = (step_m / d).min(1.0);
+        p.feet_m = CourtPoint::new(
+            p.feet_m.x + k * (target.x - p.feet_m.x),
+            p.feet_m.y + k * (target.y - p.feet_m.y),
+        );
+        p.facing_deg = (target.y - p.feet_m.y)
+            .atan2(target.x - p.feet_m.x)
+            .to_degrees();
+    }
 }
 
 fn reason_matches(fault: &str, halt: &str) -> bool {
@@ -920,61 +775,6 @@ fn front_of(p: &Pose) -> CourtPoint {
 fn gauss(rng: &mut ChaCha8Rng) -> f64 {
     let (a, b): (f64, f64) = (rng.random_range(1e-12..1.0), rng.random_range(0.0..1.0));
     (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
-}
-
-/// A player who will walk onto the robot's path: the target is a path point ahead of the robot
-/// (at least the keep-out plus 0.6 m along the path from it, and the keep-out plus 0.1 m from the
-/// ball); the player starts 5 m to the side and walks at 1.2 m/s.
-fn walker_for(
-    mission: &Mission,
-    pose: &Pose,
-    players: &[Player],
-    cfg: &MissionConfig,
-    cam: &Camera,
-) -> Option<(Player, CourtPoint)> {
-    let rem = mission.remaining(pose);
-    let mut along = 0.0;
-    for w in rem.windows(2) {
-        let seg = w[0].distance(w[1]);
-        let n = (seg / 0.1).ceil().max(1.0) as usize;
-        for i in 0..n {
-            let k = i as f64 / n as f64;
-            let q = CourtPoint::new(
-                w[0].x + k * (w[1].x - w[0].x),
-                w[0].y + k * (w[1].y - w[0].y),
-            );
-            let s = along + k * seg;
-            if s < cfg.keep_out_m + 0.6 || q.distance(mission.ball) < cfg.keep_out_m + 0.1 {
-                continue;
-            }
-            let dir = ((w[1].y - w[0].y).atan2(w[1].x - w[0].x)) + std::f64::consts::FRAC_PI_2;
-            for sgn in [1.0, -1.0] {
-                let from =
-                    CourtPoint::new(q.x + sgn * 5.0 * dir.cos(), q.y + sgn * 5.0 * dir.sin());
-                let far_from_robot = crate::planning::point_segment_distance(pose.point(), from, q)
-                    > cfg.keep_out_m + 1.0;
-                let visible = cam.project([from.x, from.y, 0.0]).is_some();
-                if court::Court::in_play_area(from)
-                    && far_from_robot
-                    && visible
-                    && players.iter().all(|p| p.feet_m.distance(from) > 1.0)
-                {
-                    let p = Player {
-                        feet_m: from,
-                        height_m: 1.8,
-                        facing_deg: 0.0,
-                        shirt: [200, 30, 40],
-                        shorts: [30, 30, 35],
-                        skin: [214, 160, 120],
-                        hair: [40, 30, 25],
-                    };
-                    return Some((p, q));
-                }
-            }
-        }
-        along += seg;
-    }
-    None
 }
 
 #[cfg(test)]

@@ -1,7 +1,9 @@
 //! Scene rendering with ground truth, and the closed-loop simulator.
 
 pub mod closed_loop;
+mod frames;
 pub mod render;
+pub mod scenario;
 pub mod scene;
 
 pub use render::render;

@@ -3,12 +3,10 @@
 use crate::camera::paper::PaperParams;
 use crate::camera::{Camera, Homography, ImagePoint};
 use crate::court::{self, Court, CourtPoint};
+use crate::world::{Pose, BALL_RADIUS_M, ROBOT_SIZE_M};
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-
-/// Radius of a tennis ball, metres (6.7 cm diameter).
-pub const BALL_RADIUS_M: f64 = 0.0335;
 
 /// Court surface colours.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -92,22 +90,6 @@ pub struct Player {
     pub hair: [u8; 3],
 }
 
-/// The robot: a box with a two-colour marker on top (front magenta, rear cyan).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct RobotPose {
-    /// Centre of the robot's footprint, metres.
-    pub position_m: CourtPoint,
-    /// Heading, degrees from +x towards +y.
-    pub heading_deg: f64,
-}
-
-/// Robot body dimensions, metres: length (along the heading), width, height.
-pub const ROBOT_SIZE_M: [f64; 3] = [0.26, 0.20, 0.14];
-/// Colour of the front half of the robot's marker.
-pub const MARKER_FRONT_RGB: [u8; 3] = [235, 40, 190];
-/// Colour of the rear half of the robot's marker.
-pub const MARKER_REAR_RGB: [u8; 3] = [20, 200, 235];
-
 /// Everything needed to render one image.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Scene {
@@ -123,8 +105,8 @@ pub struct Scene {
     pub balls: Vec<CourtPoint>,
     /// Standing players.
     pub players: Vec<Player>,
-    /// The robot, if in the scene.
-    pub robot: Option<RobotPose>,
+    /// The robot (a box with a two-colour marker on top, [`crate::world`]), if in the scene.
+    pub robot: Option<Pose>,
     /// Whether the net (with posts) is drawn.
     pub net: bool,
     /// Sun azimuth, degrees from +x towards +y.
@@ -341,9 +323,11 @@ impl Scene {
                 hair: HAIR[0],
             })
             .collect();
-        s.robot = t.robot.as_ref().map(|r| RobotPose {
-            position_m: CourtPoint::new(r.position_m[0], r.position_m[1]),
-            heading_deg: r.heading_deg,
+        s.robot = t.robot.as_ref().map(|r| {
+            Pose::at(
+                CourtPoint::new(r.position_m[0], r.position_m[1]),
+                r.heading_deg.to_radians(),
+            )
         });
         s
     }
@@ -384,10 +368,8 @@ impl Scene {
         }
         if opts.robot.unwrap_or(false) {
             if let Some(p) = scene.random_ground_point(&mut rng, 0.08, 1.5) {
-                scene.robot = Some(RobotPose {
-                    position_m: p,
-                    heading_deg: rng.random_range(-180.0..180.0),
-                });
+                let heading_deg: f64 = rng.random_range(-180.0..180.0);
+                scene.robot = Some(Pose::at(p, heading_deg.to_radians()));
             }
         }
         scene
@@ -511,10 +493,10 @@ impl Scene {
             })
             .collect();
         let robot = self.robot.and_then(|r| {
-            let px = cam.project([r.position_m.x, r.position_m.y, ROBOT_SIZE_M[2]])?;
+            let px = cam.project([r.x_m, r.y_m, ROBOT_SIZE_M[2]])?;
             Some(TruthRobot {
-                position_m: [r.position_m.x, r.position_m.y],
-                heading_deg: r.heading_deg,
+                position_m: [r.x_m, r.y_m],
+                heading_deg: r.heading_rad.to_degrees(),
                 marker_px: [px.u, px.v],
             })
         });

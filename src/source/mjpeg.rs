@@ -3,7 +3,7 @@
 //! over a `TcpStream`; a dropped stream is reported and reconnected with back-off.
 
 use super::{FrameSource, SourceError};
-use crate::link::Backoff;
+use crate::backoff::Backoff;
 use image::RgbImage;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{TcpStream, ToSocketAddrs};

@@ -1,6 +1,7 @@
 //! Image analysis: colour masks, court lines, the ball, the players (HOG) and the robot's marker tracker.
 
 pub mod ball;
+pub mod colour;
 pub mod hog;
 pub mod lines;
 pub mod mask;

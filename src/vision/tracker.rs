@@ -7,7 +7,7 @@
 //! marker (the top of the robot, `marker_height_m` above the ground).
 
 use crate::camera::{Camera, ImagePoint};
-use crate::robot::drive::{wrap, Pose};
+use crate::world::{wrap, Pose, ROBOT_SIZE_M};
 use image::RgbImage;
 use serde::{Deserialize, Serialize};
 
@@ -43,9 +43,9 @@ impl Default for MarkerConfig {
             rear_min_saturation: 0.6,
             min_value: 0.35,
             min_pixels: 2,
-            marker_height_m: crate::sim::scene::ROBOT_SIZE_M[2],
+            marker_height_m: ROBOT_SIZE_M[2],
             // Each half is 11.5 cm long inside the 1.5 cm rim: centres 11.5 cm apart.
-            separation_m: crate::sim::scene::ROBOT_SIZE_M[0] - 0.03,
+            separation_m: ROBOT_SIZE_M[0] - 0.03,
         }
     }
 }
@@ -512,8 +512,8 @@ mod tests {
     #[test]
     fn colours() {
         let cfg = MarkerConfig::default();
-        assert_eq!(classify(crate::sim::scene::MARKER_FRONT_RGB, &cfg), 1);
-        assert_eq!(classify(crate::sim::scene::MARKER_REAR_RGB, &cfg), 2);
+        assert_eq!(classify(crate::world::MARKER_FRONT_RGB, &cfg), 1);
+        assert_eq!(classify(crate::world::MARKER_REAR_RGB, &cfg), 2);
         // As the camera sees them in the sun (from a rendered frame).
         assert_eq!(classify([0xb7, 0x44, 0x97], &cfg), 1);
         assert_eq!(classify([0x1b, 0xa4, 0xba], &cfg), 2);

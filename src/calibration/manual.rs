@@ -2,9 +2,7 @@
 //! out of view are skipped), may undo and drag points, and from four points on the camera is
 //! re-fitted (ground homography by DLT, then focal length and pose from it).
 
-use super::calibrate::camera_from_homography;
-use super::homography::Homography;
-use super::{Camera, ImagePoint};
+use crate::camera::{camera_from_homography, Camera, Homography, ImagePoint};
 use crate::court::{Court, CourtPoint, Keypoint};
 use serde::{Deserialize, Serialize};
 

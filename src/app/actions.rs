@@ -1,0 +1,343 @@
+//! What the app does when asked: plan, retrieve, STOP, connect, open a source, calibrate by
+//! hand, save and load.
+
+use super::*;
+
+impl BallboyApp {
+    /// The planning problem for the current frame.
+    pub fn problem(&self) -> Option<Problem> {
+        let f = self.frame.as_ref()?;
+        let goal = *f.balls().first()?;
+        Some(Problem {
+            start: CourtPoint::new(self.settings.start_m[0], self.settings.start_m[1]),
+            goal,
+            players: f.players(),
+            radius_m: self.settings.radius_m,
+            obstacles: Vec::new(),
+        })
+    }
+
+    /// Start planning (the "Plan path" button).
+    pub fn start_plan(&mut self) {
+        let Some(problem) = self.problem() else {
+            self.status = "nothing to plan: no ball on the court".into();
+            return;
+        };
+        if let Err(e) = problem.validate() {
+            self.status = format!("cannot plan: {e}");
+            return;
+        }
+        let Some(w) = &self.planner else {
+            self.status = "the planner thread is not running".into();
+            return;
+        };
+        self.plan = PlanView {
+            running: true,
+            ..PlanView::default()
+        };
+        w.send(PlanCmd::Start {
+            problem,
+            cfg: self.settings.ga,
+            pace_ms: self.settings.pace_ms,
+        });
+        self.status = "planning…".into();
+    }
+
+    /// STOP: cancel everything in progress, at once.
+    pub fn stop(&mut self) {
+        // The robot first: its flag is read on the robot thread's next frame.
+        if let Some(r) = &self.robot {
+            if r.running() {
+                r.stop();
+                self.status = "STOP: stopping the wheels…".into();
+            }
+            if self.brick_link.is_some() {
+                r.send(robot_worker::RobotCmd::StopMotors);
+                self.status = "STOP: stopping the EV3's motors…".into();
+            }
+        }
+        if let Some(w) = &self.planner {
+            w.cancel();
+        }
+        if self.plan.running {
+            self.status = "stopped".into();
+        }
+    }
+
+    /// Start a retrieval: with the connected EV3 on live frames when that is chosen, else with
+    /// the simulated EV3 on the current scene (it needs the scene's truth: the demo court, or an
+    /// image rendered with `--robot --truth`).
+    pub fn start_retrieval(&mut self) {
+        let Some(r) = &self.robot else { return };
+        if r.running() {
+            self.status = "a retrieval is already running".into();
+            return;
+        }
+        if self.drive_ev3 {
+            return self.start_live_retrieval();
+        }
+        let scene = self
+            .frame
+            .as_ref()
+            .and_then(|f| f.truth.as_ref())
+            .map(crate::sim::Scene::from_truth)
+            .filter(|s| s.robot.is_some() && !s.balls.is_empty());
+        match scene {
+            Some(scene) => {
+                self.robot_track = RobotTrack::default();
+                r.send(robot_worker::RobotCmd::Start {
+                    scene: Box::new(scene),
+                    seed: self.settings.ga.seed,
+                    speed: 2.0,
+                    follower: self.settings.follower,
+                });
+                self.motors_after_stop = None;
+                self.status = "retrieval started (simulated EV3 over a pty, 2× real time)".into();
+            }
+            None => {
+                self.status = "a retrieval needs a scene with the robot in it (the demo court, or an image rendered with --robot --truth)".into();
+            }
+        }
+    }
+
+    /// Start a retrieval with the connected EV3, tracked in the live source's frames. The
+    /// current frame must be a still grabbed from that source, calibrated and with a ball found
+    /// on it, so that what the robot will do has been seen first; its players are kept out of.
+    pub fn start_live_retrieval(&mut self) {
+        let why_not = if self.brick_link.is_none() {
+            Some("connect the EV3 first (or choose the simulated EV3)")
+        } else if self.grabber.is_none() {
+            Some("a retrieval with the EV3 needs a live source that sees the court: open it")
+        } else if !self.live_still {
+            Some("grab a still from the live source first: it calibrates the camera and finds the ball and the players")
+        } else {
+            None
+        };
+        if let Some(w) = why_not {
+            self.status = w.into();
+            return;
+        }
+        let (Some(r), Some(g), Some(f)) = (&self.robot, &self.grabber, &self.frame) else {
+            return;
+        };
+        let Some(camera) = f.camera else {
+            self.status = "no calibration on the still: click to calibrate, or grab another".into();
+            return;
+        };
+        let Some(ball) = f.balls().first().copied() else {
+            self.status = "no ball on the court in the still".into();
+            return;
+        };
+        self.robot_track = RobotTrack::default();
+        r.send(robot_worker::RobotCmd::StartLive {
+            frames: Box::new(g.follow(
+                self.settings.source_spec.trim(),
+                std::time::Duration::from_millis(500),
+            )),
+            camera: Some(camera),
+            ball_m: Some(ball),
+            players_m: f.players(),
+            follower: self.settings.follower,
+        });
+        self.motors_after_stop = None;
+        self.status = format!(
+            "retrieval started with the EV3 (ball at ({:.2}, {:.2}) m)",
+            ball.x, ball.y
+        );
+    }
+
+    /// Connect to the EV3 on the port in the settings (on the robot thread).
+    pub fn connect_brick(&mut self) {
+        let port = self.settings.brick_port.trim().to_string();
+        if port.is_empty() {
+            self.status = "give the EV3's serial port (e.g. /dev/rfcomm0)".into();
+            return;
+        }
+        match &self.robot {
+            Some(r) => {
+                r.send(robot_worker::RobotCmd::Connect { port: port.clone() });
+                self.status = format!("connecting to the EV3 on {port}…");
+            }
+            None => self.status = "the robot thread is not running".into(),
+        }
+    }
+
+    /// Open the live source named in the settings (on the `source` thread).
+    pub fn open_source(&mut self, ctx: &egui::Context) {
+        match crate::source::SourceSpec::parse(self.settings.source_spec.trim()) {
+            Ok(spec) => {
+                let c = ctx.clone();
+                self.grabber = Some(crate::source::FrameGrabber::spawn(spec, move || {
+                    c.request_repaint();
+                }));
+                self.live_number = 0;
+                self.status = format!("opening {}…", self.settings.source_spec.trim());
+            }
+            Err(e) => self.status = e.to_string(),
+        }
+    }
+
+    /// The robot is driving (a retrieval runs).
+    pub fn retrieval_running(&self) -> bool {
+        self.robot
+            .as_ref()
+            .is_some_and(robot_worker::RobotWorker::running)
+    }
+
+    /// Take the live source's newest frame as the still to calibrate and analyse.
+    pub fn grab_still(&mut self) {
+        let Some(g) = &self.grabber else {
+            self.status = "no live source open".into();
+            return;
+        };
+        match g.latest() {
+            Some(l) => {
+                let f = Frame {
+                    name: format!("{} (frame {})", self.settings.source_spec.trim(), l.number),
+                    rgb: l.frame,
+                    camera: None,
+                    truth: None,
+                    detected_balls: None,
+                    detected_players: None,
+                };
+                self.set_frame(f);
+                self.live_still = true;
+            }
+            None => self.status = "the source has sent no frame yet".into(),
+        }
+    }
+
+    /// Re-run detection on the current frame, placing it with `camera`.
+    pub(crate) fn reanalyze_with(&mut self, camera: Option<crate::camera::Camera>) {
+        let (Some(f), Some(v)) = (&self.frame, &self.vision) else {
+            return;
+        };
+        self.frame_id += 1;
+        v.send(VisionCmd::Analyze {
+            id: self.frame_id,
+            image: Arc::clone(&f.rgb),
+            opts: self.settings.vision,
+            ball: self.settings.ball,
+            camera,
+        });
+    }
+
+    /// Turn calibration by clicking on (fresh clicks) or off (keeping the fitted camera).
+    pub fn toggle_manual(&mut self) {
+        if self.manual.take().is_none() {
+            self.manual = Some(crate::calibration::manual::ManualCalibration::default());
+            self.status = self.manual_prompt();
+        } else if self.camera_by_hand {
+            let cam = self.frame.as_ref().and_then(|f| f.camera);
+            self.reanalyze_with(cam);
+        }
+    }
+
+    /// What to click next, in words.
+    pub fn manual_prompt(&self) -> String {
+        let Some(m) = &self.manual else {
+            return String::new();
+        };
+        let (done, all) = m.progress();
+        match m.next() {
+            Some(k) => format!(
+                "click: {} ({} of {all}; Skip when it is out of view)",
+                crate::calibration::manual::describe(k.name),
+                done + 1
+            ),
+            None => "every keypoint clicked or skipped: Done keeps the fit".into(),
+        }
+    }
+
+    /// Re-fit the camera to the clicks (called after every click, skip, undo and drag).
+    pub fn manual_refit(&mut self) {
+        let prompt = self.manual_prompt();
+        let (Some(m), Some(f)) = (&self.manual, &mut self.frame) else {
+            return;
+        };
+        match m.fit(f.rgb.width(), f.rgb.height()) {
+            Ok(fit) => {
+                f.camera = Some(fit.camera);
+                self.camera_by_hand = true;
+                self.hand_rms_px = Some(fit.rms_px);
+                let p = fit.camera.position_m;
+                self.status = format!(
+                    "fitted to {} clicks: camera at ({:.2}, {:.2}, {:.2}) m, focal {:.0} px, rms {:.2} px; {prompt}",
+                    m.points.len(), p[0], p[1], p[2], fit.camera.focal_px, fit.rms_px
+                );
+            }
+            Err(e) => self.status = format!("{e}; {prompt}"),
+        }
+    }
+
+    /// The next keypoint is at this image pixel.
+    pub fn manual_click(&mut self, pixel: [f64; 2]) {
+        if let Some(m) = &mut self.manual {
+            m.click(pixel);
+        }
+        self.manual_refit();
+    }
+
+    /// Save the current camera as `{"calibration": …}`, the shape `ballboy analyze --json`
+    /// writes and `ballboy map --calibration` reads.
+    ///
+    /// # Errors
+    /// No camera yet, or the file cannot be written.
+    pub fn save_calibration(&self, path: &std::path::Path) -> Result<(), String> {
+        let cam = self
+            .frame
+            .as_ref()
+            .and_then(|f| f.camera)
+            .ok_or("no calibration to save yet")?;
+        let rms = if self.camera_by_hand {
+            self.hand_rms_px
+        } else {
+            self.analysis
+                .as_ref()
+                .and_then(|a| a.calibration.as_ref().ok())
+                .map(|c| c.reprojection_rms_px)
+        }
+        .unwrap_or(0.0);
+        let v = serde_json::json!({ "calibration": crate::calibration::file::calibration_value(&cam, cam.image_from_court().rows(), rms, 0) });
+        let text = serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?;
+        std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    }
+
+    /// Load a calibration written by [`Self::save_calibration`] or `ballboy analyze --json`;
+    /// it must be for an image of the current frame's size.
+    ///
+    /// # Errors
+    /// Unreadable file, no calibration in it, or another image size.
+    pub fn load_calibration(&mut self, path: &std::path::Path) -> Result<(), String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let cal = crate::calibration::file::calibration_from_json(&text)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let cam = cal.camera();
+        let f = self.frame.as_mut().ok_or("open an image first")?;
+        if (cam.width, cam.height) != (f.rgb.width(), f.rgb.height()) {
+            return Err(format!(
+                "{} is for a {}×{} image, this one is {}×{}",
+                path.display(),
+                cam.width,
+                cam.height,
+                f.rgb.width(),
+                f.rgb.height()
+            ));
+        }
+        f.camera = Some(cam);
+        self.camera_by_hand = true;
+        self.hand_rms_px = Some(cal.reprojection_rms_px);
+        self.manual = None;
+        self.reanalyze_with(Some(cam));
+        let p = cam.position_m;
+        self.status = format!(
+            "calibration loaded from {}: camera at ({:.2}, {:.2}, {:.2}) m",
+            path.display(),
+            p[0],
+            p[1],
+            p[2]
+        );
+        Ok(())
+    }
+}

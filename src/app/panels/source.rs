@@ -1,0 +1,40 @@
+//! The Live source panel.
+
+use super::*;
+
+impl BallboyApp {
+    pub(crate) fn source_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label("Live source");
+        ui.add(
+            egui::TextEdit::singleline(&mut self.settings.source_spec)
+                .hint_text("http://phone:8080/video · webcam:0 · folder/"),
+        );
+        ui.horizontal(|ui| {
+            if self.grabber.is_none() {
+                if ui.button("Open source").clicked() {
+                    self.open_source(ui.ctx());
+                }
+            } else if ui.button("Close source").clicked() {
+                self.grabber = None;
+                self.live_still = false;
+                self.live_texture = None;
+                self.status = "live source closed".into();
+            }
+            let shutter = ui.input(|i| i.key_pressed(egui::Key::AudioVolumeUp));
+            if ui
+                .add_enabled(self.grabber.is_some(), egui::Button::new("Grab still"))
+                .clicked()
+                || (shutter && self.grabber.is_some())
+            {
+                self.grab_still();
+            }
+        });
+        if self.grabber.is_some() {
+            ui.checkbox(&mut self.settings.live_view, "Show live frames");
+            ui.label(format!(
+                "frame {} · {:.1} fps",
+                self.live_number, self.live_count.2
+            ));
+        }
+    }
+}

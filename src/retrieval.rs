@@ -1,0 +1,281 @@
+//! One retrieval loop, driven alike by the simulator ([`crate::sim::closed_loop`], which owns a
+//! simulated clock and renders its frames) and the live loop ([`crate::live`], which reads a
+//! camera and the wall clock): the first frame's setup (camera and ball), the robot tracked in
+//! every frame, the link supervised with replied polls and paced reconnects, and the
+//! [`Mission`]'s actions sent to the [`Brick`]. The safety rules live in the mission; this is the
+//! one place that feeds it and carries out what it says.
+//!
+//! Pure: no threads and no clocks (time is the caller's `t_s`); the brick is any byte stream.
+
+use crate::backoff::Backoff;
+use crate::calibration::{analyze, CalibrationError, CalibrationOptions};
+use crate::camera::Camera;
+use crate::court::CourtPoint;
+use crate::robot::brick::{Brick, BrickError};
+use crate::robot::mission::{Action, Mission, MissionConfig, Observation};
+use crate::vision::ball::{detect_balls, BallOptions};
+use crate::vision::tracker::RobotTracker;
+use crate::world::Pose;
+use image::RgbImage;
+use std::io::{Read, Write};
+use thiserror::Error;
+
+/// Why the first frame gives no retrieval.
+#[derive(Debug, Error)]
+pub enum SetupError {
+    /// No court in the first frame.
+    #[error("calibration failed on the first frame: {0}")]
+    Calibration(#[from] CalibrationError),
+    /// No ball in the first frame.
+    #[error("no ball found in the first frame")]
+    NoBall,
+}
+
+/// The camera and the ball of a retrieval from its first frame: a given camera or one
+/// calibrated from the court lines, then a given ball or the first one found that lies on the
+/// court.
+///
+/// # Errors
+/// No court, or no ball.
+pub fn first_frame(
+    img: &RgbImage,
+    camera: Option<Camera>,
+    ball_m: Option<CourtPoint>,
+) -> Result<(Camera, CourtPoint), SetupError> {
+    let camera = match camera {
+        Some(c) => c,
+        None => {
+            analyze(img, &CalibrationOptions::default())
+                .calibration?
+                .camera
+        }
+    };
+    let ball = match ball_m {
+        Some(b) => b,
+        None => detect_balls(img, Some(&camera), &BallOptions::default())
+            .iter()
+            .find_map(|b| b.court_m)
+            .map(|c| CourtPoint::new(c[0], c[1]))
+            .ok_or(SetupError::NoBall)?,
+    };
+    Ok((camera, ball))
+}
+
+/// Settings of the loop round the mission.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RetrievalConfig {
+    /// The controller's settings.
+    pub mission: MissionConfig,
+    /// Dead-man time of each drive command, ms: the brick stops the wheels by itself when no
+    /// newer command arrives in time.
+    pub dead_man_ms: i32,
+    /// Supervise the link with a replied poll every this many frames.
+    pub poll_every: u32,
+}
+
+impl Default for RetrievalConfig {
+    fn default() -> Self {
+        Self {
+            mission: MissionConfig::default(),
+            dead_man_ms: 120,
+            poll_every: 3,
+        }
+    }
+}
+
+/// What a loop adds round each exchange with the brick: the simulator waits for its simulated
+/// brick to execute what was sent, and may mirror each action to a real brick on the bench.
+pub trait LinkHooks<T: Read + Write> {
+    /// Called before each action is sent; an error counts as a link failure.
+    ///
+    /// # Errors
+    /// The mirror's link failed.
+    fn before_send(&mut self, _action: &Action, _dead_man_ms: i32) -> Result<(), BrickError> {
+        Ok(())
+    }
+    /// Called after each exchange with the brick (a poll, an action, a stop).
+    fn after_io(&mut self, _brick: &Brick<T>) {}
+}
+
+/// Hooks that add nothing (a real brick).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoHooks;
+
+impl<T: Read + Write> LinkHooks<T> for NoHooks {}
+
+/// The retrieval's state between frames.
+#[derive(Debug, Clone)]
+pub struct Retrieval {
+    camera: Camera,
+    tracker: RobotTracker,
+    mission: Option<Mission>,
+    ball_m: CourtPoint,
+    drop_m: Option<CourtPoint>,
+    cfg: RetrievalConfig,
+    link_ok: bool,
+    backoff: Backoff,
+    frames: u64,
+}
+
+impl Retrieval {
+    /// A retrieval whose mission is already planned from a known start (the simulator's).
+    pub fn started(camera: Camera, mission: Mission, cfg: RetrievalConfig) -> Self {
+        let (ball_m, drop_m) = (mission.ball, Some(mission.drop));
+        Self {
+            mission: Some(mission),
+            ..Self::waiting(camera, ball_m, drop_m, cfg)
+        }
+    }
+
+    /// A retrieval that starts when the robot is first seen; the ball goes to `drop_m`, or to
+    /// where the robot was first seen.
+    pub fn waiting(
+        camera: Camera,
+        ball_m: CourtPoint,
+        drop_m: Option<CourtPoint>,
+        cfg: RetrievalConfig,
+    ) -> Self {
+        Self {
+            camera,
+            tracker: RobotTracker::new(camera),
+            mission: None,
+            ball_m,
+            drop_m,
+            cfg,
+            link_ok: true,
+            backoff: Backoff::new(0.25, 2.0),
+            frames: 0,
+        }
+    }
+
+    /// The mission, once the robot has been seen.
+    pub fn mission(&self) -> Option<&Mission> {
+        self.mission.as_ref()
+    }
+
+    /// The robot tracker.
+    pub fn tracker(&self) -> &RobotTracker {
+        &self.tracker
+    }
+
+    /// Whether the brick answered its last poll.
+    pub fn link_ok(&self) -> bool {
+        self.link_ok
+    }
+
+    /// Frames tracked.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// The ball being fetched, metres.
+    pub fn ball_m(&self) -> CourtPoint {
+        self.ball_m
+    }
+
+    /// The loop's settings.
+    pub fn config(&self) -> &RetrievalConfig {
+        &self.cfg
+    }
+
+    /// Track the robot in the next frame, `dt_s` after the previous one.
+    pub fn track(&mut self, frame: &RgbImage, dt_s: f64) -> Option<Pose> {
+        self.frames += 1;
+        self.tracker.track(frame, dt_s)
+    }
+
+    /// Supervise the link at `t_s`: while it is up, a replied poll every few frames; once it is
+    /// down, reconnect attempts paced by an exponential back-off.
+    pub fn supervise_link<T: Read + Write>(
+        &mut self,
+        brick: &mut Brick<T>,
+        t_s: f64,
+        hooks: &mut dyn LinkHooks<T>,
+    ) {
+        if self.link_ok {
+            if self
+                .frames
+                .is_multiple_of(u64::from(self.cfg.poll_every.max(1)))
+            {
+                if brick.battery().is_err() {
+                    self.link_ok = false;
+                    self.backoff.failed(t_s);
+                }
+                hooks.after_io(brick);
+            }
+        } else if self.backoff.due(t_s) {
+            if brick.battery().is_ok() {
+                self.link_ok = true;
+                self.backoff.succeeded();
+            } else {
+                self.backoff.failed(t_s);
+            }
+            hooks.after_io(brick);
+        }
+    }
+
+    /// One controller step at `t_s` with the tracked pose and the players' feet: the mission
+    /// decides (it starts here when the robot is first seen) and its actions are sent, each as
+    /// soon as decided. Returns the actions, for the caller's bookkeeping (the simulator's world
+    /// side of the gripper).
+    pub fn control<T: Read + Write>(
+        &mut self,
+        t_s: f64,
+        pose: Option<Pose>,
+        players: &[CourtPoint],
+        brick: &mut Brick<T>,
+        hooks: &mut dyn LinkHooks<T>,
+    ) -> Vec<Action> {
+        if self.mission.is_none() {
+            if let Some(p) = pose {
+                let drop = self.drop_m.unwrap_or(p.point());
+                self.mission = Some(
+                    Mission::new(self.ball_m, drop, self.cfg.mission)
+                        .with_camera(self.camera.position_m),
+                );
+            }
+        }
+        let Some(mission) = self.mission.as_mut() else {
+            return Vec::new();
+        };
+        let actions = mission.step(&Observation {
+            t_s,
+            pose,
+            lost_for_s: self.tracker.lost_for_s(),
+            players,
+            link_ok: self.link_ok,
+        });
+        for a in &actions {
+            if hooks.before_send(a, self.cfg.dead_man_ms).is_err() {
+                self.link_ok = false;
+            }
+            // A send to a dead link fails or is lost; the dead-man time stops the wheels.
+            if a.send(brick, self.cfg.dead_man_ms, &self.cfg.mission)
+                .is_err()
+            {
+                self.link_ok = false;
+            }
+            hooks.after_io(brick);
+        }
+        actions
+    }
+
+    /// STOP at `t_s`: the wheels first, then the mission is halted (it stays halted).
+    pub fn stop<T: Read + Write>(
+        &mut self,
+        t_s: f64,
+        brick: &mut Brick<T>,
+        hooks: &mut dyn LinkHooks<T>,
+    ) {
+        let _ = brick.stop(true);
+        hooks.after_io(brick);
+        if let Some(m) = self.mission.as_mut() {
+            let _ = m.stop_pressed(t_s);
+        }
+    }
+
+    /// Whether the retrieval is over (delivered or given up).
+    pub fn finished(&self) -> bool {
+        self.mission.as_ref().is_some_and(Mission::finished)
+    }
+}

@@ -1,0 +1,462 @@
+//! The contrast stage: spots yellower or brighter than every sample of a ring round them, on
+//! the court's own colours, not paint on a line, ball-sized (balls the camera pushed out of
+//! every yellow band).
+
+use super::*;
+
+/// Ring radii of the contrast stage, half-resolution pixels (4–16 px at full resolution).
+pub(super) const RING_RADII: [i32; 4] = [2, 3, 5, 8];
+
+/// Offsets of 16 samples on a circle of radius `r` (deduplicated; the four axis samples first, as
+/// they fail soonest on flat ground).
+pub(super) fn ring_offsets(r: i32) -> Vec<(i32, i32)> {
+    let mut out = vec![(r, 0), (-r, 0), (0, r), (0, -r)];
+    for k in 0..16 {
+        let a = f64::from(k) * std::f64::consts::PI / 8.0;
+        let o = (
+            (f64::from(r) * a.cos()).round() as i32,
+            (f64::from(r) * a.sin()).round() as i32,
+        );
+        if !out.contains(&o) {
+            out.push(o);
+        }
+    }
+    out
+}
+
+/// Yellowness (min(R, G) − B) and brightness (R + G + B) of an sRGB pixel.
+pub(super) fn yellow_bright(p: &[u8]) -> (i32, i32) {
+    let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
+    (r.min(g) - b, r + g + b)
+}
+
+/// The contrast stage (see the module doc): spots yellower or brighter than every sample on a ring
+/// around them, found on a half-resolution image, then measured at full resolution. Spots within
+/// a ball's size of a ball in `found` are left out.
+pub(super) fn contrast_balls(
+    img: &RgbImage,
+    camera: Option<&Camera>,
+    opts: &BallOptions,
+    found: &[Ball],
+    spans: &[(usize, usize)],
+    (grounds, lines): (&[[f64; 3]], &[Vec<ImagePoint>]),
+) -> Vec<Ball> {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let (hw, hh) = (w / 2, h / 2);
+    let margin = RING_RADII[RING_RADII.len() - 1] as usize + 1;
+    if hw <= 2 * margin || hh <= 2 * margin {
+        return Vec::new();
+    }
+    let raw = img.as_raw();
+    // Spots are looked for where a ball could be seen (`spans`, per full-resolution row); their
+    // rings reach `margin` half-resolution pixels further, where the planes are computed too.
+    let half_span = |y2: usize, grow: usize| {
+        let (lo, hi) = (y2.saturating_sub(grow), (y2 + grow + 1).min(hh));
+        let (a, b) = (lo * 2..hi * 2)
+            .map(|y| spans[y])
+            .filter(|&(a, b)| a < b)
+            .fold((usize::MAX, 0), |(a0, b0), (a, b)| (a0.min(a), b0.max(b)));
+        if a >= b {
+            (0, 0)
+        } else {
+            ((a / 2).saturating_sub(grow), (b.div_ceil(2) + grow).min(hw))
+        }
+    };
+    // 2×2 sums of yellowness and brightness.
+    let mut planes = [vec![0i16; hw * hh], vec![0i16; hw * hh]];
+    for y in 0..2 * hh {
+        let (x0, x1) = half_span(y / 2, margin);
+        let row = &raw[(y * w + 2 * x0) * 3..(y * w + 2 * x1) * 3];
+        let base = (y / 2) * hw + x0;
+        let [yel, lum] = &mut planes;
+        for (x, px) in row.chunks_exact(6).enumerate() {
+            let (y0, l0) = yellow_bright(&px[..3]);
+            let (y1, l1) = yellow_bright(&px[3..]);
+            yel[base + x] += (y0 + y1) as i16;
+            lum[base + x] += (l0 + l1) as i16;
+        }
+    }
+    let thresholds = [
+        (4.0 * opts.contrast_yellow).round() as i16,
+        (4.0 * opts.contrast_bright).round() as i16,
+    ];
+    // Fainter bright spots are looked for too, as streaks, when the camera says how big a ball is.
+    let search = [
+        thresholds[0],
+        if camera.is_some() {
+            thresholds[1].min((4.0 * opts.streak_bright).round() as i16)
+        } else {
+            thresholds[1]
+        },
+    ];
+    let rings: Vec<Vec<isize>> = RING_RADII
+        .iter()
+        .map(|&r| {
+            ring_offsets(r)
+                .into_iter()
+                .map(|(dx, dy)| dy as isize * hw as isize + dx as isize)
+                .collect()
+        })
+        .collect();
+    let neighbours: [isize; 8] = {
+        let s = hw as isize;
+        [-s - 1, -s, -s + 1, -1, 1, s - 1, s, s + 1]
+    };
+    // (half-resolution index, ring indices, plane (0 yellowness, 1 brightness), streak only).
+    let mut spots = Vec::new();
+    let mut best = vec![i16::MIN; hw];
+    for (which, plane) in planes.iter().enumerate() {
+        let t = search[which];
+        for y in margin..hh - margin {
+            let (x0, x1) = half_span(y, 0);
+            let (x0, x1) = (x0.max(margin), x1.min(hw - margin));
+            if x0 >= x1 {
+                continue;
+            }
+            let row = &plane[y * hw..(y + 1) * hw];
+            // A cheap necessary test, vectorised along the row: some ring's left and right
+            // samples are both darker by the threshold.
+            best.fill(i16::MIN);
+            for &r in &RING_RADII {
+                let r = r as usize;
+                let n = hw - 2 * r;
+                let (left, mid, right) = (&row[..n], &row[r..r + n], &row[2 * r..]);
+                for (((b, &l), &m), &rr) in best[r..r + n].iter_mut().zip(left).zip(mid).zip(right)
+                {
+                    *b = (*b).max(m.saturating_sub(l.max(rr)));
+                }
+            }
+            for (x, &b) in best.iter().enumerate().take(x1).skip(x0) {
+                if b < t {
+                    continue;
+                }
+                let c = y * hw + x;
+                let v = plane[c];
+                if neighbours
+                    .iter()
+                    .any(|&o| plane[(c as isize + o) as usize] > v)
+                {
+                    continue;
+                }
+                // Each passing ring's contrast: how much darker its brightest sample is (a ring
+                // is left as soon as one sample fails).
+                let margins: Vec<(usize, i16)> = rings
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, ring)| {
+                        let mut m = i16::MAX;
+                        for &o in ring {
+                            m = m.min(v - plane[(c as isize + o) as usize]);
+                            if m < t {
+                                return None;
+                            }
+                        }
+                        Some((k, m))
+                    })
+                    .collect();
+                if !margins.is_empty() {
+                    // The rings a spot passes at the full threshold, or, for a faint spot (a
+                    // streak or nothing), the rings it passes at the streak threshold.
+                    let strong = margins.iter().any(|&(_, m)| m >= thresholds[which]);
+                    let ks: Vec<usize> = margins
+                        .into_iter()
+                        .filter(|&(_, m)| !strong || m >= thresholds[which])
+                        .map(|(k, _)| k)
+                        .collect();
+                    spots.push((c, ks, which, !strong));
+                }
+            }
+        }
+    }
+    let mut out: Vec<Ball> = Vec::new();
+    for (c, ks, which, faint) in spots {
+        let (u0, v0) = (2 * (c % hw), 2 * (c / hw));
+        // Measured with every ring that passed; the best measurement stands.
+        let ball = ks
+            .iter()
+            .filter_map(|&k| {
+                let ring_px = 2 * RING_RADII[k] as usize;
+                let spot = Spot {
+                    u0,
+                    v0,
+                    ring_px,
+                    which,
+                    streak_only: faint,
+                };
+                measure_spot(img, camera, grounds, lines, spot)
+            })
+            .max_by(|a, b| a.score.total_cmp(&b.score));
+        if let Some(ball) = ball {
+            let near = |b: &Ball| {
+                (b.pixel[0] - ball.pixel[0]).hypot(b.pixel[1] - ball.pixel[1])
+                    < (2.0 * b.radius_px.max(ball.radius_px)).max(3.0)
+            };
+            if found.iter().any(near) {
+                continue;
+            }
+            if let Some(i) = out.iter().position(near) {
+                if out[i].score < ball.score {
+                    out[i] = ball;
+                }
+                continue;
+            }
+            out.push(ball);
+        }
+    }
+    out
+}
+
+/// The colours of the court's surface and of its run-off (medians of a grid of ground points
+/// seen by `cam`; the few that land on lines do not move a median).
+pub(super) fn ground_colours(img: &RgbImage, cam: &Camera) -> Vec<[f64; 3]> {
+    let (w, h) = (f64::from(img.width()), f64::from(img.height()));
+    let mut inside = Vec::new();
+    let mut around = Vec::new();
+    let step = 0.7;
+    let (xmax, ymax) = (
+        crate::court::HALF_LENGTH_M + crate::court::RUNOFF_BEHIND_M,
+        crate::court::HALF_WIDTH_DOUBLES_M + crate::court::RUNOFF_SIDE_M,
+    );
+    let mut x = -xmax + step / 2.0;
+    while x < xmax {
+        let mut y = -ymax + step / 2.0;
+        while y < ymax {
+            if let Some(q) = cam.project_ground(crate::court::CourtPoint::new(x, y)) {
+                if q.u >= 0.0 && q.v >= 0.0 && q.u <= w - 1.0 && q.v <= h - 1.0 {
+                    let p = img.get_pixel(q.u.round() as u32, q.v.round() as u32).0;
+                    if x.abs() < crate::court::HALF_LENGTH_M
+                        && y.abs() < crate::court::HALF_WIDTH_DOUBLES_M
+                    {
+                        inside.push(p);
+                    } else {
+                        around.push(p);
+                    }
+                }
+            }
+            y += step;
+        }
+        x += step;
+    }
+    let mut buf = [Vec::new(), Vec::new(), Vec::new()];
+    [inside, around]
+        .into_iter()
+        .filter(|v| v.len() >= 5)
+        .map(|v| channel_median(v.into_iter(), &mut buf))
+        .collect()
+}
+
+/// Measure a contrast spot found near full-resolution pixel (`u0`, `v0`) (the top-left of its 2×2
+/// cell) whose ring of radius `ring_px` was darker (`which` 1) or less yellow (`which` 0): the
+/// ground colour is the per-channel median of the ring, the spot is every pixel connected to the
+/// peak whose excess over the ground is at least half the peak's. With `grounds` (the court's
+/// colours) a ball lies on them: most of the ring must look like the ground or its shadow, nearly
+/// all of it like those or line paint. None when that fails, when the spot reaches past the ring
+/// (part of something bigger) or is too small, or with a camera when it lies off the court and
+/// its run-off, is not ball-sized for a ball lying there, or is a spot on a court line that is
+/// not yellow itself (far lines break up into dashes of paint).
+///
+/// A spot may also be a flying ball's motion streak (see [`streak_score`]): then it scores as
+/// one, if that is more. A spot found only as a streak (`streak_only`) is None unless it is one.
+pub(super) fn measure_spot(
+    img: &RgbImage,
+    camera: Option<&Camera>,
+    grounds: &[[f64; 3]],
+    lines: &[Vec<ImagePoint>],
+    spot: Spot,
+) -> Option<Ball> {
+    let Spot {
+        u0,
+        v0,
+        ring_px,
+        which,
+        streak_only,
+    } = spot;
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    // The spot may reach a little past the ring between its samples: measured out to 1.5 rings.
+    let r = (3 * ring_px / 2) as i64 + 1;
+    let (cu, cv) = (u0 as i64 + 1, v0 as i64 + 1);
+    if cu - r - 1 < 0 || cv - r - 1 < 0 || cu + r + 1 >= w as i64 || cv + r + 1 >= h as i64 {
+        return None;
+    }
+    if camera.is_some_and(|cam| ball_point(cam, cu as f64, cv as f64).is_none()) {
+        return None;
+    }
+    let px = |u: i64, v: i64| img.get_pixel(u as u32, v as u32).0;
+    let ring: Vec<[u8; 3]> = ring_offsets(ring_px as i32)
+        .into_iter()
+        .map(|(dx, dy)| px(cu + i64::from(dx), cv + i64::from(dy)))
+        .collect();
+    // Share of the ring on the ground or its shadow, and on those or the paint of a line.
+    let on_court = if grounds.is_empty() {
+        1.0
+    } else {
+        let (mut bare, mut painted) = (0usize, 0usize);
+        for &p in &ring {
+            if grounds.iter().any(|&g| !differs_from_ground(p, g)) {
+                bare += 1;
+            } else if grounds.iter().any(|&g| is_paint(p, g)) {
+                painted += 1;
+            }
+        }
+        let n = ring.len() as f64;
+        if (bare as f64) < 0.6 * n || ((bare + painted) as f64) < 0.8 * n {
+            return None;
+        }
+        (bare + painted) as f64 / n
+    };
+    let mut buf = [Vec::new(), Vec::new(), Vec::new()];
+    let ground = channel_median(ring.iter().copied(), &mut buf).map(|c| c as u8);
+    let q = |p: [u8; 3]| {
+        let (y, l) = yellow_bright(&p);
+        if which == 0 {
+            y
+        } else {
+            l
+        }
+    };
+    let q_ground = q(ground);
+    // A ball lies on even ground: the spread of the ring (less its two extremes at each end: a
+    // line or the ball's own blur may cross it) says how cluttered the spot's surroundings are
+    // (letters, people, chairs).
+    let mut qs: Vec<i32> = ring.iter().map(|&p| q(p)).collect();
+    qs.sort_unstable();
+    let spread = qs[qs.len() - 3] - qs[2];
+    // Excess over the ground inside the ring's disc (side 2r − 1).
+    let side = (2 * r - 1) as usize;
+    let (u_lo, v_lo) = (cu - r + 1, cv - r + 1);
+    let mut excess = vec![0i32; side * side];
+    let (mut peak, mut at) = (0, 0);
+    for (j, row) in excess.chunks_exact_mut(side).enumerate() {
+        for (i, e) in row.iter_mut().enumerate() {
+            *e = q(px(u_lo + i as i64, v_lo + j as i64)) - q_ground;
+            if *e > peak {
+                (peak, at) = (*e, j * side + i);
+            }
+        }
+    }
+    if peak <= 0 {
+        return None;
+    }
+    let half = (peak + 1) / 2;
+    let mut inside = vec![false; side * side];
+    let mut stack = vec![at];
+    inside[at] = true;
+    // Excess-weighted sums for the centre, plain ones for the shape, and the colour excess.
+    let (mut sw, mut sx, mut sy) = (0.0f64, 0.0f64, 0.0f64);
+    let mut m = [0.0f64; 6]; // n, Σx, Σy, Σxx, Σyy, Σxy
+    let mut colour = [0.0f64; 3];
+    while let Some(k) = stack.pop() {
+        let (i, j) = (k % side, k / side);
+        if i == 0 || j == 0 || i == side - 1 || j == side - 1 {
+            return None;
+        }
+        let (x, y) = (i as f64, j as f64);
+        let e = f64::from(excess[k]);
+        sw += e;
+        sx += e * x;
+        sy += e * y;
+        for (acc, add) in m.iter_mut().zip([1.0, x, y, x * x, y * y, x * y]) {
+            *acc += add;
+        }
+        let p = px(u_lo + i as i64, v_lo + j as i64);
+        for ch in 0..3 {
+            colour[ch] += f64::from(p[ch]) - f64::from(ground[ch]);
+        }
+        for kk in [
+            k - side - 1,
+            k - side,
+            k - side + 1,
+            k - 1,
+            k + 1,
+            k + side - 1,
+            k + side,
+            k + side + 1,
+        ] {
+            if !inside[kk] && excess[kk] >= half {
+                inside[kk] = true;
+                stack.push(kk);
+            }
+        }
+    }
+    let n = m[0];
+    if n < 3.0 {
+        return None;
+    }
+    let (cx, cy) = (u_lo as f64 + sx / sw, v_lo as f64 + sy / sw);
+    let (mx, my) = (m[1] / n, m[2] / n);
+    let ecc = eccentricity(m[3] / n - mx * mx, m[4] / n - my * my, m[5] / n - mx * my);
+    let radius_px = (n / std::f64::consts::PI).sqrt();
+    // How much of the excess is yellow (1: all of it, 0: neutral or blue).
+    let [dr, dg, db] = colour.map(|c| c / n);
+    let yellow = ((dr.min(dg) - db) / dr.max(dg).max(db).max(1.0)).clamp(0.0, 1.0);
+    let contrast = f64::from(peak) / if which == 0 { 60.0 } else { 300.0 };
+    let even = (-2.0 * f64::from(spread) / f64::from(peak)).exp();
+    let mut score = 0.5
+        * (1.0 - 0.5 * ecc)
+        * (0.25 + 0.75 * yellow)
+        * (1.0 - (-contrast).exp())
+        * even
+        * on_court;
+    let mut court_m = None;
+    if let Some(cam) = camera {
+        let p = ball_point(cam, cx, cy)?;
+        // Paint is neutral (on a blue court it is yellower than the ground, but not yellow).
+        let [sr, sg, sb] = [0, 1, 2].map(|c| f64::from(ground[c]) + colour[c] / n);
+        if sr.min(sg) - sb < 20.0 {
+            // Within 2 px of a line's paint, widened by the spot's radius.
+            let on_paint = lines.iter().any(|l| {
+                l.windows(2).any(|ab| {
+                    segment_distance_px(ImagePoint::new(cx, cy), ab[0], ab[1]) <= 2.0 + radius_px
+                })
+            });
+            if on_paint {
+                return None;
+            }
+        }
+        let expected = cam.focal_px * BALL_RADIUS_M / distance_m(cam, p);
+        // Motion blur smears a flying ball over several of its own sizes.
+        let ratio = n / (std::f64::consts::PI * expected * expected).max(1.0);
+        if !(0.2..=8.0).contains(&ratio) {
+            return None;
+        }
+        score *= (-(ratio.ln()).powi(2) / 4.0).exp();
+        court_m = Some([p[0], p[1]]);
+        let streak = (which == 1)
+            .then(|| {
+                let headroom = 765 - ground.iter().map(|&c| i32::from(c)).sum::<i32>();
+                let bar = Bar {
+                    moments: m,
+                    centre: [cx, cy],
+                    peak,
+                    headroom,
+                };
+                streak_score(img, grounds, lines, bar, 2.0 * expected, contrast, even)
+            })
+            .flatten();
+        match streak {
+            Some(s) => score = score.max(s),
+            None if streak_only => return None,
+            None => {}
+        }
+    } else if streak_only {
+        return None;
+    }
+    Some(Ball {
+        pixel: [cx, cy],
+        court_m,
+        radius_px,
+        score,
+    })
+}
+
+/// A spot of the contrast stage: the top-left full-resolution pixel (`u0`, `v0`) of its 2×2
+/// cell, the radius of the ring it passed (full-resolution pixels), the plane (0 yellowness,
+/// 1 brightness), and whether it passed only the fainter streak threshold.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Spot {
+    pub(super) u0: usize,
+    pub(super) v0: usize,
+    pub(super) ring_px: usize,
+    pub(super) which: usize,
+    pub(super) streak_only: bool,
+}

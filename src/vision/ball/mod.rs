@@ -1,0 +1,543 @@
+//! Tennis ball detection: the paper's HSV thresholds, connected components, region properties,
+//! and (with a calibration) the expected size of a 6.7 cm ball at each ground position.
+//!
+//! Pixels passing the paper's thresholds (H 0.16–0.20, S > 0.85, V > 0.7; beyond the paper, also
+//! S > 0.7 and V > 0.45 in the same hue band, for balls in shade, far away or worn: such a yellow is
+//! rare elsewhere on a court) seed regions that grow
+//! into a looser optic-yellow band (the shaded side of the ball, blur, JPEG), so a ball in shade or
+//! a few pixels across is still found. Regions are ranked by how round they are and, when the
+//! camera is known, by how well their size matches a ball lying at that spot. The ground position
+//! is where the camera ray through the ball's centre meets the plane z = 3.35 cm (the ball's
+//! centre height), not where the centroid would land on the ground.
+//!
+//! Beyond the paper, a second stage finds balls the camera has pushed out of every yellow band
+//! (white balance, clipping, JPEG, motion blur: a broadcast ball on a blue court images as a pale
+//! cyan smear) by their contrast with the ground around them: a spot that is yellower, or
+//! brighter, than every sample on a ring around it, at one of a few ring radii. A court line
+//! fails that test (it is as bright along itself), a yellow ball lying on a line passes the
+//! yellowness one. These contrast balls rank below every colour ball (scores under 0.5; colour
+//! balls score 0.5–1) and, with a camera, only spots over the court and its run-off count.
+
+mod contrast;
+mod net;
+mod streak;
+
+use contrast::*;
+use net::*;
+use streak::*;
+
+use crate::camera::{Camera, ImagePoint};
+use crate::court::CourtPoint;
+use crate::vision::colour::{channel_median, differs_from_ground, is_paint};
+use crate::world::BALL_RADIUS_M;
+use image::RgbImage;
+use serde::{Deserialize, Serialize};
+
+/// Knobs of [`detect_balls`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct BallOptions {
+    /// Hue range, 0–1 (paper: 0.16–0.20).
+    pub hue: [f32; 2],
+    /// Smallest saturation (paper: 0.85).
+    pub s_min: f32,
+    /// Smallest value (paper: 0.7).
+    pub v_min: f32,
+    /// Beyond the paper, for balls in shade, far away or worn: seeds may also be this dark…
+    pub shade_v_min: f32,
+    /// …and this little saturated, when the hue is in the paper's band.
+    pub shade_s_min: f32,
+    /// Looser band the seeds grow into: hue range.
+    pub grow_hue: [f32; 2],
+    /// Looser band: smallest saturation.
+    pub grow_s_min: f32,
+    /// Looser band: smallest value.
+    pub grow_v_min: f32,
+    /// Largest eccentricity of a ball region (0 = circle).
+    pub max_eccentricity: f64,
+    /// With a camera: accepted ratio of region area to the expected ball area.
+    pub area_ratio: [f64; 2],
+    /// Most balls returned.
+    pub max_balls: usize,
+    /// Beyond the paper: also look for balls by their contrast with the ground around them.
+    pub contrast: bool,
+    /// Contrast stage: how much yellower (min(R, G) − B, 0–255) than every ring sample a spot
+    /// must be.
+    pub contrast_yellow: f32,
+    /// Contrast stage: how much brighter (R + G + B, 0–765) than every ring sample a spot must be.
+    pub contrast_bright: f32,
+    /// Contrast stage: a spot brighter than every ring sample by less than `contrast_bright` but
+    /// by this much counts only as a flying ball's motion streak (needs a camera).
+    pub streak_bright: f32,
+}
+
+impl Default for BallOptions {
+    fn default() -> Self {
+        Self {
+            hue: [0.16, 0.20],
+            s_min: 0.85,
+            v_min: 0.7,
+            shade_v_min: 0.45,
+            shade_s_min: 0.7,
+            grow_hue: [0.13, 0.23],
+            grow_s_min: 0.55,
+            grow_v_min: 0.3,
+            max_eccentricity: 0.85,
+            area_ratio: [0.2, 2.5],
+            max_balls: 8,
+            contrast: true,
+            contrast_yellow: 18.0,
+            contrast_bright: 100.0,
+            streak_bright: 70.0,
+        }
+    }
+}
+
+/// A detected ball.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Ball {
+    /// Centre of the ball in the image, pixels.
+    pub pixel: [f64; 2],
+    /// Where it touches the ground, metres (None without a camera).
+    pub court_m: Option<[f64; 2]>,
+    /// Radius of the region, pixels (from its area).
+    pub radius_px: f64,
+    /// 0–1, higher is more ball-like.
+    pub score: f64,
+}
+
+/// HSV (all 0–1) of an sRGB pixel.
+pub fn hsv(p: [u8; 3]) -> (f32, f32, f32) {
+    let (r, g, b) = (f32::from(p[0]), f32::from(p[1]), f32::from(p[2]));
+    let mx = r.max(g).max(b);
+    let mn = r.min(g).min(b);
+    let d = mx - mn;
+    let v = mx / 255.0;
+    let s = if mx > 0.0 { d / mx } else { 0.0 };
+    if d <= 0.0 {
+        return (0.0, s, v);
+    }
+    let h = if mx == r {
+        ((g - b) / d).rem_euclid(6.0)
+    } else if mx == g {
+        (b - r) / d + 2.0
+    } else {
+        (r - g) / d + 4.0
+    };
+    (h / 6.0, s, v)
+}
+
+/// A cheap pre-test that never rejects a pixel a colour rule of [`BallOptions`] accepts: it is at
+/// least as bright and saturated as the loosest rule asks (S = (max − min) / max > s_floor, tested
+/// as 64 (max − min) ≥ ⌊63.9 s_floor⌋ max, which never asks more), and with every hue band inside
+/// 0–1/3 (red to green) blue is its smallest channel and the hue lies in the widest band: with
+/// d = max − min, red the largest, hue = (G − B) / 6d ≥ h_lo asks G − B ≥ 6 h_lo d; green the
+/// largest, hue = 1/3 − (R − B) / 6d ≤ h_hi asks R − B ≥ 6 (1/3 − h_hi) d (each holds by itself
+/// when the other channel is the largest). Integer and branch-free, so it runs along a row fast;
+/// only the pixels it passes get the full HSV conversion.
+struct PreTest {
+    s_need: u16,
+    v_need: u8,
+    warm_only: bool,
+    g_need: u16,
+    r_need: u16,
+}
+
+impl PreTest {
+    fn new(opts: &BallOptions) -> Self {
+        let v_floor = opts.v_min.min(opts.shade_v_min).min(opts.grow_v_min);
+        let s_floor = opts.s_min.min(opts.shade_s_min).min(opts.grow_s_min);
+        let (h_lo, h_hi) = (
+            opts.hue[0].min(opts.grow_hue[0]),
+            opts.hue[1].max(opts.grow_hue[1]),
+        );
+        let warm_only = h_lo > 0.0 && h_hi < 1.0 / 3.0;
+        let need = |k: f32| {
+            if warm_only {
+                (63.9 * 6.0 * k).floor().clamp(0.0, 64.0) as u16
+            } else {
+                0
+            }
+        };
+        Self {
+            s_need: (63.9 * s_floor.clamp(0.0, 1.0)).floor() as u16,
+            v_need: (255.0 * v_floor.clamp(0.0, 1.0)).floor() as u8,
+            warm_only,
+            g_need: need(h_lo),
+            r_need: need(1.0 / 3.0 - h_hi),
+        }
+    }
+
+    /// 1 when the pixel may pass a rule, 0 when it cannot.
+    #[inline]
+    fn pass(&self, r: u8, g: u8, b: u8) -> u8 {
+        let mx = r.max(g).max(b);
+        let mn = r.min(g).min(b);
+        let d = u16::from(mx - mn);
+        u8::from(64 * d >= self.s_need * u16::from(mx))
+            & u8::from(mx >= self.v_need)
+            & u8::from(!self.warm_only || b == mn)
+            & u8::from(64 * u16::from(g - mn) >= self.g_need * d)
+            & u8::from(64 * u16::from(r - mn) >= self.r_need * d)
+    }
+}
+
+/// Find balls, best first. With `camera`, sizes are checked against a ball lying at the spot and
+/// the ground position is filled in.
+pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions) -> Vec<Ball> {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let raw = img.as_raw();
+    // 0 = no, 1 = grow band, 2 = seed.
+    let mut class = vec![0u8; w * h];
+    let mut seeds = Vec::new();
+    let pre = PreTest::new(opts);
+    let spans = search_spans(camera, w, h);
+    let mut pass = vec![0u8; w];
+    for (y, row) in raw.chunks_exact(3 * w).enumerate() {
+        let (u0, u1) = spans[y];
+        let pass = &mut pass[u0..u1];
+        for (f, px) in pass.iter_mut().zip(row[3 * u0..3 * u1].chunks_exact(3)) {
+            *f = pre.pass(px[0], px[1], px[2]);
+        }
+        for x in pass
+            .iter()
+            .enumerate()
+            .filter(|(_, &f)| f != 0)
+            .map(|(x, _)| x + u0)
+        {
+            let i = y * w + x;
+            let px = &row[3 * x..3 * x + 3];
+            let (hh, s, v) = hsv([px[0], px[1], px[2]]);
+            let in_band = hh >= opts.hue[0] && hh <= opts.hue[1];
+            let paper = in_band && s > opts.s_min && v > opts.v_min;
+            let shade = in_band && s > opts.shade_s_min && v > opts.shade_v_min;
+            if paper || shade {
+                class[i] = 2;
+                seeds.push(i);
+            } else if hh >= opts.grow_hue[0]
+                && hh <= opts.grow_hue[1]
+                && s > opts.grow_s_min
+                && v > opts.grow_v_min
+            {
+                class[i] = 1;
+            }
+        }
+    }
+    let mut seen = vec![false; w * h];
+    let mut out = Vec::new();
+    let mut stack = Vec::new();
+    for &start in &seeds {
+        if seen[start] {
+            continue;
+        }
+        // Flood fill (8-connected) over seed and grow pixels.
+        let (mut n, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
+        stack.push(start);
+        seen[start] = true;
+        while let Some(i) = stack.pop() {
+            let (x, y) = ((i % w) as f64, (i / w) as f64);
+            n += 1.0;
+            sx += x;
+            sy += y;
+            sxx += x * x;
+            syy += y * y;
+            sxy += x * y;
+            let (xi, yi) = (i % w, i / w);
+            for dy in [-1i64, 0, 1] {
+                for dx in [-1i64, 0, 1] {
+                    let (nx, ny) = (xi as i64 + dx, yi as i64 + dy);
+                    if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                        continue;
+                    }
+                    let j = ny as usize * w + nx as usize;
+                    if !seen[j] && class[j] != 0 {
+                        seen[j] = true;
+                        stack.push(j);
+                    }
+                }
+            }
+        }
+        if n < 3.0 || n > 0.02 * (w * h) as f64 {
+            continue;
+        }
+        let (cx, cy) = (sx / n, sy / n);
+        // Eccentricity of the equivalent ellipse.
+        let ecc = eccentricity(sxx / n - cx * cx, syy / n - cy * cy, sxy / n - cx * cy);
+        let radius_px = (n / std::f64::consts::PI).sqrt();
+        // Off the optical axis a sphere images as an ellipse stretched radially: semi-axes
+        // f·α/cos²θ and f·α/cosθ for angular radius α at angle θ off axis, so its eccentricity
+        // is sin θ and its area grows as 1/cos³θ (wide webcams see θ of 50° at the edges).
+        let cos_off = camera.map_or(1.0, |cam| {
+            let ray = cam.ray(ImagePoint::new(cx, cy)).normalize();
+            let axis = cam.world_from_camera() * nalgebra::Vector3::new(0.0, 0.0, 1.0);
+            ray.dot(&axis).clamp(0.2, 1.0)
+        });
+        let ecc_allowed = opts
+            .max_eccentricity
+            .max((1.0 - cos_off * cos_off).sqrt() + 0.15)
+            .min(0.97);
+        // Small regions cannot show their shape.
+        if radius_px >= 2.5 && ecc > ecc_allowed {
+            continue;
+        }
+        // Colour balls rank above every contrast ball: 0.5–1.
+        let mut score = 0.5 + 0.5 * (1.0 - 0.5 * ecc);
+        let mut court_m = None;
+        if let Some(cam) = camera {
+            let Some(p) = ball_point(cam, cx, cy) else {
+                continue;
+            };
+            let expected = cam.focal_px * BALL_RADIUS_M / distance_m(cam, p);
+            let expected_area = std::f64::consts::PI * expected * expected / cos_off.powi(3);
+            let ratio = n / expected_area.max(1.0);
+            if ratio < opts.area_ratio[0] || ratio > opts.area_ratio[1] {
+                continue;
+            }
+            score = 0.5 + (score - 0.5) * (-(ratio.ln()).powi(2)).exp();
+            court_m = Some([p[0], p[1]]);
+        }
+        out.push(Ball {
+            pixel: [cx, cy],
+            court_m,
+            radius_px,
+            score,
+        });
+    }
+    if opts.contrast {
+        // The court's colours and lines, as the camera sees them, for both stages below.
+        let grounds = camera
+            .map(|cam| ground_colours(img, cam))
+            .unwrap_or_default();
+        let lines = camera.map(court_polylines).unwrap_or_default();
+        let more = contrast_balls(img, camera, opts, &out, &spans, (&grounds, &lines));
+        out.extend(more);
+        if let Some(cam) = camera {
+            out.extend(net_balls(img, cam, &grounds, &lines));
+        }
+    }
+    out.sort_by(|a, b| b.score.total_cmp(&a.score));
+    out.truncate(opts.max_balls);
+    out
+}
+
+/// How far beyond the run-off's edge a ball may seem to lie, metres (a flying ball is seen beyond
+/// the point under it).
+const RUNOFF_MARGIN_M: f64 = 2.0;
+
+/// Where the camera ray through pixel (`u`, `v`) meets the height of a ball's centre, when that
+/// point is over the court or its run-off: a ball (lying, or flying over the court) is seen there,
+/// not in the stands. None elsewhere, and above the horizon.
+fn ball_point(cam: &Camera, u: f64, v: f64) -> Option<[f64; 3]> {
+    cam.back_project(ImagePoint::new(u, v), BALL_RADIUS_M)
+        .filter(|p| CourtPoint::new(p[0], p[1]).within_runoff(RUNOFF_MARGIN_M))
+}
+
+/// Cell size of [`search_spans`], pixels.
+const SPAN_CELL_PX: usize = 32;
+
+/// Per image row, the columns `[start, end)` where a ball could be seen: with a camera, the
+/// 32-px cells with a corner whose ray meets the ball's centre height within the run-off and its
+/// margin, and the cells next to those (the seen area is convex, so one run per row); without
+/// one, every column.
+fn search_spans(camera: Option<&Camera>, w: usize, h: usize) -> Vec<(usize, usize)> {
+    let Some(cam) = camera else {
+        return vec![(0, w); h];
+    };
+    let (cw, ch) = (w.div_ceil(SPAN_CELL_PX), h.div_ceil(SPAN_CELL_PX));
+    // Corner (i, j) of the cell grid is in view of the area.
+    let corner: Vec<bool> = (0..=ch)
+        .flat_map(|j| (0..=cw).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            let (u, v) = (
+                (i * SPAN_CELL_PX).min(w) as f64,
+                (j * SPAN_CELL_PX).min(h) as f64,
+            );
+            ball_point(cam, u, v).is_some()
+        })
+        .collect();
+    let at = |i: usize, j: usize| corner[j * (cw + 1) + i];
+    let grow = 1; // the cells next to those seen
+    let mut cells = vec![(usize::MAX, 0usize); ch];
+    for j in 0..ch {
+        for i in 0..cw {
+            if at(i, j) || at(i + 1, j) || at(i, j + 1) || at(i + 1, j + 1) {
+                for c in &mut cells[j.saturating_sub(grow)..(j + grow + 1).min(ch)] {
+                    c.0 = c.0.min(i.saturating_sub(grow));
+                    c.1 = c.1.max((i + grow + 1).min(cw));
+                }
+            }
+        }
+    }
+    (0..h)
+        .map(|v| {
+            let (a, b) = cells[v / SPAN_CELL_PX];
+            if a >= b {
+                (0, 0)
+            } else {
+                (a * SPAN_CELL_PX, (b * SPAN_CELL_PX).min(w))
+            }
+        })
+        .collect()
+}
+
+/// Every court line's centre line as seen by `cam`: image points every metre along it (so the
+/// lens's bending is followed), split where a point falls behind the camera.
+fn court_polylines(cam: &Camera) -> Vec<Vec<ImagePoint>> {
+    let mut out = Vec::new();
+    for line in crate::court::Court::default().lines() {
+        let (a, b) = line.centre_segment();
+        let n = (a.distance(b).ceil() as usize).max(1);
+        let mut run = Vec::new();
+        for k in 0..=n {
+            let t = k as f64 / n as f64;
+            let p = CourtPoint::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+            match cam.project_ground(p) {
+                Some(q) => run.push(q),
+                None if run.len() >= 2 => out.push(std::mem::take(&mut run)),
+                None => run.clear(),
+            }
+        }
+        if run.len() >= 2 {
+            out.push(run);
+        }
+    }
+    out
+}
+
+/// Distance from `p` to the segment `a`–`b`, pixels.
+fn segment_distance_px(p: ImagePoint, a: ImagePoint, b: ImagePoint) -> f64 {
+    crate::geometry::point_segment_distance([p.u, p.v], [a.u, a.v], [b.u, b.v])
+}
+
+/// Eccentricity (0 = circle) of the ellipse with second moments `vxx`, `vyy`, `vxy`.
+fn eccentricity(vxx: f64, vyy: f64, vxy: f64) -> f64 {
+    let tr = vxx + vyy;
+    let det = (vxx * vyy - vxy * vxy).max(0.0);
+    let disc = (tr * tr / 4.0 - det).max(0.0).sqrt();
+    let (l1, l2) = (tr / 2.0 + disc, (tr / 2.0 - disc).max(1e-9));
+    (1.0 - l2 / l1).max(0.0).sqrt()
+}
+
+/// Distance from the camera to the point `p`, metres.
+fn distance_m(cam: &Camera, p: [f64; 3]) -> f64 {
+    ((p[0] - cam.position_m[0]).powi(2)
+        + (p[1] - cam.position_m[1]).powi(2)
+        + (p[2] - cam.position_m[2]).powi(2))
+    .sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use image::Rgb;
+
+    /// A yellow disc on blue is found at its centre; a yellow bar is not a ball.
+    #[test]
+    fn disc_found_bar_rejected() {
+        let mut img = RgbImage::from_pixel(200, 120, Rgb([40, 90, 160]));
+        for y in 0..120u32 {
+            for x in 0..200u32 {
+                let (dx, dy) = (f64::from(x) - 60.3, f64::from(y) - 40.7);
+                if dx.hypot(dy) <= 6.0 {
+                    img.put_pixel(x, y, Rgb([214, 255, 28]));
+                }
+                if (140..190).contains(&x) && (80..84).contains(&y) {
+                    img.put_pixel(x, y, Rgb([214, 255, 28]));
+                }
+            }
+        }
+        let balls = detect_balls(&img, None, &BallOptions::default());
+        assert_eq!(balls.len(), 1, "{balls:?}");
+        assert!(
+            (balls[0].pixel[0] - 60.3).abs() < 0.3 && (balls[0].pixel[1] - 40.7).abs() < 0.3,
+            "{balls:?}"
+        );
+        assert!((balls[0].radius_px - 6.0).abs() < 0.6);
+    }
+
+    /// The pre-test never rejects a pixel that a colour rule accepts (every 3rd level of each
+    /// channel), and it rejects most of a grass court's green and a clay court's orange.
+    #[test]
+    fn pre_test_is_necessary() {
+        let opts = BallOptions::default();
+        let pre = PreTest::new(&opts);
+        let accepted = |p: [u8; 3]| {
+            let (h, s, v) = hsv(p);
+            let band = |b: [f32; 2]| h >= b[0] && h <= b[1];
+            (band(opts.hue) && s > opts.s_min && v > opts.v_min)
+                || (band(opts.hue) && s > opts.shade_s_min && v > opts.shade_v_min)
+                || (band(opts.grow_hue) && s > opts.grow_s_min && v > opts.grow_v_min)
+        };
+        let (mut n_acc, mut n_pass) = (0, 0);
+        for r in (0..=255u8).step_by(3) {
+            for g in (0..=255u8).step_by(3) {
+                for b in (0..=255u8).step_by(3) {
+                    let ok = pre.pass(r, g, b) == 1;
+                    if accepted([r, g, b]) {
+                        n_acc += 1;
+                        assert!(ok, "{r} {g} {b} accepted but pre-rejected");
+                    }
+                    n_pass += usize::from(ok);
+                }
+            }
+        }
+        assert!(n_acc > 1000, "{n_acc}");
+        // It is a pre-test, not a copy: it passes a few more than are accepted, far from all.
+        assert!(n_pass < 4 * n_acc, "{n_pass} pass, {n_acc} accepted");
+        for grass in [[70, 140, 50], [60, 120, 40], [90, 160, 60]] {
+            assert_eq!(pre.pass(grass[0], grass[1], grass[2]), 0, "{grass:?}");
+        }
+        assert_eq!(pre.pass(180, 90, 60), 0, "clay");
+    }
+
+    /// The contrast stage: a pale cyan-white blob on a blue court (what a broadcast camera makes
+    /// of a ball) is found, below every colour ball's score; a line of the same colour is not a
+    /// ball, nor is a pale yellow-green blob big enough to be a wall.
+    #[test]
+    fn contrast_ball_found_line_not() {
+        let court = [85u8, 117, 164];
+        let mut img = RgbImage::from_pixel(320, 240, Rgb(court));
+        for y in 0..240u32 {
+            for x in 0..320u32 {
+                let d = (f64::from(x) - 100.4).hypot(f64::from(y) - 120.6);
+                // Soft edge: full ball colour inside 3 px, fading out by 5 px.
+                let t = ((5.0 - d) / 2.0).clamp(0.0, 1.0);
+                if t > 0.0 {
+                    let ball = [200.0, 235.0, 255.0];
+                    let p =
+                        [0, 1, 2].map(|c| (f64::from(court[c]) * (1.0 - t) + ball[c] * t) as u8);
+                    img.put_pixel(x, y, Rgb(p));
+                }
+                if (40..280).contains(&y) && (220..223).contains(&x) {
+                    img.put_pixel(x, y, Rgb([203, 235, 255]));
+                }
+                if (20..80).contains(&y) && (20..90).contains(&x) {
+                    img.put_pixel(x, y, Rgb([150, 170, 120]));
+                }
+            }
+        }
+        let balls = detect_balls(&img, None, &BallOptions::default());
+        assert_eq!(balls.len(), 1, "{balls:?}");
+        let b = balls[0];
+        assert!(
+            (b.pixel[0] - 100.4).abs() < 0.5 && (b.pixel[1] - 120.6).abs() < 0.5,
+            "{b:?}"
+        );
+        assert!(b.score > 0.0 && b.score < 0.5, "{b:?}");
+        let off = BallOptions {
+            contrast: false,
+            ..Default::default()
+        };
+        assert!(detect_balls(&img, None, &off).is_empty());
+    }
+
+    /// HSV of optic yellow is inside the paper's band.
+    #[test]
+    fn optic_yellow_hsv() {
+        let (h, s, v) = hsv([214, 255, 28]);
+        assert!(
+            (0.16..=0.20).contains(&h) && s > 0.85 && v > 0.7,
+            "{h} {s} {v}"
+        );
+    }
+}

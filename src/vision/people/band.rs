@@ -1,0 +1,161 @@
+//! The search band: where the calibration says a 1.5–2.1 m person can stand on the court or
+//! run-off, the rows each pyramid level scans and the person height that fits each cell.
+
+use super::*;
+
+/// What the geometry says about one cell of [`Geometry`].
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Cell {
+    pub(super) lo_px: f64,
+    pub(super) hi_px: f64,
+    pub(super) lean: f64,
+}
+
+/// Coarse map of where a person's feet may be and how tall such a person looks there.
+pub(super) struct Geometry {
+    pub(super) cell_px: f64,
+    pub(super) cols: usize,
+    pub(super) rows: usize,
+    /// Per cell: (smallest, largest) person height in pixels and the lean of a standing person
+    /// there (radians, head towards +u positive), or None off the play area.
+    pub(super) span: Vec<Option<Cell>>,
+    /// Per row of cells: the smallest and largest person height of any cell in it, pixels.
+    pub(super) row_span: Vec<(f64, f64)>,
+}
+
+impl Geometry {
+    pub(super) fn new(cam: &Camera, opts: &PlayerOptions) -> Self {
+        let cell_px = 16.0;
+        let (w, h) = (f64::from(cam.width), f64::from(cam.height));
+        let cols = (w / cell_px).ceil() as usize + 1;
+        let rows = (h / cell_px).ceil() as usize + 1;
+        let mut span = Vec::with_capacity(cols * rows);
+        for r in 0..rows {
+            for c in 0..cols {
+                let px = ImagePoint::new(c as f64 * cell_px, r as f64 * cell_px);
+                span.push(cam.court_from_image(px).and_then(|g| {
+                    if !g.within_runoff(opts.area_margin_m) {
+                        return None;
+                    }
+                    let lo = pixel_height(cam, g, px, opts.height_m[0])?;
+                    let hi = pixel_height(cam, g, px, opts.height_m[1])?;
+                    let head = cam.project([g.x, g.y, opts.height_m[1]])?;
+                    let lean = (head.u - px.u).atan2(px.v - head.v);
+                    Some(Cell {
+                        lo_px: lo.min(hi),
+                        hi_px: lo.max(hi),
+                        lean,
+                    })
+                }));
+            }
+        }
+        let row_span = span
+            .chunks(cols)
+            .map(|row| {
+                row.iter()
+                    .flatten()
+                    .fold((f64::INFINITY, 0.0), |(lo, hi), c| {
+                        (lo.min(c.lo_px), f64::max(hi, c.hi_px))
+                    })
+            })
+            .collect();
+        Self {
+            cell_px,
+            cols,
+            rows,
+            span,
+            row_span,
+        }
+    }
+
+    /// Whether a person `person_px` tall (within `slack`) fits anywhere on image row `v`.
+    pub(super) fn row_fits(&self, v: f64, person_px: f64, slack: f64) -> bool {
+        let r = (v / self.cell_px).round();
+        r >= 0.0
+            && (r as usize) < self.rows
+            && self.row_span[r as usize].0 / slack <= person_px
+            && person_px <= self.row_span[r as usize].1 * slack
+    }
+
+    pub(super) fn at(&self, u: f64, v: f64) -> Option<Cell> {
+        let c = (u / self.cell_px).round();
+        let r = (v / self.cell_px).round();
+        if c < 0.0 || r < 0.0 || c as usize >= self.cols || r as usize >= self.rows {
+            return None;
+        }
+        self.span[r as usize * self.cols + c as usize]
+    }
+}
+
+/// Image height in pixels of a person `height_m` tall standing at `g` (feet at pixel `feet`).
+pub(super) fn pixel_height(
+    cam: &Camera,
+    g: CourtPoint,
+    feet: ImagePoint,
+    height_m: f64,
+) -> Option<f64> {
+    let head = cam.project([g.x, g.y, height_m])?;
+    let d = head.distance(feet);
+    (head.v < feet.v && d > 1.0).then_some(d)
+}
+
+/// Standing height of a person whose feet are at `g` and whose top is at image row `top_v`,
+/// metres (the height whose projection reaches that row).
+pub(super) fn standing_height(cam: &Camera, g: CourtPoint, top_v: f64) -> Option<f64> {
+    let feet = cam.project_ground(g)?;
+    let (mut lo, mut hi) = (0.2, 4.0);
+    let v_at = |h: f64| cam.project([g.x, g.y, h]).map(|p| p.v);
+    let (vlo, vhi) = (v_at(lo)?, v_at(hi)?);
+    if !(vhi < top_v && top_v < vlo) || feet.v <= top_v {
+        return None;
+    }
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if v_at(mid)? > top_v {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
+/// Resize the part `[x0, y0, x0 + w·s, y0 + h·s]` of `img` to `w × h` bilinearly (OpenCV's
+/// `INTER_LINEAR` convention: output pixel centres map to `(x + 0.5)·s − 0.5`).
+pub(super) fn resize_region(
+    img: &RgbImage,
+    x0: f64,
+    y0: f64,
+    s: f64,
+    w: usize,
+    h: usize,
+) -> RgbImage {
+    let (iw, ih) = (img.width() as usize, img.height() as usize);
+    let raw = img.as_raw();
+    let mut out = vec![0u8; w * h * 3];
+    let xs: Vec<(usize, usize, f32)> = (0..w)
+        .map(|x| {
+            let fx = (x0 + (x as f64 + 0.5) * s - 0.5).clamp(0.0, (iw - 1) as f64);
+            let i = (fx.floor() as usize).min(iw - 1);
+            (i, (i + 1).min(iw - 1), (fx - i as f64) as f32)
+        })
+        .collect();
+    for y in 0..h {
+        let fy = (y0 + (y as f64 + 0.5) * s - 0.5).clamp(0.0, (ih - 1) as f64);
+        let j = (fy.floor() as usize).min(ih - 1);
+        let (j1, ty) = ((j + 1).min(ih - 1), (fy - j as f64) as f32);
+        let (r0, r1) = (
+            &raw[j * iw * 3..(j + 1) * iw * 3],
+            &raw[j1 * iw * 3..(j1 + 1) * iw * 3],
+        );
+        let row = &mut out[y * w * 3..(y + 1) * w * 3];
+        for (x, &(i, i1, tx)) in xs.iter().enumerate() {
+            for c in 0..3 {
+                let a = f32::from(r0[i * 3 + c]) * (1.0 - tx) + f32::from(r0[i1 * 3 + c]) * tx;
+                let b = f32::from(r1[i * 3 + c]) * (1.0 - tx) + f32::from(r1[i1 * 3 + c]) * tx;
+                row[x * 3 + c] = (a * (1.0 - ty) + b * ty + 0.5) as u8;
+            }
+        }
+    }
+    RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
+}

@@ -1,0 +1,145 @@
+//! The feet: the legs followed down below the window, and the ground point between the feet
+//! placed on the court.
+
+use super::*;
+
+/// Refine the feet of a detection and place it on the court.
+///
+/// None when no legs are found below the window's person.
+pub(super) fn place(img: &RgbImage, camera: Option<&Camera>, d: Detection) -> Option<Player> {
+    let [x, y, bw, bh] = d.bbox_px;
+    let top_v = y + HEAD_FRAC * bh;
+    let (fu, fv) = refine_feet(img, [x, y, bw, bh])?;
+    let feet_court = camera.and_then(|c| c.court_from_image(ImagePoint::new(fu, fv)));
+    let height_m = camera
+        .zip(feet_court)
+        .and_then(|(c, g)| standing_height(c, g, top_v));
+    let ph = (fv - top_v).max(1.0);
+    let pw = ph * 0.35;
+    Some(Player {
+        window_px: d.bbox_px,
+        bbox_px: [fu - pw / 2.0, top_v, pw, ph],
+        feet_px: [fu, fv],
+        feet_court_m: feet_court.map(|g| [g.x, g.y]),
+        height_m,
+        score: d.score,
+        support: 0,
+    })
+}
+
+/// Per-channel median of a row segment of `img` (every second pixel).
+pub(super) fn row_median(
+    img: &RgbImage,
+    v: u32,
+    u0: u32,
+    u1: u32,
+    buf: &mut [Vec<u8>; 3],
+) -> [f64; 3] {
+    channel_median((u0..=u1).step_by(2).map(|u| img.get_pixel(u, v).0), buf)
+}
+
+/// The feet of the person found by window `b`: from the knees down, the pixels of the window's
+/// middle that differ from their row's ground colour (the median of a row segment twice the
+/// window's width) and are not its shadow belong to the legs; they are followed down as long as
+/// they stay connected, through short gaps, past the window's bottom if the legs go on (the
+/// detector often frames head to knees). Returns the ground point between the feet: across, the
+/// middle of the legs' extent over the last rows; down, the mean bottom row of the columns that
+/// end near the lowest one (both feet of a stride).
+pub(super) fn refine_feet(img: &RgbImage, b: [f64; 4]) -> Option<(f64, f64)> {
+    let (iw, ih) = (i64::from(img.width()), i64::from(img.height()));
+    let [x, y, bw, bh] = b;
+    let c0 = (x + bw * 0.15).round().max(0.0) as i64;
+    let c1 = ((x + bw * 0.85).round() as i64).min(iw - 1);
+    let (g0, g1) = (
+        (x - bw * 0.5).round().max(0.0) as u32,
+        ((x + bw * 1.5).round() as i64).min(iw - 1) as u32,
+    );
+    let knee = (y + bh * 0.62).round().max(0.0) as i64;
+    let end = ((y + bh * 1.6).round() as i64).min(ih - 1);
+    if c1 <= c0 || knee >= end {
+        return None;
+    }
+    let width = (c1 - c0 + 1) as usize;
+    let min_px = ((bw * 0.02).round() as usize).max(1);
+    let max_gap = ((bh * 0.03).round() as i64).max(2);
+    let grow = ((bw * 0.01).round() as usize).max(1);
+    let mut buf: [Vec<u8>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    let mut prev: Option<Vec<bool>> = None;
+    let mut lowest: Option<i64> = None;
+    let mut spans: Vec<(i64, usize, usize)> = Vec::new();
+    // Per column of the legs, the lowest row where it is still a leg pixel.
+    let mut col_low: Vec<Option<i64>> = vec![None; width];
+    let mut gap = 0;
+    for v in knee..=end {
+        let ground = row_median(img, v as u32, g0, g1, &mut buf);
+        let row: Vec<bool> = (c0..=c1)
+            .map(|u| differs_from_ground(img.get_pixel(u as u32, v as u32).0, ground))
+            .collect();
+        // Legs only narrow or widen slowly downwards; a court line or a shadow leaving the feet
+        // sideways is cut off where it leaves the legs' span.
+        let row: Vec<bool> = match &prev {
+            None => row,
+            Some(p) => {
+                let lo = p.iter().position(|b| *b).unwrap_or(0).saturating_sub(grow);
+                let hi = (p.iter().rposition(|b| *b).unwrap_or(width - 1) + grow).min(width - 1);
+                (0..width)
+                    .map(|i| {
+                        row[i]
+                            && i >= lo
+                            && i <= hi
+                            && (i.saturating_sub(2)..=(i + 2).min(width - 1)).any(|j| p[j])
+                    })
+                    .collect()
+            }
+        };
+        let cols: Vec<usize> = (0..width).filter(|i| row[*i]).collect();
+        // A row lit almost all across is a court line or a ground edge, not legs: step over it.
+        if cols.len() * 10 > width * 7 {
+            continue;
+        }
+        if cols.len() < min_px {
+            if prev.is_some() {
+                gap += 1;
+                if gap > max_gap {
+                    break;
+                }
+            }
+            continue;
+        }
+        gap = 0;
+        for &c in &cols {
+            col_low[c] = Some(v);
+        }
+        spans.push((v, cols[0], cols[cols.len() - 1]));
+        lowest = Some(v);
+        prev = Some(row);
+    }
+    let lowest = lowest?;
+    // Between the feet: the middle of the legs' extent over the last few rows.
+    let foot_rows = ((bh * 0.04).round() as i64).max(2);
+    let (mut lo, mut hi) = (usize::MAX, 0);
+    for &(v, a, b) in &spans {
+        if v > lowest - foot_rows {
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+    }
+    // A walking player's front foot is lower in the image than the back one, and the ground
+    // point under the body lies between them: the mean of the columns' lowest rows near the
+    // bottom (both feet; not the columns between the legs, which end far higher).
+    let near: Vec<f64> = col_low
+        .iter()
+        .flatten()
+        .filter(|&&v| v >= lowest - FEET_BAND * bh.round() as i64 / 100)
+        .map(|&v| v as f64)
+        .collect();
+    let v_feet = if near.is_empty() {
+        lowest as f64
+    } else {
+        near.iter().sum::<f64>() / near.len() as f64
+    };
+    Some((c0 as f64 + 0.5 * (lo + hi) as f64, v_feet + 0.5))
+}
+
+/// How far above the lowest leg pixel a foot's bottom may be, percent of the window height.
+pub(super) const FEET_BAND: i64 = 8;

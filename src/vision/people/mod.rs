@@ -1,0 +1,432 @@
+//! Players: the HOG people detector ([`super::hog`]) searched where the court's geometry says a
+//! person can stand, the feet found below the window, and the feet placed on the court.
+//!
+//! With a calibrated camera only windows whose foot point lies on the court or its run-off and
+//! whose height fits a 1.5–2.1 m person standing there are scored: at each pyramid scale this is a
+//! band of rows, and only that band is resized and its gradients computed. That is what makes the
+//! search fast, and it rejects people-shaped clutter in the stands, on fences and in the sky.
+//! Two more cuts make it faster still: a window is scored only when something stands in it (a
+//! quarter-resolution figure mask of what is neither ground, shadow nor line paint must reach down
+//! half of its middle), and windows far apart are resized on their own. Where a high camera makes
+//! standing people lean in the image, their windows are scored on a copy of the image rotated to
+//! stand them upright (the pedestrian model only knows upright people).
+//! Without a camera the whole image is scanned (the pixels are still reported).
+//!
+//! The people detector's window has a margin round the person (the training crops put a 96-pixel
+//! person in a 128-pixel window); the feet are refined from the image: the legs are followed down
+//! as the pixels that differ from their row's ground colour, a shadow (the ground colour, only
+//! darker) not counting, and the ground contact is between the bottoms of the two feet.
+
+mod band;
+mod feet;
+mod figure;
+mod lean;
+
+use band::*;
+use feet::*;
+use figure::*;
+use lean::*;
+
+use super::colour::{channel_median, differs_from_ground, is_paint};
+use super::hog::{non_max_suppression, scan_windows, Detection, LinearSvm, WIN_H, WIN_W};
+use crate::camera::{Camera, ImagePoint};
+use crate::court::{self, CourtPoint};
+use image::RgbImage;
+use serde::{Deserialize, Serialize};
+
+/// Where the person's top lies in the detector window, as a fraction of its height.
+pub const HEAD_FRAC: f64 = 0.125;
+/// Where the person's feet lie in the detector window, as a fraction of its height.
+pub const FEET_FRAC: f64 = 0.875;
+
+/// Knobs of [`detect_players`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PlayerOptions {
+    /// Range of standing heights searched, metres.
+    pub height_m: [f64; 2],
+    /// Slack on the window's height beyond the height range (pyramid steps, posture), factor.
+    pub height_slack: f64,
+    /// Scale factor between pyramid levels.
+    pub scale_step: f64,
+    /// Window stride, pixels of each level (a multiple of 8).
+    pub stride: usize,
+    /// Smallest SVM score of a window counted at all.
+    pub threshold: f32,
+    /// A detection scoring below this…
+    pub confident_score: f32,
+    /// …needs at least this many overlapping windows above `threshold` (a person fires the
+    /// detector over several shifts and scales; clutter mostly once).
+    pub min_support: usize,
+    /// Boxes overlapping more than this (intersection over union) merge into the best.
+    pub nms_iou: f64,
+    /// Smallest pyramid scale (below 1 the image is enlarged, for people under 96 px tall); the
+    /// levels are `min_scale × scale_step^k`.
+    pub min_scale: f64,
+    /// How far beyond the run-off's edge a foot point may lie, metres (negative: inside it; the
+    /// back and side fences stand on that edge and nobody stands in a fence).
+    pub area_margin_m: f64,
+    /// Most players returned.
+    pub max_players: usize,
+    /// With a calibration, a window is scored only when at least this fraction of its person's
+    /// rows holds a figure pixel (not ground, shadow or line paint) in the middle of the window
+    /// (0: every window).
+    pub min_figure_rows: f64,
+}
+
+impl Default for PlayerOptions {
+    fn default() -> Self {
+        Self {
+            height_m: [1.5, 2.1],
+            height_slack: 1.12,
+            scale_step: 1.05,
+            stride: 8,
+            threshold: -1.6,
+            confident_score: 0.0,
+            min_support: 8,
+            nms_iou: 0.3,
+            // Four levels below 0.5 (people down to about 40 px), on the same levels as before.
+            min_scale: 0.5 / 1.05f64.powi(4),
+            area_margin_m: -0.3,
+            max_players: 8,
+            min_figure_rows: 0.5,
+        }
+    }
+}
+
+/// A detected player.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Player {
+    /// The detector's window `[x, y, w, h]`, pixels.
+    pub window_px: [f64; 4],
+    /// The person's box `[x, y, w, h]`, pixels (top of the window's person to the refined feet).
+    pub bbox_px: [f64; 4],
+    /// The ground point between the feet, pixels.
+    pub feet_px: [f64; 2],
+    /// The feet on the court, metres (None without a calibration).
+    pub feet_court_m: Option<[f64; 2]>,
+    /// Standing height from the box and the calibration, metres.
+    pub height_m: Option<f64>,
+    /// SVM score.
+    pub score: f32,
+    /// Windows above the threshold that overlap this one (other scales and shifts).
+    pub support: usize,
+}
+
+/// Windows the geometry accepts at one scale, as a grid over the level (8-pixel steps), each with
+/// the lean bucket ([`lean_bucket`]) of a person standing at its foot point.
+fn accepted_windows(
+    geo: &Geometry,
+    figure: Option<&FigureMask>,
+    scale: f64,
+    level_w: usize,
+    level_h: usize,
+    opts: &PlayerOptions,
+) -> Vec<(usize, usize, i32)> {
+    let person_px = (FEET_FRAC - HEAD_FRAC) * WIN_H as f64 * scale;
+    let step = opts.stride.max(8);
+    let mut out = Vec::new();
+    let mut y = 0;
+    while y + WIN_H <= level_h {
+        let fv = (y as f64 + FEET_FRAC * WIN_H as f64) * scale;
+        if !geo.row_fits(fv, person_px, opts.height_slack) {
+            y += step;
+            continue;
+        }
+        let mut x = 0;
+        while x + WIN_W <= level_w {
+            let fu = (x as f64 + WIN_W as f64 / 2.0) * scale;
+            if let Some(Cell {
+                lo_px: lo,
+                hi_px: hi,
+                lean,
+            }) = geo.at(fu, fv)
+            {
+                let fits =
+                    person_px >= lo / opts.height_slack && person_px <= hi * opts.height_slack;
+                // Something stands there: figure pixels down the middle of the window.
+                let stands = || {
+                    figure.is_none_or(|f| {
+                        let (wx, wy) = (x as f64 * scale, y as f64 * scale);
+                        let (ww, wh) = (WIN_W as f64 * scale, WIN_H as f64 * scale);
+                        f.stands(
+                            wx + 0.3 * ww,
+                            wx + 0.7 * ww,
+                            wy + HEAD_FRAC * wh,
+                            wy + FEET_FRAC * wh,
+                            opts.min_figure_rows,
+                        )
+                    })
+                };
+                if fits && stands() {
+                    out.push((x, y, lean_bucket(lean)));
+                }
+            }
+            x += step;
+        }
+        y += step;
+    }
+    out
+}
+
+/// Split windows (level pixels) into groups whose column spans do not overlap.
+fn column_groups(mut windows: Vec<(usize, usize)>) -> Vec<Vec<(usize, usize)>> {
+    windows.sort_unstable();
+    let mut groups: Vec<Vec<(usize, usize)>> = Vec::new();
+    let mut right = 0;
+    for wnd in windows {
+        match groups.last_mut() {
+            Some(g) if wnd.0 < right => g.push(wnd),
+            _ => groups.push(vec![wnd]),
+        }
+        right = right.max(wnd.0 + WIN_W);
+    }
+    groups
+}
+
+/// Find the players: the geometry-aware search with a camera, the whole image without.
+pub fn detect_players(
+    img: &RgbImage,
+    camera: Option<&Camera>,
+    svm: &LinearSvm,
+    opts: &PlayerOptions,
+) -> Vec<Player> {
+    let (w, h) = (f64::from(img.width()), f64::from(img.height()));
+    if w < WIN_W as f64 || h < WIN_H as f64 {
+        return Vec::new();
+    }
+    let geo = camera
+        .filter(|c| c.width == img.width() && c.height == img.height())
+        .map(|c| Geometry::new(c, opts));
+    let figure = geo
+        .as_ref()
+        .filter(|_| opts.min_figure_rows > 0.0)
+        .map(|_| FigureMask::new(img));
+    let max_scale = (w / WIN_W as f64).min(h / WIN_H as f64);
+    let step = opts.stride.max(8);
+    let mut found = Vec::new();
+    let mut scale = opts.min_scale.clamp(0.1, 1.0);
+    if geo.is_none() {
+        scale = 1.0;
+    }
+    while scale <= max_scale {
+        let (lw, lh) = ((w / scale).floor() as usize, (h / scale).floor() as usize);
+        let windows = match &geo {
+            Some(g) => accepted_windows(g, figure.as_ref(), scale, lw, lh, opts),
+            None => {
+                let mut all = Vec::new();
+                for y in (0..=lh.saturating_sub(WIN_H)).step_by(step) {
+                    for x in (0..=lw.saturating_sub(WIN_W)).step_by(step) {
+                        all.push((x, y, 0));
+                    }
+                }
+                all
+            }
+        };
+        // Where a standing person leans in the image (a high camera's verticals converge), the
+        // windows are scored on a rotated copy of the image that stands them upright.
+        let mut leaning: std::collections::BTreeMap<i32, Vec<(usize, usize)>> =
+            std::collections::BTreeMap::new();
+        let mut upright = Vec::with_capacity(windows.len());
+        for (x, y, k) in windows {
+            if k == 0 {
+                upright.push((x, y));
+            } else {
+                leaning.entry(k).or_default().push((x, y));
+            }
+        }
+        for (k, windows) in leaning {
+            for group in column_groups(windows) {
+                let lean = f64::from(k) * LEAN_STEP_RAD;
+                found.extend(scan_leaning(img, svm, scale, lean, &group, opts));
+            }
+        }
+        // Windows side by side share their gradients; groups apart are resized on their own.
+        for group in column_groups(upright) {
+            // The part of the level these windows cover, resized on its own.
+            let x0 = group.iter().map(|p| p.0).min().unwrap_or(0);
+            let y0 = group.iter().map(|p| p.1).min().unwrap_or(0);
+            let x1 = group.iter().map(|p| p.0).max().unwrap_or(0) + WIN_W;
+            let y1 = group.iter().map(|p| p.1).max().unwrap_or(0) + WIN_H;
+            let region = resize_region(
+                img,
+                x0 as f64 * scale,
+                y0 as f64 * scale,
+                scale,
+                x1 - x0,
+                y1 - y0,
+            );
+            let cols = (x1 - x0 - WIN_W) / 8 + 1;
+            let rows = (y1 - y0 - WIN_H) / 8 + 1;
+            let mut wanted = vec![false; cols * rows];
+            for &(x, y) in &group {
+                wanted[(y - y0) / 8 * cols + (x - x0) / 8] = true;
+            }
+            // `wanted` holds only the windows on the stride's grid.
+            let hits = scan_windows(&region, svm, 8, opts.threshold, &mut |x, y| {
+                wanted.get(y / 8 * cols + x / 8).copied().unwrap_or(false)
+            });
+            found.extend(hits.into_iter().map(|(x, y, score)| Detection {
+                bbox_px: [
+                    (x0 + x) as f64 * scale,
+                    (y0 + y) as f64 * scale,
+                    WIN_W as f64 * scale,
+                    WIN_H as f64 * scale,
+                ],
+                score,
+            }));
+        }
+        scale *= opts.scale_step;
+    }
+    let cam = geo.as_ref().and(camera);
+    let mut players: Vec<Player> = Vec::new();
+    let kept = non_max_suppression(found.clone(), opts.nms_iou);
+    for d in kept {
+        let Some(mut p) = place(img, cam, d) else {
+            continue;
+        };
+        p.support = found
+            .iter()
+            .filter(|o| super::hog::iou(&o.bbox_px, &d.bbox_px) > 0.5)
+            .count();
+        if p.score < opts.confident_score && p.support < opts.min_support {
+            continue;
+        }
+        // With a calibration, the refined feet must still stand in the search area.
+        if cam.is_some()
+            && !p
+                .feet_court_m
+                .is_some_and(|g| CourtPoint::new(g[0], g[1]).within_runoff(opts.area_margin_m))
+        {
+            continue;
+        }
+        // A net post with the net's tape running down from it is person-shaped to HOG.
+        if let Some(c) = cam {
+            // Its whole height inside the middle of the window.
+            let [bx, by, bw, bh] = p.window_px;
+            let on_post = court::Court::net_posts().iter().any(|post| {
+                [0.0, court::NET_HEIGHT_POST_M].iter().all(|&z| {
+                    c.project([post.x, post.y, z]).is_some_and(|q| {
+                        (q.u - (bx + bw / 2.0)).abs() < 0.25 * bw && q.v >= by && q.v <= by + bh
+                    })
+                })
+            });
+            if on_post {
+                continue;
+            }
+        }
+        // …and stand 1.34–2.35 m tall (the search range with its slack for posture and the box).
+        if cam.is_some()
+            && !p.height_m.is_some_and(|h| {
+                h >= opts.height_m[0] / opts.height_slack
+                    && h <= opts.height_m[1] * opts.height_slack
+            })
+        {
+            continue;
+        }
+        // Two windows on one person (head to knees, head to feet) share the refined feet.
+        // A smaller window inside a found person is a part of that person.
+        let dup = players.iter().any(|q| {
+            let same_feet = (q.feet_px[0] - p.feet_px[0]).abs()
+                < 0.5 * q.bbox_px[2].max(p.bbox_px[2])
+                && (q.feet_px[1] - p.feet_px[1]).abs() < 0.1 * q.bbox_px[3].max(p.bbox_px[3]);
+            let [x, y, w, h] = p.window_px;
+            let (cu, cv) = (x + w / 2.0, y + h / 2.0);
+            let [qx, qy, qw, qh] = q.bbox_px;
+            let inside = cu >= qx && cu <= qx + qw && cv >= qy && cv <= qy + qh;
+            // Most of this window lies in a better one's: a part of the same person.
+            let [ax, ay, aw, ah] = q.window_px;
+            let ix = (x + w).min(ax + aw) - x.max(ax);
+            let iy = (y + h).min(ay + ah) - y.max(ay);
+            let nested = ix > 0.0 && iy > 0.0 && ix * iy > 0.6 * w * h;
+            same_feet || inside || nested
+        });
+        if !dup {
+            players.push(p);
+        }
+    }
+    players.truncate(opts.max_players);
+    players
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bilinear_region_of_scale_one_is_a_crop() {
+        let img = RgbImage::from_fn(40, 30, |x, y| image::Rgb([x as u8, y as u8, (x + y) as u8]));
+        let r = resize_region(&img, 5.0, 7.0, 1.0, 10, 8);
+        for y in 0..8 {
+            for x in 0..10 {
+                assert_eq!(r.get_pixel(x, y), img.get_pixel(x + 5, y + 7));
+            }
+        }
+    }
+
+    #[test]
+    fn rotated_sampling_turns_the_image() {
+        let img = RgbImage::from_fn(40, 30, |x, y| image::Rgb([x as u8, y as u8, (x * y) as u8]));
+        // The identity map is a crop.
+        let r = sample_rotated(&img, |i, j| [i + 3.0, j + 4.0], 10, 8);
+        for (x, y, p) in r.enumerate_pixels() {
+            assert_eq!(p, img.get_pixel(x + 3, y + 4));
+        }
+        // A quarter turn about (20, 15): output (i, j) reads image (20 - (j - 4), 15 + (i - 5)).
+        let r = sample_rotated(&img, |i, j| [20.0 - (j - 4.0), 15.0 + (i - 5.0)], 10, 8);
+        for (i, j, p) in r.enumerate_pixels() {
+            let (u, v) = (24 - j, 10 + i);
+            assert_eq!(p, img.get_pixel(u, v), "({i}, {j})");
+        }
+        assert_eq!(sample_rotated(&img, |i, j| [i, j], 0, 5).width(), 0);
+    }
+
+    #[test]
+    fn lean_buckets() {
+        let deg = |d: f64| d.to_radians();
+        assert_eq!(lean_bucket(deg(0.0)), 0);
+        assert_eq!(lean_bucket(deg(4.9)), 0);
+        assert_eq!(lean_bucket(deg(-4.9)), 0);
+        assert_eq!(lean_bucket(deg(5.5)), 1);
+        assert_eq!(lean_bucket(deg(-9.0)), -1);
+        assert_eq!(lean_bucket(deg(14.0)), 2);
+        assert_eq!(lean_bucket(deg(-20.0)), -3);
+    }
+
+    #[test]
+    fn figure_mask_sees_a_figure_not_lines_or_shadow() {
+        // Green ground; a white line across; a darker green shadow; a red-and-blue figure.
+        let img = RgbImage::from_fn(640, 480, |x, y| {
+            if (200..=211).contains(&y) {
+                image::Rgb([235, 235, 235])
+            } else if (100..=160).contains(&x) && (300..=340).contains(&y) {
+                image::Rgb([40, 80, 45])
+            } else if (400..=430).contains(&x) && (150..=390).contains(&y) {
+                if y < 270 {
+                    image::Rgb([200, 40, 40])
+                } else {
+                    image::Rgb([30, 40, 160])
+                }
+            } else {
+                image::Rgb([70, 140, 80])
+            }
+        });
+        let f = FigureMask::new(&img);
+        assert!(f.stands(400.0, 432.0, 150.0, 390.0, 0.9), "the figure");
+        assert!(!f.stands(40.0, 380.0, 190.0, 222.0, 0.1), "the line");
+        assert!(!f.stands(100.0, 160.0, 300.0, 340.0, 0.1), "the shadow");
+        assert!(!f.stands(500.0, 600.0, 0.0, 480.0, 0.05), "bare ground");
+    }
+
+    #[test]
+    fn tiny_images_have_no_players() {
+        let img = RgbImage::new(50, 60);
+        assert!(detect_players(
+            &img,
+            None,
+            &LinearSvm::default_people(),
+            &PlayerOptions::default()
+        )
+        .is_empty());
+    }
+}

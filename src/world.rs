@@ -1,0 +1,52 @@
+//! World facts every layer shares: the ball, the robot's body and its marker, and a pose on the
+//! court. Ground floor: it imports only [`crate::court`].
+
+use crate::court::CourtPoint;
+use serde::{Deserialize, Serialize};
+
+/// Radius of a tennis ball, metres (6.7 cm diameter).
+pub const BALL_RADIUS_M: f64 = 0.0335;
+
+/// Robot body dimensions, metres: length (along the heading), width, height (the marker's
+/// plane: the top face).
+pub const ROBOT_SIZE_M: [f64; 3] = [0.26, 0.20, 0.14];
+/// Colour of the front half of the robot's marker, sRGB.
+pub const MARKER_FRONT_RGB: [u8; 3] = [235, 40, 190];
+/// Colour of the rear half of the robot's marker, sRGB.
+pub const MARKER_REAR_RGB: [u8; 3] = [20, 200, 235];
+
+/// A robot's pose in the court frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Pose {
+    /// Position, metres.
+    pub x_m: f64,
+    /// Position, metres.
+    pub y_m: f64,
+    /// Heading, radians from +x towards +y.
+    pub heading_rad: f64,
+}
+
+impl Pose {
+    /// A pose at `p` heading `heading_rad`.
+    pub fn at(p: CourtPoint, heading_rad: f64) -> Self {
+        Self {
+            x_m: p.x,
+            y_m: p.y,
+            heading_rad,
+        }
+    }
+
+    /// Position as a court point.
+    pub fn point(&self) -> CourtPoint {
+        CourtPoint::new(self.x_m, self.y_m)
+    }
+}
+
+/// Wrap an angle to (−π, π].
+pub fn wrap(a: f64) -> f64 {
+    let mut x = a.rem_euclid(std::f64::consts::TAU);
+    if x > std::f64::consts::PI {
+        x -= std::f64::consts::TAU;
+    }
+    x
+}
