@@ -52,7 +52,7 @@ impl BallboyApp {
                 self.status = "STOP: stopping the wheels…".into();
             }
             if self.brick_link.is_some() {
-                r.send(robot_worker::RobotCmd::StopMotors);
+                r.send(workers::robot::RobotCmd::StopMotors);
                 self.status = "STOP: stopping the EV3's motors…".into();
             }
         }
@@ -85,7 +85,7 @@ impl BallboyApp {
         match scene {
             Some(scene) => {
                 self.robot_track = RobotTrack::default();
-                r.send(robot_worker::RobotCmd::Start {
+                r.send(workers::robot::RobotCmd::Start {
                     scene: Box::new(scene),
                     seed: self.settings.ga.seed,
                     speed: 2.0,
@@ -129,7 +129,7 @@ impl BallboyApp {
             return;
         };
         self.robot_track = RobotTrack::default();
-        r.send(robot_worker::RobotCmd::StartLive {
+        r.send(workers::robot::RobotCmd::StartLive {
             frames: Box::new(g.follow(
                 self.settings.source_spec.trim(),
                 std::time::Duration::from_millis(500),
@@ -155,7 +155,7 @@ impl BallboyApp {
         }
         match &self.robot {
             Some(r) => {
-                r.send(robot_worker::RobotCmd::Connect { port: port.clone() });
+                r.send(workers::robot::RobotCmd::Connect { port: port.clone() });
                 self.status = format!("connecting to the EV3 on {port}…");
             }
             None => self.status = "the robot thread is not running".into(),
@@ -181,7 +181,7 @@ impl BallboyApp {
     pub fn retrieval_running(&self) -> bool {
         self.robot
             .as_ref()
-            .is_some_and(robot_worker::RobotWorker::running)
+            .is_some_and(workers::robot::RobotWorker::running)
     }
 
     /// Take the live source's newest frame as the still to calibrate and analyse.

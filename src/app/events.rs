@@ -106,13 +106,13 @@ impl BallboyApp {
 
     pub(crate) fn drain_robot(&mut self, ctx: &egui::Context) {
         let Some(r) = &self.robot else { return };
-        let events: Vec<robot_worker::RobotEvent> = r.rx.try_iter().collect();
+        let events: Vec<workers::robot::RobotEvent> = r.rx.try_iter().collect();
         for e in events {
             match e {
-                robot_worker::RobotEvent::Connected(p) => {
+                workers::robot::RobotEvent::Connected(p) => {
                     self.robot_status = format!("simulated EV3 connected on {p}");
                 }
-                robot_worker::RobotEvent::Frame {
+                workers::robot::RobotEvent::Frame {
                     t_s,
                     image,
                     pose,
@@ -135,12 +135,12 @@ impl BallboyApp {
                     self.show_live(ctx, &image);
                     self.robot_frames = true;
                 }
-                robot_worker::RobotEvent::Stopped { motors } => {
+                workers::robot::RobotEvent::Stopped { motors } => {
                     self.motors_after_stop = Some(motors);
                     self.status =
                         format!("STOP: wheel motors off (B {}, C {})", motors[0], motors[1]);
                 }
-                robot_worker::RobotEvent::Finished(rep) => {
+                workers::robot::RobotEvent::Finished(rep) => {
                     self.robot_status = match &rep.failure {
                         Some(f) => format!("retrieval ended: {f}"),
                         None => format!(
@@ -151,7 +151,7 @@ impl BallboyApp {
                         ),
                     };
                 }
-                robot_worker::RobotEvent::LiveFinished(rep) => {
+                workers::robot::RobotEvent::LiveFinished(rep) => {
                     self.robot_status = match &rep.failure {
                         Some(f) => format!("retrieval with the EV3 ended: {f}"),
                         None => format!(
@@ -160,29 +160,29 @@ impl BallboyApp {
                         ),
                     };
                 }
-                robot_worker::RobotEvent::Error(e) => {
+                workers::robot::RobotEvent::Error(e) => {
                     self.robot_status = format!("robot: {e}");
                     self.status = self.robot_status.clone();
                 }
-                robot_worker::RobotEvent::BrickConnected { port, battery } => {
+                workers::robot::RobotEvent::BrickConnected { port, battery } => {
                     self.status = format!("EV3 connected on {port}");
                     self.brick_link = Some(BrickLink {
                         port,
                         battery: Some(battery),
                     });
                 }
-                robot_worker::RobotEvent::BrickBattery(b) => {
+                workers::robot::RobotEvent::BrickBattery(b) => {
                     if let Some(l) = &mut self.brick_link {
                         l.battery = Some(b);
                     }
                 }
-                robot_worker::RobotEvent::BrickStopped(r) => {
+                workers::robot::RobotEvent::BrickStopped(r) => {
                     self.status = match r {
                         Ok(()) => "STOP: EV3 motors stopped".into(),
                         Err(e) => format!("STOP: the EV3 did not take the stop: {e}"),
                     };
                 }
-                robot_worker::RobotEvent::BrickDisconnected { port, reason } => {
+                workers::robot::RobotEvent::BrickDisconnected { port, reason } => {
                     self.status = format!("EV3 on {port}: {reason}");
                     self.brick_link = None;
                     self.drive_ev3 = false;

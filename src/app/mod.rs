@@ -2,19 +2,17 @@
 //! evolving live on the planner thread.
 //!
 //! Threads: the UI never blocks; the planner runs on its own named thread and talks through
-//! [`planner_worker::PlanCmd`] / [`planner_worker::PlanEvent`]; STOP sets the worker's cancel flag
+//! [`workers::planner::PlanCmd`] / [`workers::planner::PlanEvent`]; STOP sets the worker's cancel flag
 //! directly, bypassing the queue.
 
 mod actions;
 mod events;
 mod frame;
 mod panels;
-pub mod planner_worker;
-pub mod robot_worker;
 mod settings;
 mod state;
 mod view;
-pub mod vision_worker;
+pub mod workers;
 
 pub use frame::Frame;
 pub use settings::Settings;
@@ -26,11 +24,11 @@ use crate::camera::Camera;
 use crate::court::CourtPoint;
 use crate::planning::{GaConfig, GenerationReport, Mode, Plan, Problem};
 use crate::sim::Truth;
-use planner_worker::{PlanCmd, PlanEvent, PlannerWorker};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use vision_worker::{VisionCmd, VisionEvent, VisionWorker};
+use workers::planner::{PlanCmd, PlanEvent, PlannerWorker};
+use workers::vision::{VisionCmd, VisionEvent, VisionWorker};
 
 /// The app.
 pub struct BallboyApp {
@@ -55,7 +53,7 @@ pub struct BallboyApp {
     live_number: u64,
     live_texture: Option<egui::TextureHandle>,
     live_count: (std::time::Instant, u64, f64),
-    robot: Option<robot_worker::RobotWorker>,
+    robot: Option<workers::robot::RobotWorker>,
     /// What the robot panel shows (brick, phase, pose).
     pub robot_status: String,
     /// Wheel powers read back after the last STOP (None before any).
@@ -124,7 +122,7 @@ impl BallboyApp {
             brick_link: None,
         };
         let ctx = cc.egui_ctx.clone();
-        match robot_worker::RobotWorker::spawn(Arc::new(move || ctx.request_repaint())) {
+        match workers::robot::RobotWorker::spawn(Arc::new(move || ctx.request_repaint())) {
             Ok(r) => app.robot = Some(r),
             Err(e) => app.status = format!("cannot start the robot thread: {e}"),
         }

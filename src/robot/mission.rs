@@ -358,32 +358,25 @@ impl Mission {
         }
     }
 
-    /// One control step.
-    pub fn step(&mut self, obs: &Observation) -> Vec<Action> {
-        let t = obs.t_s;
-        let dt = self.last_t_s.map_or(1.0 / 30.0, |l| (t - l).max(1e-3));
-        self.last_t_s = Some(t);
-        // Players moving?
-        let moved = self.players_ref.len() != obs.players.len()
+    /// Remember when the players last moved (by more than `still_m` from where they stood).
+    fn note_players(&mut self, players: &[CourtPoint], t: f64) {
+        let moved = self.players_ref.len() != players.len()
             || self
                 .players_ref
                 .iter()
-                .zip(obs.players)
+                .zip(players)
                 .any(|(a, b)| a.distance(*b) > self.cfg.still_m);
         if moved {
-            self.players_ref = obs.players.to_vec();
+            self.players_ref = players.to_vec();
             self.players_moved_at_s = t;
         }
-        if self.finished() {
-            return Vec::new();
-        }
-        if self.halt == Some(HaltReason::StopPressed) {
-            return Vec::new();
-        }
-        let moving = matches!(self.phase, Phase::ToBall | Phase::ToDrop);
-        // Safety first: each rule stops the wheels before anything else happens.
+    }
+
+    /// The safety rule that halts the robot now, if any: the link, the tracking, a player too
+    /// close or a keep-out across the path ahead (the last two only while driving).
+    fn halt_reason(&self, obs: &Observation, moving: bool) -> Option<HaltReason> {
         let fresh = obs.lost_for_s <= self.cfg.lost_stop_s;
-        let reason = if !obs.link_ok {
+        if !obs.link_ok {
             Some(HaltReason::LinkLost)
         } else if obs.pose.is_none() || !fresh {
             Some(HaltReason::TrackingLost)
@@ -404,7 +397,24 @@ impl Mission {
             } else {
                 None
             }
-        };
+        }
+    }
+
+    /// One control step.
+    pub fn step(&mut self, obs: &Observation) -> Vec<Action> {
+        let t = obs.t_s;
+        let dt = self.last_t_s.map_or(1.0 / 30.0, |l| (t - l).max(1e-3));
+        self.last_t_s = Some(t);
+        self.note_players(obs.players, t);
+        if self.finished() {
+            return Vec::new();
+        }
+        if self.halt == Some(HaltReason::StopPressed) {
+            return Vec::new();
+        }
+        let moving = matches!(self.phase, Phase::ToBall | Phase::ToDrop);
+        // Safety first: each rule stops the wheels before anything else happens.
+        let reason = self.halt_reason(obs, moving);
         if let Some(r) = reason {
             let was = self.halt;
             // A halt for one reason is not re-announced each step, but a new reason is logged.

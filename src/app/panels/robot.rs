@@ -49,7 +49,7 @@ impl BallboyApp {
                 .clicked()
             {
                 if let Some(r) = &self.robot {
-                    r.send(robot_worker::RobotCmd::Disconnect);
+                    r.send(workers::robot::RobotCmd::Disconnect);
                 }
             }
             if ui
@@ -58,7 +58,7 @@ impl BallboyApp {
                 .clicked()
             {
                 if let Some(r) = &self.robot {
-                    r.send(robot_worker::RobotCmd::TestDrive { power: 30, ms: 500 });
+                    r.send(workers::robot::RobotCmd::TestDrive { power: 30, ms: 500 });
                 }
             }
         });
@@ -76,7 +76,7 @@ impl BallboyApp {
         let running = self
             .robot
             .as_ref()
-            .is_some_and(robot_worker::RobotWorker::running);
+            .is_some_and(workers::robot::RobotWorker::running);
         ui.horizontal(|ui| {
             ui.label("Drive:");
             ui.radio_value(&mut self.drive_ev3, false, "simulated EV3");

@@ -186,12 +186,47 @@ impl PreTest {
 /// the ground position is filled in.
 pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions) -> Vec<Ball> {
     let (w, h) = (img.width() as usize, img.height() as usize);
+    let spans = search_spans(camera, w, h);
+    let (class, seeds) = classify_pixels(img, &spans, opts);
+    let mut seen = vec![false; w * h];
+    let mut out = Vec::new();
+    let mut stack = Vec::new();
+    for &start in &seeds {
+        if seen[start] {
+            continue;
+        }
+        let m = region_moments(start, (w, h), &class, &mut seen, &mut stack);
+        out.extend(colour_ball(m, (w, h), camera, opts));
+    }
+    if opts.contrast {
+        // The court's colours and lines, as the camera sees them, for both stages below.
+        let grounds = camera
+            .map(|cam| ground_colours(img, cam))
+            .unwrap_or_default();
+        let lines = camera.map(court_polylines).unwrap_or_default();
+        let more = contrast_balls(img, camera, opts, &out, &spans, (&grounds, &lines));
+        out.extend(more);
+        if let Some(cam) = camera {
+            out.extend(net_balls(img, cam, &grounds, &lines));
+        }
+    }
+    out.sort_by(|a, b| b.score.total_cmp(&a.score));
+    out.truncate(opts.max_balls);
+    out
+}
+
+/// Each searched pixel's class in the colour bands (0 = no, 1 = grow band, 2 = seed) and the
+/// seeds, in scan order.
+fn classify_pixels(
+    img: &RgbImage,
+    spans: &[(usize, usize)],
+    opts: &BallOptions,
+) -> (Vec<u8>, Vec<usize>) {
+    let (w, h) = (img.width() as usize, img.height() as usize);
     let raw = img.as_raw();
-    // 0 = no, 1 = grow band, 2 = seed.
     let mut class = vec![0u8; w * h];
     let mut seeds = Vec::new();
     let pre = PreTest::new(opts);
-    let spans = search_spans(camera, w, h);
     let mut pass = vec![0u8; w];
     for (y, row) in raw.chunks_exact(3 * w).enumerate() {
         let (u0, u1) = spans[y];
@@ -223,101 +258,101 @@ pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions)
             }
         }
     }
-    let mut seen = vec![false; w * h];
-    let mut out = Vec::new();
-    let mut stack = Vec::new();
-    for &start in &seeds {
-        if seen[start] {
-            continue;
-        }
-        // Flood fill (8-connected) over seed and grow pixels.
-        let (mut n, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
-        stack.push(start);
-        seen[start] = true;
-        while let Some(i) = stack.pop() {
-            let (x, y) = ((i % w) as f64, (i / w) as f64);
-            n += 1.0;
-            sx += x;
-            sy += y;
-            sxx += x * x;
-            syy += y * y;
-            sxy += x * y;
-            let (xi, yi) = (i % w, i / w);
-            for dy in [-1i64, 0, 1] {
-                for dx in [-1i64, 0, 1] {
-                    let (nx, ny) = (xi as i64 + dx, yi as i64 + dy);
-                    if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
-                        continue;
-                    }
-                    let j = ny as usize * w + nx as usize;
-                    if !seen[j] && class[j] != 0 {
-                        seen[j] = true;
-                        stack.push(j);
-                    }
+    (class, seeds)
+}
+
+/// Flood fill (8-connected) from `start` over seed and grow pixels: the region's moments
+/// `[n, Σx, Σy, Σx², Σy², Σxy]`.
+fn region_moments(
+    start: usize,
+    (w, h): (usize, usize),
+    class: &[u8],
+    seen: &mut [bool],
+    stack: &mut Vec<usize>,
+) -> [f64; 6] {
+    let (mut n, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
+    stack.push(start);
+    seen[start] = true;
+    while let Some(i) = stack.pop() {
+        let (x, y) = ((i % w) as f64, (i / w) as f64);
+        n += 1.0;
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        syy += y * y;
+        sxy += x * y;
+        let (xi, yi) = (i % w, i / w);
+        for dy in [-1i64, 0, 1] {
+            for dx in [-1i64, 0, 1] {
+                let (nx, ny) = (xi as i64 + dx, yi as i64 + dy);
+                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                    continue;
+                }
+                let j = ny as usize * w + nx as usize;
+                if !seen[j] && class[j] != 0 {
+                    seen[j] = true;
+                    stack.push(j);
                 }
             }
         }
-        if n < 3.0 || n > 0.02 * (w * h) as f64 {
-            continue;
-        }
-        let (cx, cy) = (sx / n, sy / n);
-        // Eccentricity of the equivalent ellipse.
-        let ecc = eccentricity(sxx / n - cx * cx, syy / n - cy * cy, sxy / n - cx * cy);
-        let radius_px = (n / std::f64::consts::PI).sqrt();
-        // Off the optical axis a sphere images as an ellipse stretched radially: semi-axes
-        // f·α/cos²θ and f·α/cosθ for angular radius α at angle θ off axis, so its eccentricity
-        // is sin θ and its area grows as 1/cos³θ (wide webcams see θ of 50° at the edges).
-        let cos_off = camera.map_or(1.0, |cam| {
-            let ray = cam.ray(ImagePoint::new(cx, cy)).normalize();
-            let axis = cam.world_from_camera() * nalgebra::Vector3::new(0.0, 0.0, 1.0);
-            ray.dot(&axis).clamp(0.2, 1.0)
-        });
-        let ecc_allowed = opts
-            .max_eccentricity
-            .max((1.0 - cos_off * cos_off).sqrt() + 0.15)
-            .min(0.97);
-        // Small regions cannot show their shape.
-        if radius_px >= 2.5 && ecc > ecc_allowed {
-            continue;
-        }
-        // Colour balls rank above every contrast ball: 0.5–1.
-        let mut score = 0.5 + 0.5 * (1.0 - 0.5 * ecc);
-        let mut court_m = None;
-        if let Some(cam) = camera {
-            let Some(p) = ball_point(cam, cx, cy) else {
-                continue;
-            };
-            let expected = cam.focal_px * BALL_RADIUS_M / distance_m(cam, p);
-            let expected_area = std::f64::consts::PI * expected * expected / cos_off.powi(3);
-            let ratio = n / expected_area.max(1.0);
-            if ratio < opts.area_ratio[0] || ratio > opts.area_ratio[1] {
-                continue;
-            }
-            score = 0.5 + (score - 0.5) * (-(ratio.ln()).powi(2)).exp();
-            court_m = Some([p[0], p[1]]);
-        }
-        out.push(Ball {
-            pixel: [cx, cy],
-            court_m,
-            radius_px,
-            score,
-        });
     }
-    if opts.contrast {
-        // The court's colours and lines, as the camera sees them, for both stages below.
-        let grounds = camera
-            .map(|cam| ground_colours(img, cam))
-            .unwrap_or_default();
-        let lines = camera.map(court_polylines).unwrap_or_default();
-        let more = contrast_balls(img, camera, opts, &out, &spans, (&grounds, &lines));
-        out.extend(more);
-        if let Some(cam) = camera {
-            out.extend(net_balls(img, cam, &grounds, &lines));
-        }
+    [n, sx, sy, sxx, syy, sxy]
+}
+
+/// The ball a colour region with moments `m` is, if its shape and (with a camera) its size fit
+/// one lying at that spot.
+fn colour_ball(
+    m: [f64; 6],
+    (w, h): (usize, usize),
+    camera: Option<&Camera>,
+    opts: &BallOptions,
+) -> Option<Ball> {
+    let [n, sx, sy, sxx, syy, sxy] = m;
+    if n < 3.0 || n > 0.02 * (w * h) as f64 {
+        return None;
     }
-    out.sort_by(|a, b| b.score.total_cmp(&a.score));
-    out.truncate(opts.max_balls);
-    out
+    let (cx, cy) = (sx / n, sy / n);
+    // Eccentricity of the equivalent ellipse.
+    let ecc = eccentricity(sxx / n - cx * cx, syy / n - cy * cy, sxy / n - cx * cy);
+    let radius_px = (n / std::f64::consts::PI).sqrt();
+    // Off the optical axis a sphere images as an ellipse stretched radially: semi-axes
+    // f·α/cos²θ and f·α/cosθ for angular radius α at angle θ off axis, so its eccentricity
+    // is sin θ and its area grows as 1/cos³θ (wide webcams see θ of 50° at the edges).
+    let cos_off = camera.map_or(1.0, |cam| {
+        let ray = cam.ray(ImagePoint::new(cx, cy)).normalize();
+        let axis = cam.world_from_camera() * nalgebra::Vector3::new(0.0, 0.0, 1.0);
+        ray.dot(&axis).clamp(0.2, 1.0)
+    });
+    let ecc_allowed = opts
+        .max_eccentricity
+        .max((1.0 - cos_off * cos_off).sqrt() + 0.15)
+        .min(0.97);
+    // Small regions cannot show their shape.
+    if radius_px >= 2.5 && ecc > ecc_allowed {
+        return None;
+    }
+    // Colour balls rank above every contrast ball: 0.5–1.
+    let mut score = 0.5 + 0.5 * (1.0 - 0.5 * ecc);
+    let mut court_m = None;
+    if let Some(cam) = camera {
+        let Some(p) = ball_point(cam, cx, cy) else {
+            return None;
+        };
+        let expected = cam.focal_px * BALL_RADIUS_M / distance_m(cam, p);
+        let expected_area = std::f64::consts::PI * expected * expected / cos_off.powi(3);
+        let ratio = n / expected_area.max(1.0);
+        if ratio < opts.area_ratio[0] || ratio > opts.area_ratio[1] {
+            return None;
+        }
+        score = 0.5 + (score - 0.5) * (-(ratio.ln()).powi(2)).exp();
+        court_m = Some([p[0], p[1]]);
+    }
+    Some(Ball {
+        pixel: [cx, cy],
+        court_m,
+        radius_px,
+        score,
+    })
 }
 
 /// How far beyond the run-off's edge a ball may seem to lie, metres (a flying ball is seen beyond

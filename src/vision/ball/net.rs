@@ -15,18 +15,117 @@ pub(super) fn net_balls(
     grounds: &[[f64; 3]],
     lines: &[Vec<ImagePoint>],
 ) -> Vec<Ball> {
+    let Some(samples) = tape_samples(img, cam) else {
+        return Vec::new();
+    };
+    // The tape's offset from its projection, smoothed along it.
+    let offs: Vec<i32> = samples.iter().map(|s| s.offset).collect();
+    let smooth: Vec<i32> = (0..offs.len())
+        .map(|i| {
+            let mut win: Vec<i32> = offs[i.saturating_sub(20)..(i + 21).min(offs.len())].to_vec();
+            win.sort_unstable();
+            win[win.len() / 2]
+        })
+        .collect();
+    // Excess brightness just above the tape, and of the tape itself, over the ground behind it.
+    let (excess, tape_contrast): (Vec<f64>, Vec<f64>) = samples
+        .iter()
+        .zip(&smooth)
+        .map(|(s, &t)| {
+            let at = |k: i32| s.profile[(k + 6).clamp(0, 20) as usize];
+            let above = (2..=5).map(|k| at(t + k)).sum::<f64>() / 4.0;
+            let back = (9..=13).map(|k| at(t + k)).sum::<f64>() / 5.0;
+            (above - back, at(t) - back)
+        })
+        .unzip();
+    // The white tape must be there (a scene without a net, or the tape out of view, has none).
+    if median(&tape_contrast) < TAPE_CONTRAST_MIN {
+        return Vec::new();
+    }
+    let bump: Vec<f64> = (0..excess.len())
+        .map(|i| {
+            let mut win: Vec<f64> =
+                excess[i.saturating_sub(40)..(i + 41).min(excess.len())].to_vec();
+            win.sort_by(f64::total_cmp);
+            excess[i] - win[win.len() / 2]
+        })
+        .collect();
+    let mut tape = Tape {
+        samples,
+        smooth,
+        tape_contrast,
+        bump,
+        crossed_at: Vec::new(),
+    };
+    // Where a court line crosses the tape (looked up only where the tape bumps by more than the
+    // third of the least peak: nowhere else does it matter).
+    tape.crossed_at = (0..tape.samples.len())
+        .map(|i| {
+            tape.bump[i] > CROSSING_LOOKUP_MIN && {
+                let q = tape.above_point(i);
+                lines.iter().any(|l| {
+                    l.windows(2)
+                        .any(|ab| segment_distance_px(q, ab[0], ab[1]) <= 4.0)
+                })
+            }
+        })
+        .collect();
+    // Runs of samples ≥ 50 above the tape's usual blur, peaking at ≥ 100 (R + G + B), clear of
+    // the court lines that cross the tape, and ball-sized along it (½–4 diameters; blur).
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < tape.bump.len() {
+        if tape.bump[k] < BUMP_RUN_MIN {
+            k += 1;
+            continue;
+        }
+        let start = k;
+        while k < tape.bump.len() && tape.bump[k] >= BUMP_RUN_MIN {
+            k += 1;
+        }
+        out.extend(tape.ball_in_run(img, grounds, start..k));
+    }
+    out
+}
+
+/// The tape is there when it is this much brighter (R + G + B) than the ground behind it, median
+/// along it.
+const TAPE_CONTRAST_MIN: f64 = 90.0;
+/// A run of the bump profile: samples at least this high (R + G + B above the tape's usual blur).
+const BUMP_RUN_MIN: f64 = 50.0;
+/// A run is a ball when it peaks at least this high.
+const BUMP_PEAK_MIN: f64 = 100.0;
+/// Court-line crossings are looked up only where the bump exceeds this (about a third of
+/// [`BUMP_PEAK_MIN`]: a smaller bump cannot matter).
+const CROSSING_LOOKUP_MIN: f64 = 33.0;
+
+/// One sample along the net's top tape.
+struct TapeSample {
+    /// Court y of the tape point, metres.
+    y_m: f64,
+    /// Its projection.
+    p: ImagePoint,
+    /// Unit image normal pointing up in the world.
+    nrm: [f64; 2],
+    /// Where the tape is found across it, pixels from the projection.
+    offset: i32,
+    /// Brightness (R + G + B) from 6 px below to 14 px above.
+    profile: Vec<f64>,
+    /// A ball's diameter there, pixels.
+    diameter_px: f64,
+}
+
+/// Samples every pixel along the tape's projection between the posts (less 30 cm): None when the
+/// tape is out of view or too short to tell a ball from it.
+fn tape_samples(img: &RgbImage, cam: &Camera) -> Option<Vec<TapeSample>> {
     use crate::court::{NET_HEIGHT_CENTRE_M, NET_HEIGHT_POST_M, NET_POST_Y_M};
     let (w, h) = (f64::from(img.width()), f64::from(img.height()));
     let tape = |y: f64| {
         NET_HEIGHT_CENTRE_M + (NET_HEIGHT_POST_M - NET_HEIGHT_CENTRE_M) * y.abs() / NET_POST_Y_M
     };
     let y_end = NET_POST_Y_M - 0.3;
-    let (Some(a), Some(b)) = (
-        cam.project([0.0, -y_end, tape(y_end)]),
-        cam.project([0.0, y_end, tape(y_end)]),
-    ) else {
-        return Vec::new();
-    };
+    let a = cam.project([0.0, -y_end, tape(y_end)])?;
+    let b = cam.project([0.0, y_end, tape(y_end)])?;
     let n = ((a.u - b.u).hypot(a.v - b.v).ceil() as usize).clamp(2, 8192);
     let lum = |u: f64, v: f64| -> Option<f64> {
         if u < 0.0 || v < 0.0 || u > w - 1.0 || v > h - 1.0 {
@@ -35,7 +134,6 @@ pub(super) fn net_balls(
         let p = img.get_pixel(u.round() as u32, v.round() as u32).0;
         Some(p.iter().map(|&c| f64::from(c)).sum())
     };
-    // Per sample: tape point, unit normal pointing up in the world, tape offset, ball diameter.
     let mut samples = Vec::with_capacity(n);
     for i in 0..n {
         let y = -y_end + 2.0 * y_end * i as f64 / (n - 1) as f64;
@@ -58,131 +156,104 @@ pub(super) fn net_balls(
         let peak = (0..13)
             .max_by(|&x, &y| profile[x].total_cmp(&profile[y]))
             .unwrap_or(6);
-        let diameter = 2.0 * cam.focal_px * BALL_RADIUS_M / distance_m(cam, [0.0, y, z]);
-        samples.push((y, p, nrm, peak as i32 - 6, profile, diameter));
+        let diameter_px = 2.0 * cam.focal_px * BALL_RADIUS_M / distance_m(cam, [0.0, y, z]);
+        samples.push(TapeSample {
+            y_m: y,
+            p,
+            nrm,
+            offset: peak as i32 - 6,
+            profile,
+            diameter_px,
+        });
     }
-    if samples.len() < 50 {
-        return Vec::new();
+    (samples.len() >= 50).then_some(samples)
+}
+
+/// Median of `v` (0 when empty).
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(0.0)
+}
+
+/// The tape as measured: its samples, the smoothed offset, the tape's contrast, the bump above
+/// it and where court lines cross it.
+struct Tape {
+    samples: Vec<TapeSample>,
+    smooth: Vec<i32>,
+    tape_contrast: Vec<f64>,
+    bump: Vec<f64>,
+    crossed_at: Vec<bool>,
+}
+
+impl Tape {
+    /// The image point just above the tape at sample `k`.
+    fn above_point(&self, k: usize) -> ImagePoint {
+        let s = &self.samples[k];
+        let off = f64::from(self.smooth[k]) + 3.5;
+        ImagePoint::new(s.p.u + off * s.nrm[0], s.p.v + off * s.nrm[1])
     }
-    // The tape's offset from its projection, smoothed along it.
-    let offs: Vec<i32> = samples.iter().map(|s| s.3).collect();
-    let smooth: Vec<i32> = (0..offs.len())
-        .map(|i| {
-            let mut win: Vec<i32> = offs[i.saturating_sub(20)..(i + 21).min(offs.len())].to_vec();
-            win.sort_unstable();
-            win[win.len() / 2]
-        })
-        .collect();
-    // Excess brightness just above the tape, and of the tape itself, over the ground behind it.
-    let (excess, tape_contrast): (Vec<f64>, Vec<f64>) = samples
-        .iter()
-        .zip(&smooth)
-        .map(|(s, &t)| {
-            let at = |k: i32| s.4[(k + 6).clamp(0, 20) as usize];
-            let above = (2..=5).map(|k| at(t + k)).sum::<f64>() / 4.0;
-            let back = (9..=13).map(|k| at(t + k)).sum::<f64>() / 5.0;
-            (above - back, at(t) - back)
-        })
-        .unzip();
-    // The white tape must be there (a scene without a net, or the tape out of view, has none).
-    let median = |v: &[f64]| {
-        let mut v = v.to_vec();
-        v.sort_by(f64::total_cmp);
-        v.get(v.len() / 2).copied().unwrap_or(0.0)
-    };
-    if median(&tape_contrast) < 90.0 {
-        return Vec::new();
-    }
-    let bump: Vec<f64> = (0..excess.len())
-        .map(|i| {
-            let mut win: Vec<f64> =
-                excess[i.saturating_sub(40)..(i + 41).min(excess.len())].to_vec();
-            win.sort_by(f64::total_cmp);
-            excess[i] - win[win.len() / 2]
-        })
-        .collect();
-    // Runs of samples ≥ 50 above the tape's usual blur, peaking at ≥ 100 (R + G + B), clear of
-    // the court lines that cross the tape, and ball-sized along it (½–4 diameters; blur).
-    let above_point = |k: usize| {
-        let (_, p, nrm, _, _, _) = &samples[k];
-        let off = f64::from(smooth[k]) + 3.5;
-        ImagePoint::new(p.u + off * nrm[0], p.v + off * nrm[1])
-    };
-    // Where a court line crosses the tape (looked up only where the tape bumps by more than the
-    // third of the least peak: nowhere else does it matter).
-    let crossed_at: Vec<bool> = (0..samples.len())
-        .map(|i| {
-            bump[i] > 33.0 && {
-                let q = above_point(i);
-                lines.iter().any(|l| {
-                    l.windows(2)
-                        .any(|ab| segment_distance_px(q, ab[0], ab[1]) <= 4.0)
-                })
-            }
-        })
-        .collect();
-    let mut out = Vec::new();
-    let mut k = 0;
-    while k < bump.len() {
-        if bump[k] < 50.0 {
-            k += 1;
-            continue;
-        }
-        let start = k;
-        while k < bump.len() && bump[k] >= 50.0 {
-            k += 1;
-        }
-        let run = start..k;
+
+    /// The ball a run of the bump profile is, if it is one.
+    fn ball_in_run(
+        &self,
+        img: &RgbImage,
+        grounds: &[[f64; 3]],
+        run: std::ops::Range<usize>,
+    ) -> Option<Ball> {
+        let (w, h) = (f64::from(img.width()), f64::from(img.height()));
+        let (start, k) = (run.start, run.end);
+        let bump = &self.bump;
         let peak = run.clone().map(|i| bump[i]).fold(0.0, f64::max);
-        let diameter = samples[(start + k) / 2].5;
+        let mid = &self.samples[(start + k) / 2];
+        let diameter = mid.diameter_px;
         let length = (k - start) as f64;
-        if peak < 100.0 || length < 0.5 * diameter || length > 4.0 * diameter {
-            continue;
+        if peak < BUMP_PEAK_MIN || length < 0.5 * diameter || length > 4.0 * diameter {
+            return None;
         }
         let margin = (3.0 * diameter).ceil() as usize;
         let near = start.saturating_sub(margin)..(k + margin).min(bump.len());
-        if run.clone().any(|i| crossed_at[i]) || median(&tape_contrast[near]) < 90.0 {
-            continue;
+        if run.clone().any(|i| self.crossed_at[i])
+            || median(&self.tape_contrast[near]) < TAPE_CONTRAST_MIN
+        {
+            return None;
         }
         // What stands behind the ball is the ground itself, lit (a player behind the net's end,
         // or the wall behind a far net seen from low down, is not).
-        let mid = samples[(start + k) / 2].1;
-        let nrm = samples[(start + k) / 2].2;
-        let off = f64::from(smooth[(start + k) / 2]) + 11.0;
-        let (bu, bv) = (mid.u + off * nrm[0], mid.v + off * nrm[1]);
+        let off = f64::from(self.smooth[(start + k) / 2]) + 11.0;
+        let (bu, bv) = (mid.p.u + off * mid.nrm[0], mid.p.v + off * mid.nrm[1]);
         if bu < 0.0 || bv < 0.0 || bu > w - 1.0 || bv > h - 1.0 {
-            continue;
+            return None;
         }
         let behind = img.get_pixel(bu.round() as u32, bv.round() as u32).0;
         if !grounds.iter().any(|&g| is_ground_lit(behind, g)) {
-            continue;
+            return None;
         }
         // One ball on an otherwise even tape: the rest of the tape (clear of lines, 3 diameters
         // away) bumps at most a third as high; a fence, stands or a far court behind the net
         // bump all along it.
         let rest = (0..bump.len())
-            .filter(|&i| !crossed_at[i] && (i + margin < start || i > k + margin))
+            .filter(|&i| !self.crossed_at[i] && (i + margin < start || i > k + margin))
             .map(|i| bump[i])
             .fold(0.0, f64::max);
         if 3.0 * rest > peak {
-            continue;
+            return None;
         }
         let (mut sw, mut su, mut sv, mut sy) = (0.0, 0.0, 0.0, 0.0);
         for i in run {
-            let q = above_point(i);
+            let q = self.above_point(i);
             sw += bump[i];
             su += bump[i] * q.u;
             sv += bump[i] * q.v;
-            sy += bump[i] * samples[i].0;
+            sy += bump[i] * self.samples[i].y_m;
         }
-        out.push(Ball {
+        Some(Ball {
             pixel: [su / sw, sv / sw],
             court_m: Some([0.0, sy / sw]),
             radius_px: diameter / 2.0,
             score: 0.5 * (1.0 - (-peak / 300.0).exp()),
-        });
+        })
     }
-    out
 }
 
 /// True when pixel `p` has the ground colour `g`'s chromaticity (within 0.06) and its brightness

@@ -1,14 +1,12 @@
 //! The planner worker thread: runs the GA generation by generation and reports each one.
 
+use super::Waker;
 use crate::planning::{self, GaConfig, GenerationReport, Plan, Problem};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender};
 use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Duration;
-
-/// Wakes the UI after an event is sent (wraps `egui::Context::request_repaint` in the app).
-pub type Waker = Arc<dyn Fn() + Send + Sync>;
 
 /// Commands to the planner.
 #[derive(Debug, Clone)]

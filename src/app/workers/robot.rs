@@ -5,6 +5,7 @@
 //! (Bluetooth `/dev/rfcomm0`, USB serial): connect, battery every two seconds (which also keeps
 //! the brick awake and notices a lost link), a short motor check, stop, disconnect.
 
+use super::Waker;
 use crate::court::CourtPoint;
 use crate::link::{open_serial, PtyBrick, SerialLink};
 use crate::robot::brick::BrickSide;
@@ -16,6 +17,7 @@ use image::RgbImage;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{channel, Receiver, RecvTimeoutError, Sender};
 use std::sync::Arc;
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// Commands to the robot thread.
@@ -128,13 +130,157 @@ fn connect_brick(port: &str) -> Result<(Brick<SerialLink>, Battery), String> {
     Ok((b, battery))
 }
 
-/// Handle to the robot thread.
+/// Handle to the robot thread (joined on drop: STOP first, then the queue closed, so the held
+/// brick's motors are stopped before the thread ends).
 pub struct RobotWorker {
-    tx: Sender<RobotCmd>,
+    tx: Option<Sender<RobotCmd>>,
     /// Events.
     pub rx: Receiver<RobotEvent>,
     stop: Arc<AtomicBool>,
     running: Arc<AtomicBool>,
+    join: Option<JoinHandle<()>>,
+}
+
+impl Drop for RobotWorker {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        drop(self.tx.take());
+        if let Some(j) = self.join.take() {
+            j.join().ok();
+        }
+    }
+}
+
+/// The robot thread's state: the brick it holds between retrievals.
+struct RobotThread {
+    events: Sender<RobotEvent>,
+    wake: Waker,
+    stop: Arc<AtomicBool>,
+    running: Arc<AtomicBool>,
+    held: Option<(String, Brick<SerialLink>)>,
+}
+
+/// The robot thread's body: commands until the queue closes, the held brick's battery read
+/// every [`BATTERY_EVERY`] in between (which keeps it awake and notices a lost link).
+fn run(commands: &Receiver<RobotCmd>, mut thread: RobotThread) {
+    loop {
+        match commands.recv_timeout(BATTERY_EVERY) {
+            Ok(cmd) => thread.handle(cmd),
+            Err(RecvTimeoutError::Timeout) => thread.poll_battery(),
+            Err(RecvTimeoutError::Disconnected) => {
+                if let Some((_, b)) = &mut thread.held {
+                    let _ = b.stop(true);
+                }
+                return;
+            }
+        }
+    }
+}
+
+impl RobotThread {
+    fn send(&self, e: RobotEvent) {
+        let _ = self.events.send(e);
+        (self.wake)();
+    }
+
+    fn poll_battery(&mut self) {
+        let Some((port, b)) = &mut self.held else {
+            return;
+        };
+        match b.battery() {
+            Ok(bat) => self.send(RobotEvent::BrickBattery(bat)),
+            Err(e) => {
+                let port = port.clone();
+                self.held = None;
+                self.send(RobotEvent::BrickDisconnected {
+                    port,
+                    reason: format!("link lost: {e}"),
+                });
+            }
+        }
+    }
+
+    fn handle(&mut self, cmd: RobotCmd) {
+        let (stop, running, wake) = (&self.stop, &self.running, &*self.wake);
+        match cmd {
+            RobotCmd::Start {
+                scene,
+                seed,
+                speed,
+                follower,
+            } => {
+                run_retrieval(stop, running, &self.events, wake, |out| {
+                    retrieve(&scene, seed, speed, follower, out);
+                });
+            }
+            RobotCmd::StartLive {
+                mut frames,
+                camera,
+                ball_m,
+                players_m,
+                follower,
+            } => {
+                let Some((_, b)) = &mut self.held else {
+                    self.send(RobotEvent::Error("no EV3 connected".into()));
+                    return;
+                };
+                let mut opts = crate::live::LiveOptions {
+                    camera,
+                    ball_m,
+                    players_m,
+                    ..crate::live::LiveOptions::default()
+                };
+                opts.mission.follower = follower;
+                run_retrieval(stop, running, &self.events, wake, |out| {
+                    retrieve_live(frames.as_mut(), b, &opts, out);
+                });
+            }
+            RobotCmd::Connect { port } => self.connect(port),
+            RobotCmd::Disconnect => {
+                if let Some((port, mut b)) = self.held.take() {
+                    let reason = match b.stop(true) {
+                        Ok(()) => "disconnected (motors stopped)".to_string(),
+                        Err(e) => format!("disconnected (the stop failed: {e})"),
+                    };
+                    self.send(RobotEvent::BrickDisconnected { port, reason });
+                }
+            }
+            RobotCmd::TestDrive { power, ms } => {
+                let r = match &mut self.held {
+                    Some((_, b)) => b
+                        .drive_for(power, power, ms)
+                        .map_err(|e| format!("motor check failed: {e}")),
+                    None => Err("no EV3 connected".into()),
+                };
+                if let Err(e) = r {
+                    self.send(RobotEvent::Error(e));
+                }
+            }
+            RobotCmd::StopMotors => {
+                if let Some((_, b)) = &mut self.held {
+                    let r = b.stop(true).map_err(|e| e.to_string());
+                    self.send(RobotEvent::BrickStopped(r));
+                }
+            }
+        }
+    }
+
+    fn connect(&mut self, port: String) {
+        if let Some((old, mut b)) = self.held.take() {
+            let _ = b.stop(true);
+            self.send(RobotEvent::BrickDisconnected {
+                port: old,
+                reason: "another port chosen".into(),
+            });
+        }
+        match connect_brick(&port) {
+            Ok((b, battery)) => {
+                self.held = Some((port.clone(), b));
+                self.send(RobotEvent::BrickConnected { port, battery });
+            }
+            Err(e) => self.send(RobotEvent::Error(e)),
+        }
+    }
 }
 
 impl RobotWorker {
@@ -142,133 +288,35 @@ impl RobotWorker {
     ///
     /// # Errors
     /// The thread could not be created.
-    pub fn spawn(wake: Arc<dyn Fn() + Send + Sync>) -> std::io::Result<Self> {
+    pub fn spawn(wake: Waker) -> std::io::Result<Self> {
         let (tx, cmd_rx) = channel::<RobotCmd>();
-        let (ev_tx, rx) = channel();
+        let (events, rx) = channel();
         let stop = Arc::new(AtomicBool::new(false));
         let running = Arc::new(AtomicBool::new(false));
-        let (st, rn) = (stop.clone(), running.clone());
-        std::thread::Builder::new()
+        let thread = RobotThread {
+            events,
+            wake,
+            stop: Arc::clone(&stop),
+            running: Arc::clone(&running),
+            held: None,
+        };
+        let join = std::thread::Builder::new()
             .name("robot".into())
-            .spawn(move || {
-                let send = |e: RobotEvent| {
-                    let _ = ev_tx.send(e);
-                    wake();
-                };
-                let mut held: Option<(String, Brick<SerialLink>)> = None;
-                loop {
-                    let cmd = match cmd_rx.recv_timeout(BATTERY_EVERY) {
-                        Ok(cmd) => cmd,
-                        Err(RecvTimeoutError::Timeout) => {
-                            if let Some((port, b)) = &mut held {
-                                match b.battery() {
-                                    Ok(bat) => send(RobotEvent::BrickBattery(bat)),
-                                    Err(e) => {
-                                        let port = port.clone();
-                                        held = None;
-                                        send(RobotEvent::BrickDisconnected {
-                                            port,
-                                            reason: format!("link lost: {e}"),
-                                        });
-                                    }
-                                }
-                            }
-                            continue;
-                        }
-                        Err(RecvTimeoutError::Disconnected) => {
-                            if let Some((_, b)) = &mut held {
-                                let _ = b.stop(true);
-                            }
-                            return;
-                        }
-                    };
-                    match cmd {
-                        RobotCmd::Start {
-                            scene,
-                            seed,
-                            speed,
-                            follower,
-                        } => {
-                            run_retrieval(&st, &rn, &ev_tx, &*wake, |out| {
-                                retrieve(&scene, seed, speed, follower, out);
-                            });
-                        }
-                        RobotCmd::StartLive {
-                            mut frames,
-                            camera,
-                            ball_m,
-                            players_m,
-                            follower,
-                        } => {
-                            let Some((_, b)) = &mut held else {
-                                send(RobotEvent::Error("no EV3 connected".into()));
-                                continue;
-                            };
-                            let mut opts = crate::live::LiveOptions {
-                                camera,
-                                ball_m,
-                                players_m,
-                                ..crate::live::LiveOptions::default()
-                            };
-                            opts.mission.follower = follower;
-                            run_retrieval(&st, &rn, &ev_tx, &*wake, |out| {
-                                retrieve_live(frames.as_mut(), b, &opts, out);
-                            });
-                        }
-                        RobotCmd::Connect { port } => {
-                            if let Some((old, mut b)) = held.take() {
-                                let _ = b.stop(true);
-                                send(RobotEvent::BrickDisconnected {
-                                    port: old,
-                                    reason: "another port chosen".into(),
-                                });
-                            }
-                            match connect_brick(&port) {
-                                Ok((b, battery)) => {
-                                    held = Some((port.clone(), b));
-                                    send(RobotEvent::BrickConnected { port, battery });
-                                }
-                                Err(e) => send(RobotEvent::Error(e)),
-                            }
-                        }
-                        RobotCmd::Disconnect => {
-                            if let Some((port, mut b)) = held.take() {
-                                let reason = match b.stop(true) {
-                                    Ok(()) => "disconnected (motors stopped)".to_string(),
-                                    Err(e) => format!("disconnected (the stop failed: {e})"),
-                                };
-                                send(RobotEvent::BrickDisconnected { port, reason });
-                            }
-                        }
-                        RobotCmd::TestDrive { power, ms } => match &mut held {
-                            Some((_, b)) => {
-                                if let Err(e) = b.drive_for(power, power, ms) {
-                                    send(RobotEvent::Error(format!("motor check failed: {e}")));
-                                }
-                            }
-                            None => send(RobotEvent::Error("no EV3 connected".into())),
-                        },
-                        RobotCmd::StopMotors => {
-                            if let Some((_, b)) = &mut held {
-                                send(RobotEvent::BrickStopped(
-                                    b.stop(true).map_err(|e| e.to_string()),
-                                ));
-                            }
-                        }
-                    }
-                }
-            })?;
+            .spawn(move || run(&cmd_rx, thread))?;
         Ok(Self {
-            tx,
+            tx: Some(tx),
             rx,
             stop,
             running,
+            join: Some(join),
         })
     }
 
     /// Send a command.
     pub fn send(&self, cmd: RobotCmd) {
-        let _ = self.tx.send(cmd);
+        if let Some(tx) = &self.tx {
+            let _ = tx.send(cmd);
+        }
     }
 
     /// STOP: takes effect on the next frame, whatever is queued.

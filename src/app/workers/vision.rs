@@ -1,7 +1,7 @@
 //! The vision worker thread: calibrates each new frame and finds the ball and the players, off
 //! the UI thread.
 
-use super::planner_worker::Waker;
+use super::Waker;
 use crate::calibration::{analyze, Analysis, CalibrationOptions};
 use crate::vision::ball::{detect_balls, Ball, BallOptions};
 use crate::vision::hog::LinearSvm;
