@@ -27,6 +27,14 @@ fn bench_detection(c: &mut Criterion) {
     g.bench_function("ball_2304x1536", |b| {
         b.iter(|| detect_balls(black_box(&img), cam.as_ref(), &BallOptions::default()));
     });
+    // The colour stage alone (the paper's HSV band), without the contrast, streak and net stages.
+    let colour_only = BallOptions {
+        contrast: false,
+        ..BallOptions::default()
+    };
+    g.bench_function("ball_colour_stage_2304x1536", |b| {
+        b.iter(|| detect_balls(black_box(&img), cam.as_ref(), &colour_only));
+    });
     g.bench_function("players_geometry_2304x1536", |b| {
         b.iter(|| {
             detect_players(

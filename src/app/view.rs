@@ -45,7 +45,7 @@ const LINES: Color32 = Color32::from_rgb(255, 200, 0);
 fn project_polyline(
     cam: &Camera,
     pts: &[CourtPoint],
-    screen: &impl Fn(f64, f64) -> Pos2,
+    screen: &dyn Fn(f64, f64) -> Pos2,
 ) -> Vec<Pos2> {
     let mut out = Vec::new();
     for w in pts.windows(2) {
@@ -137,59 +137,7 @@ pub fn image_view_ui(
     let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
     let (w, h) = (frame.rgb.width() as f32, frame.rgb.height() as f32);
     let fit = (rect.width() / w).min(rect.height() / h);
-    let mut action = ImageAction::None;
-    {
-        let s = fit * view.zoom;
-        let origin = rect.min + view.pan;
-        let to_image = |p: Pos2| {
-            [
-                f64::from((p.x - origin.x) / s - 0.5),
-                f64::from((p.y - origin.y) / s - 0.5),
-            ]
-        };
-        if let Some(m) = manual.as_deref_mut() {
-            if resp.drag_started() {
-                if let Some(p) = resp.interact_pointer_pos() {
-                    view.dragging = m.nearest(to_image(p), f64::from(10.0 / s));
-                    if let Some(i) = view.dragging {
-                        m.begin_drag(i);
-                    }
-                }
-            }
-            if let (Some(i), Some(p)) = (view.dragging, resp.interact_pointer_pos()) {
-                if resp.dragged() {
-                    m.drag_to(i, to_image(p));
-                    action = ImageAction::Moved;
-                }
-            }
-            if resp.drag_stopped() && view.dragging.take().is_some() {
-                action = ImageAction::Moved;
-            }
-            if resp.clicked() {
-                if let Some(p) = resp.interact_pointer_pos() {
-                    action = ImageAction::Click(to_image(p));
-                }
-            }
-        }
-    }
-    if resp.dragged() && view.dragging.is_none() {
-        view.pan += resp.drag_delta();
-    }
-    if resp.hovered() {
-        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-        if scroll != 0.0 {
-            let old = view.zoom;
-            view.zoom = (view.zoom * (scroll * 0.003).exp()).clamp(0.2, 20.0);
-            if let Some(p) = resp.hover_pos() {
-                // Keep the point under the pointer fixed.
-                let rel = p - rect.min - view.pan;
-                view.pan -= rel * (view.zoom / old - 1.0);
-            }
-        }
-    }
-    if resp.double_clicked() {
-        *view = ViewState::default();
-    }
+    let action = view_input(ui, &resp, rect, fit, view, manual.as_deref_mut());
     let s = fit * view.zoom;
     let origin = rect.min + view.pan;
     let screen = |u: f64, v: f64| {
@@ -231,161 +179,14 @@ pub fn image_view_ui(
         }
     }
     if let Some(m) = manual.as_deref() {
-        for (i, p) in m.points.iter().enumerate() {
-            let q = screen(p.pixel[0], p.pixel[1]);
-            let col = if view.dragging == Some(i) {
-                Color32::from_rgb(255, 80, 80)
-            } else {
-                Color32::from_rgb(0, 255, 120)
-            };
-            painter.circle_stroke(q, 7.0, Stroke::new(2.0, col));
-            painter.line_segment(
-                [q - Vec2::new(4.0, 0.0), q + Vec2::new(4.0, 0.0)],
-                Stroke::new(1.0, col),
-            );
-            painter.line_segment(
-                [q - Vec2::new(0.0, 4.0), q + Vec2::new(0.0, 4.0)],
-                Stroke::new(1.0, col),
-            );
-            painter.text(
-                q + Vec2::new(9.0, -9.0),
-                egui::Align2::LEFT_BOTTOM,
-                format!("{}", i + 1),
-                egui::FontId::proportional(13.0),
-                col,
-            );
-        }
-        if let (Some(k), Some(hover)) = (m.next(), resp.hover_pos()) {
-            painter.text(
-                hover + Vec2::new(14.0, 14.0),
-                egui::Align2::LEFT_TOP,
-                crate::calibration::manual::describe(k.name),
-                egui::FontId::proportional(14.0),
-                Color32::from_rgb(0, 255, 120),
-            );
-        }
+        draw_clicked(&painter, m, view, resp.hover_pos(), &screen);
     }
     let Some(cam) = &frame.camera else {
         return action;
     };
-    if settings.show_vanishing {
-        let hz = cam.horizon();
-        if hz[1].abs() > 1e-9 {
-            let (u0, u1) = (-1e4, f64::from(cam.width) + 1e4);
-            let v = |u: f64| -(hz[0] * u + hz[2]) / hz[1];
-            painter.line_segment(
-                [screen(u0, v(u0)), screen(u1, v(u1))],
-                Stroke::new(1.5, Color32::from_rgb(255, 0, 255)),
-            );
-        }
-    }
-    if settings.show_court_model {
-        for l in Court::default().lines() {
-            let (a, b) = l.centre_segment();
-            painter.line(
-                project_polyline(cam, &[a, b], &screen),
-                Stroke::new(1.5, LINES),
-            );
-        }
-    }
-    if settings.show_keypoints {
-        for k in Court::keypoints() {
-            if let Some(q) = cam.project_ground(k.court_m).filter(|q| cam.contains(*q)) {
-                painter.circle_stroke(
-                    screen(q.u, q.v),
-                    4.0,
-                    Stroke::new(1.5, Color32::from_rgb(0, 230, 255)),
-                );
-            }
-        }
-    }
-    // Balls: the detected ones once the vision thread has run, else the truth file's.
-    let balls: Vec<BallMark> = match &frame.detected_balls {
-        Some(d) => d
-            .iter()
-            .map(|b| (b.pixel, b.radius_px, b.court_m, "ball"))
-            .collect(),
-        None => frame
-            .truth
-            .iter()
-            .flat_map(|t| {
-                t.balls
-                    .iter()
-                    .map(|b| (b.pixel, b.radius_px, Some(b.court_m), "ball (truth)"))
-            })
-            .collect(),
-    };
-    for (px, r, g, label) in balls {
-        let p = screen(px[0], px[1]);
-        painter.circle_stroke(
-            p,
-            (r as f32 * s).max(6.0),
-            Stroke::new(2.0, Color32::YELLOW),
-        );
-        let text = match g {
-            Some(g) => format!("{label} ({:.2}, {:.2}) m", g[0], g[1]),
-            None => label.to_string(),
-        };
-        painter.text(
-            p + Vec2::new(10.0, -10.0),
-            egui::Align2::LEFT_BOTTOM,
-            text,
-            egui::FontId::proportional(14.0),
-            Color32::YELLOW,
-        );
-    }
-    // Players: the detected ones once the vision thread has run, else the truth file's.
-    let players: Vec<PlayerMark> = match &frame.detected_players {
-        Some(d) => d
-            .iter()
-            .map(|p| (p.bbox_px, p.feet_court_m, "player"))
-            .collect(),
-        None => frame
-            .truth
-            .iter()
-            .flat_map(|t| {
-                t.players
-                    .iter()
-                    .map(|p| (p.bbox_px, Some(p.feet_court_m), "player (truth)"))
-            })
-            .collect(),
-    };
-    for (bb, feet, label) in players {
-        painter.rect_stroke(
-            Rect::from_min_max(screen(bb[0], bb[1]), screen(bb[0] + bb[2], bb[1] + bb[3])),
-            0.0,
-            Stroke::new(2.0, Color32::from_rgb(80, 160, 255)),
-            egui::StrokeKind::Outside,
-        );
-        let text = match feet {
-            Some(g) => format!("{label} ({:.2}, {:.2}) m", g[0], g[1]),
-            None => label.to_string(),
-        };
-        painter.text(
-            screen(bb[0], bb[1]) - Vec2::new(0.0, 4.0),
-            egui::Align2::LEFT_BOTTOM,
-            text,
-            egui::FontId::proportional(14.0),
-            Color32::from_rgb(80, 160, 255),
-        );
-        let Some(g) = feet else {
-            continue;
-        };
-        let c = CourtPoint::new(g[0], g[1]);
-        let disc: Vec<CourtPoint> = (0..=48)
-            .map(|k| {
-                let a = f64::from(k) / 48.0 * std::f64::consts::TAU;
-                CourtPoint::new(
-                    c.x + settings.radius_m * a.cos(),
-                    c.y + settings.radius_m * a.sin(),
-                )
-            })
-            .collect();
-        painter.line(
-            project_polyline(cam, &disc, &screen),
-            Stroke::new(1.5, Color32::from_rgb(255, 120, 60)),
-        );
-    }
+    draw_court_model(&painter, cam, settings, &screen);
+    draw_balls(&painter, frame, s, &screen);
+    draw_players(&painter, frame, cam, settings, &screen);
     draw_plan(plan, settings, |pts, stroke| {
         painter.line(project_polyline(cam, pts, &screen), stroke);
     });
@@ -441,6 +242,255 @@ pub fn keypoint_diagram_ui(ui: &mut egui::Ui, next: Option<CourtPoint>, clicked:
     );
 }
 
+/// The image view's input: in calibration mode a click is the next keypoint and dragging a
+/// clicked point moves it; otherwise a drag pans; the wheel zooms about the pointer; a
+/// double-click resets the view.
+fn view_input(
+    ui: &egui::Ui,
+    resp: &egui::Response,
+    rect: Rect,
+    fit: f32,
+    view: &mut ViewState,
+    manual: Option<&mut ManualCalibration>,
+) -> ImageAction {
+    let mut action = ImageAction::None;
+    let s = fit * view.zoom;
+    let origin = rect.min + view.pan;
+    let to_image = |p: Pos2| {
+        [
+            f64::from((p.x - origin.x) / s - 0.5),
+            f64::from((p.y - origin.y) / s - 0.5),
+        ]
+    };
+    if let Some(m) = manual {
+        if resp.drag_started() {
+            if let Some(p) = resp.interact_pointer_pos() {
+                view.dragging = m.nearest(to_image(p), f64::from(10.0 / s));
+                if let Some(i) = view.dragging {
+                    m.begin_drag(i);
+                }
+            }
+        }
+        if let (Some(i), Some(p)) = (view.dragging, resp.interact_pointer_pos()) {
+            if resp.dragged() {
+                m.drag_to(i, to_image(p));
+                action = ImageAction::Moved;
+            }
+        }
+        if resp.drag_stopped() && view.dragging.take().is_some() {
+            action = ImageAction::Moved;
+        }
+        if resp.clicked() {
+            if let Some(p) = resp.interact_pointer_pos() {
+                action = ImageAction::Click(to_image(p));
+            }
+        }
+    }
+
+    if resp.dragged() && view.dragging.is_none() {
+        view.pan += resp.drag_delta();
+    }
+    if resp.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            let old = view.zoom;
+            view.zoom = (view.zoom * (scroll * 0.003).exp()).clamp(0.2, 20.0);
+            if let Some(p) = resp.hover_pos() {
+                // Keep the point under the pointer fixed.
+                let rel = p - rect.min - view.pan;
+                view.pan -= rel * (view.zoom / old - 1.0);
+            }
+        }
+    }
+    if resp.double_clicked() {
+        *view = ViewState::default();
+    }
+    action
+}
+
+/// The clicked keypoints (numbered; the one being dragged in red) and, by the pointer, the
+/// name of the next one to click.
+fn draw_clicked(
+    painter: &egui::Painter,
+    m: &ManualCalibration,
+    view: &ViewState,
+    hover: Option<Pos2>,
+    screen: &dyn Fn(f64, f64) -> Pos2,
+) {
+    for (i, p) in m.points.iter().enumerate() {
+        let q = screen(p.pixel[0], p.pixel[1]);
+        let col = if view.dragging == Some(i) {
+            Color32::from_rgb(255, 80, 80)
+        } else {
+            Color32::from_rgb(0, 255, 120)
+        };
+        painter.circle_stroke(q, 7.0, Stroke::new(2.0, col));
+        painter.line_segment(
+            [q - Vec2::new(4.0, 0.0), q + Vec2::new(4.0, 0.0)],
+            Stroke::new(1.0, col),
+        );
+        painter.line_segment(
+            [q - Vec2::new(0.0, 4.0), q + Vec2::new(0.0, 4.0)],
+            Stroke::new(1.0, col),
+        );
+        painter.text(
+            q + Vec2::new(9.0, -9.0),
+            egui::Align2::LEFT_BOTTOM,
+            format!("{}", i + 1),
+            egui::FontId::proportional(13.0),
+            col,
+        );
+    }
+    if let (Some(k), Some(hover)) = (m.next(), hover) {
+        painter.text(
+            hover + Vec2::new(14.0, 14.0),
+            egui::Align2::LEFT_TOP,
+            crate::calibration::manual::describe(k.name),
+            egui::FontId::proportional(14.0),
+            Color32::from_rgb(0, 255, 120),
+        );
+    }
+}
+/// The horizon and, through the fitted camera, the court model and its keypoints.
+fn draw_court_model(
+    painter: &egui::Painter,
+    cam: &Camera,
+    settings: &Settings,
+    screen: &dyn Fn(f64, f64) -> Pos2,
+) {
+    if settings.show_vanishing {
+        let hz = cam.horizon();
+        if hz[1].abs() > 1e-9 {
+            let (u0, u1) = (-1e4, f64::from(cam.width) + 1e4);
+            let v = |u: f64| -(hz[0] * u + hz[2]) / hz[1];
+            painter.line_segment(
+                [screen(u0, v(u0)), screen(u1, v(u1))],
+                Stroke::new(1.5, Color32::from_rgb(255, 0, 255)),
+            );
+        }
+    }
+    if settings.show_court_model {
+        for l in Court::default().lines() {
+            let (a, b) = l.centre_segment();
+            painter.line(
+                project_polyline(cam, &[a, b], screen),
+                Stroke::new(1.5, LINES),
+            );
+        }
+    }
+    if settings.show_keypoints {
+        for k in Court::keypoints() {
+            if let Some(q) = cam.project_ground(k.court_m).filter(|q| cam.contains(*q)) {
+                painter.circle_stroke(
+                    screen(q.u, q.v),
+                    4.0,
+                    Stroke::new(1.5, Color32::from_rgb(0, 230, 255)),
+                );
+            }
+        }
+    }
+}
+
+/// Balls: the detected ones once the vision thread has run, else the truth file's.
+fn draw_balls(painter: &egui::Painter, frame: &Frame, s: f32, screen: &dyn Fn(f64, f64) -> Pos2) {
+    let balls: Vec<BallMark> = match &frame.detected_balls {
+        Some(d) => d
+            .iter()
+            .map(|b| (b.pixel, b.radius_px, b.court_m, "ball"))
+            .collect(),
+        None => frame
+            .truth
+            .iter()
+            .flat_map(|t| {
+                t.balls
+                    .iter()
+                    .map(|b| (b.pixel, b.radius_px, Some(b.court_m), "ball (truth)"))
+            })
+            .collect(),
+    };
+    for (px, r, g, label) in balls {
+        let p = screen(px[0], px[1]);
+        painter.circle_stroke(
+            p,
+            (r as f32 * s).max(6.0),
+            Stroke::new(2.0, Color32::YELLOW),
+        );
+        let text = match g {
+            Some(g) => format!("{label} ({:.2}, {:.2}) m", g[0], g[1]),
+            None => label.to_string(),
+        };
+        painter.text(
+            p + Vec2::new(10.0, -10.0),
+            egui::Align2::LEFT_BOTTOM,
+            text,
+            egui::FontId::proportional(14.0),
+            Color32::YELLOW,
+        );
+    }
+}
+
+/// Players: the detected ones once the vision thread has run, else the truth file's, each with
+/// its keep-out disc.
+fn draw_players(
+    painter: &egui::Painter,
+    frame: &Frame,
+    cam: &Camera,
+    settings: &Settings,
+    screen: &dyn Fn(f64, f64) -> Pos2,
+) {
+    let players: Vec<PlayerMark> = match &frame.detected_players {
+        Some(d) => d
+            .iter()
+            .map(|p| (p.bbox_px, p.feet_court_m, "player"))
+            .collect(),
+        None => frame
+            .truth
+            .iter()
+            .flat_map(|t| {
+                t.players
+                    .iter()
+                    .map(|p| (p.bbox_px, Some(p.feet_court_m), "player (truth)"))
+            })
+            .collect(),
+    };
+    for (bb, feet, label) in players {
+        painter.rect_stroke(
+            Rect::from_min_max(screen(bb[0], bb[1]), screen(bb[0] + bb[2], bb[1] + bb[3])),
+            0.0,
+            Stroke::new(2.0, Color32::from_rgb(80, 160, 255)),
+            egui::StrokeKind::Outside,
+        );
+        let text = match feet {
+            Some(g) => format!("{label} ({:.2}, {:.2}) m", g[0], g[1]),
+            None => label.to_string(),
+        };
+        painter.text(
+            screen(bb[0], bb[1]) - Vec2::new(0.0, 4.0),
+            egui::Align2::LEFT_BOTTOM,
+            text,
+            egui::FontId::proportional(14.0),
+            Color32::from_rgb(80, 160, 255),
+        );
+        let Some(g) = feet else {
+            continue;
+        };
+        let c = CourtPoint::new(g[0], g[1]);
+        let disc: Vec<CourtPoint> = (0..=48)
+            .map(|k| {
+                let a = f64::from(k) / 48.0 * std::f64::consts::TAU;
+                CourtPoint::new(
+                    c.x + settings.radius_m * a.cos(),
+                    c.y + settings.radius_m * a.sin(),
+                )
+            })
+            .collect();
+        painter.line(
+            project_polyline(cam, &disc, screen),
+            Stroke::new(1.5, Color32::from_rgb(255, 120, 60)),
+        );
+    }
+}
+
 /// A player to draw: box, feet on the court (when placed), label.
 type PlayerMark<'a> = ([f64; 4], Option<[f64; 2]>, &'a str);
 
@@ -449,7 +499,7 @@ fn vanishing_ui(
     painter: &egui::Painter,
     a: &Analysis,
     rect: Rect,
-    screen: &impl Fn(f64, f64) -> Pos2,
+    screen: &dyn Fn(f64, f64) -> Pos2,
 ) {
     for (f, vp) in a.vanishing_points.iter().enumerate() {
         let Some(vp) = vp else { continue };

@@ -229,94 +229,9 @@ pub(super) fn fit_court(
     ];
     let mut court = Court::default();
     let dil = a.mask.dilate(1 + (w / 1000.0) as usize);
-    let coarse = model_samples(&court, 3.0);
-    let (xs, ys) = model_lines(&court);
-    let mut best: Vec<(f64, Matrix3<f64>)> = Vec::new();
-    let pairs = |n: usize| -> Vec<(usize, usize)> {
-        (0..n)
-            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-            .collect()
-    };
-    for swap in [false, true] {
-        // fa ↔ lines of constant x, fb ↔ lines of constant y.
-        let (fa, fb) = if swap {
-            (&sorted[1], &sorted[0])
-        } else {
-            (&sorted[0], &sorted[1])
-        };
-        // One orientation per family is enough: the court's symmetries (180° rotation, mirror
-        // y → −y) map the reversed orders onto these, and both are resolved after the fit.
-        for &(i, j) in &pairs(fa.len()) {
-            let li = [a.lines[fa[i]].homogeneous(), a.lines[fa[j]].homogeneous()];
-            for &(k, l) in &pairs(fb.len()) {
-                let lk = [a.lines[fb[k]].homogeneous(), a.lines[fb[l]].homogeneous()];
-                let Some(dst) = corners(li, lk) else {
-                    continue;
-                };
-                for &(p, q) in &pairs(xs.len()) {
-                    for &(r, s) in &pairs(ys.len()) {
-                        let src = [
-                            [xs[p].value, ys[r].value],
-                            [xs[p].value, ys[s].value],
-                            [xs[q].value, ys[r].value],
-                            [xs[q].value, ys[s].value],
-                        ];
-                        let Some(hm) = rect_homography(
-                            xs[p].value,
-                            xs[q].value,
-                            ys[r].value,
-                            ys[s].value,
-                            &dst,
-                        ) else {
-                            continue;
-                        };
-                        // The correspondences are in view: their scale sign is "front".
-                        let front = (hm * Vector3::new(src[0][0], src[0][1], 1.0)).z.signum();
-                        if let Some(sc) = score(&hm, &coarse, &dil, front, lens, kappa0, false) {
-                            best.push((sc, hm));
-                            if best.len() > 4 * KEEP {
-                                best.sort_by(|x, y| y.0.total_cmp(&x.0));
-                                best.truncate(KEEP);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-    best.sort_by(|x, y| y.0.total_cmp(&x.0));
-    best.truncate(KEEP);
-    // The court is mirror-symmetric (y → −y): a mirrored placement scores the same but implies a
-    // camera below the ground. Keep plausible placements, un-mirroring them, and rescore finely.
-    let mirror = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
-    let plausible = |hm: &Matrix3<f64>| {
-        camera_from_homography(hm, a.mask.width, a.mask.height)
-            .is_some_and(|c| c.focal_px > 0.2 * w && c.focal_px < 20.0 * w && c.position_m[2] > 0.2)
-    };
+    let best = hypotheses(a, &sorted, &court, &dil, lens, kappa0);
     let fine = model_samples(&court, 0.25);
-    let mut cands: Vec<(f64, Matrix3<f64>)> = best
-        .into_iter()
-        .filter_map(|(_, hm)| {
-            let hm = if plausible(&hm) {
-                hm
-            } else if plausible(&(hm * mirror)) {
-                hm * mirror
-            } else {
-                return None;
-            };
-            let front = front_sign(&hm, a.mask.width, a.mask.height)?;
-            score(&hm, &fine, &dil, front, lens, kappa0, false).map(|s| (s, hm))
-        })
-        .collect();
-    // The best of them rescored without the evidence of flooded patches (see [`score`]).
-    cands.sort_by(|x, y| y.0.total_cmp(&x.0));
-    cands.truncate(FLOOD_RESCORE);
-    for c in &mut cands {
-        c.0 = front_sign(&c.1, a.mask.width, a.mask.height)
-            .and_then(|front| score(&c.1, &fine, &dil, front, lens, kappa0, true))
-            .unwrap_or(f64::NEG_INFINITY);
-    }
-    cands.sort_by(|x, y| y.0.total_cmp(&x.0));
+    let cands = rank_placements(best, a, &fine, &dil, lens, kappa0);
     let Some(&(top_score, _)) = cands.first() else {
         return Err(CalibrationError::NoFit(
             "no placement gives a real camera above the court".into(),
@@ -388,17 +303,7 @@ pub(super) fn fit_court(
         }
         None => kappa0,
     };
-    // The camera stands at x ≥ 0: rotate the court frame by 180° when it does not.
-    if camera_from_homography(&hm, a.mask.width, a.mask.height).is_none() {
-        hm *= mirror;
-    }
-    let mut camera = camera_from_homography(&hm, a.mask.width, a.mask.height)
-        .ok_or_else(|| CalibrationError::NoFit("the homography gives no real camera".into()))?;
-    if camera.position_m[0] < 0.0 {
-        hm *= Matrix3::new(-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
-        camera = camera_from_homography(&hm, a.mask.width, a.mask.height)
-            .ok_or_else(|| CalibrationError::NoFit("the homography gives no real camera".into()))?;
-    }
+    let mut camera = camera_in_front(hm, a.mask.width, a.mask.height)?;
     // The last word goes to the camera: its 7 parameters fitted to the (undistorted) points.
     let up: Vec<[f64; 2]> = raw
         .iter()
@@ -413,9 +318,161 @@ pub(super) fn fit_court(
     let hm = camera.image_from_court().matrix();
     // κ is on radii over the half-diagonal; the camera's k1 is on normalised coordinates.
     camera.k1 = kappa * (camera.focal_px / lens.radius_px).powi(2);
-    // Name the detected lines after the model lines they lie on.
-    let models = all_model_lines(&court);
-    let image = image_lines(&hm, &models);
+    name_lines(a, &hm, &court);
+    let final_score = front_sign(&hm, a.mask.width, a.mask.height)
+        .and_then(|front| score(&hm, &fine, &dil, front, lens, kappa, true))
+        .unwrap_or(f64::NEG_INFINITY);
+    Ok(Calibration {
+        image_from_court: Homography::new(hm),
+        camera,
+        reprojection_rms_px: rms,
+        lines_used: used,
+        baseline_width_m: court.baseline_width_m,
+        score: final_score,
+    })
+}
+
+/// Every hypothesis (two lines of each family matched to two court lines of each orientation)
+/// scored coarsely on the dilated mask: the best [`KEEP`], best first.
+fn hypotheses(
+    a: &Analysis,
+    sorted: &[Vec<usize>; 2],
+    court: &Court,
+    dil: &Mask,
+    lens: Lens,
+    kappa0: f64,
+) -> Vec<(f64, Matrix3<f64>)> {
+    let coarse = model_samples(court, 3.0);
+    let (xs, ys) = model_lines(court);
+    let mut best: Vec<(f64, Matrix3<f64>)> = Vec::new();
+    let pairs = |n: usize| -> Vec<(usize, usize)> {
+        (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+            .collect()
+    };
+    for swap in [false, true] {
+        // fa ↔ lines of constant x, fb ↔ lines of constant y.
+        let (fa, fb) = if swap {
+            (&sorted[1], &sorted[0])
+        } else {
+            (&sorted[0], &sorted[1])
+        };
+        // One orientation per family is enough: the court's symmetries (180° rotation, mirror
+        // y → −y) map the reversed orders onto these, and both are resolved after the fit.
+        for &(i, j) in &pairs(fa.len()) {
+            let li = [a.lines[fa[i]].homogeneous(), a.lines[fa[j]].homogeneous()];
+            for &(k, l) in &pairs(fb.len()) {
+                let lk = [a.lines[fb[k]].homogeneous(), a.lines[fb[l]].homogeneous()];
+                let Some(dst) = corners(li, lk) else {
+                    continue;
+                };
+                for &(p, q) in &pairs(xs.len()) {
+                    for &(r, s) in &pairs(ys.len()) {
+                        let src = [
+                            [xs[p].value, ys[r].value],
+                            [xs[p].value, ys[s].value],
+                            [xs[q].value, ys[r].value],
+                            [xs[q].value, ys[s].value],
+                        ];
+                        let Some(hm) = rect_homography(
+                            xs[p].value,
+                            xs[q].value,
+                            ys[r].value,
+                            ys[s].value,
+                            &dst,
+                        ) else {
+                            continue;
+                        };
+                        // The correspondences are in view: their scale sign is "front".
+                        let front = (hm * Vector3::new(src[0][0], src[0][1], 1.0)).z.signum();
+                        if let Some(sc) = score(&hm, &coarse, dil, front, lens, kappa0, false) {
+                            best.push((sc, hm));
+                            if best.len() > 4 * KEEP {
+                                best.sort_by(|x, y| y.0.total_cmp(&x.0));
+                                best.truncate(KEEP);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    best.sort_by(|x, y| y.0.total_cmp(&x.0));
+    best.truncate(KEEP);
+    best
+}
+
+/// The placements among `best` that give a real camera above the court (un-mirrored where the
+/// mirror does), rescored finely, the best [`FLOOD_RESCORE`] of them again without the evidence
+/// of flooded patches: best first.
+fn rank_placements(
+    best: Vec<(f64, Matrix3<f64>)>,
+    a: &Analysis,
+    fine: &[(LineId, CourtPoint)],
+    dil: &Mask,
+    lens: Lens,
+    kappa0: f64,
+) -> Vec<(f64, Matrix3<f64>)> {
+    let w = f64::from(a.mask.width);
+    // The court is mirror-symmetric (y → −y): a mirrored placement scores the same but implies a
+    // camera below the ground. Keep plausible placements, un-mirroring them, and rescore finely.
+    let mirror = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
+    let plausible = |hm: &Matrix3<f64>| {
+        camera_from_homography(hm, a.mask.width, a.mask.height)
+            .is_some_and(|c| c.focal_px > 0.2 * w && c.focal_px < 20.0 * w && c.position_m[2] > 0.2)
+    };
+    let mut cands: Vec<(f64, Matrix3<f64>)> = best
+        .into_iter()
+        .filter_map(|(_, hm)| {
+            let hm = if plausible(&hm) {
+                hm
+            } else if plausible(&(hm * mirror)) {
+                hm * mirror
+            } else {
+                return None;
+            };
+            let front = front_sign(&hm, a.mask.width, a.mask.height)?;
+            score(&hm, fine, dil, front, lens, kappa0, false).map(|s| (s, hm))
+        })
+        .collect();
+    // The best of them rescored without the evidence of flooded patches (see [`score`]).
+    cands.sort_by(|x, y| y.0.total_cmp(&x.0));
+    cands.truncate(FLOOD_RESCORE);
+    for c in &mut cands {
+        c.0 = front_sign(&c.1, a.mask.width, a.mask.height)
+            .and_then(|front| score(&c.1, fine, dil, front, lens, kappa0, true))
+            .unwrap_or(f64::NEG_INFINITY);
+    }
+    cands.sort_by(|x, y| y.0.total_cmp(&x.0));
+    cands
+}
+
+/// The camera `hm` implies, in the court frame where the camera stands at x ≥ 0 (the court's
+/// 180° symmetry and its mirror resolved).
+fn camera_in_front(
+    mut hm: Matrix3<f64>,
+    width: u32,
+    height: u32,
+) -> Result<Camera, CalibrationError> {
+    let mirror = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
+    // The camera stands at x ≥ 0: rotate the court frame by 180° when it does not.
+    if camera_from_homography(&hm, width, height).is_none() {
+        hm *= mirror;
+    }
+    let mut camera = camera_from_homography(&hm, width, height)
+        .ok_or_else(|| CalibrationError::NoFit("the homography gives no real camera".into()))?;
+    if camera.position_m[0] < 0.0 {
+        hm *= Matrix3::new(-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
+        camera = camera_from_homography(&hm, width, height)
+            .ok_or_else(|| CalibrationError::NoFit("the homography gives no real camera".into()))?;
+    }
+    Ok(camera)
+}
+
+/// Name the detected lines after the model lines they lie on (within 4 px at both ends).
+fn name_lines(a: &mut Analysis, hm: &Matrix3<f64>, court: &Court) {
+    let models = all_model_lines(court);
+    let image = image_lines(hm, &models);
     for (i, l) in a.lines.iter().enumerate() {
         let mut best_id = None;
         let mut best_d = 4.0;
@@ -428,15 +485,4 @@ pub(super) fn fit_court(
         }
         a.court_lines[i] = best_id;
     }
-    let final_score = front_sign(&hm, a.mask.width, a.mask.height)
-        .and_then(|front| score(&hm, &fine, &dil, front, lens, kappa, true))
-        .unwrap_or(f64::NEG_INFINITY);
-    Ok(Calibration {
-        image_from_court: Homography::new(hm),
-        camera,
-        reprojection_rms_px: rms,
-        lines_used: used,
-        baseline_width_m: court.baseline_width_m,
-        score: final_score,
-    })
 }

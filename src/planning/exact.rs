@@ -86,21 +86,13 @@ impl Ord for Item {
     }
 }
 
-/// The shortest path from `start` to `goal` that keeps out of every disc in `discs`, keeps clear
-/// of the net posts and does not cross the net. `None` when there is none.
-pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Option<Optimum> {
-    let mut all: Vec<Disc> = discs
-        .iter()
-        .copied()
-        .filter(|d| d.radius_m > 1e-9)
-        .collect();
-    all.extend(post_discs());
-    if segment_free(start, goal, &all) {
-        return Some(Optimum {
-            length_m: start.distance(goal),
-            path: vec![start, goal],
-        });
-    }
+/// Edges of the visibility graph, per node: (to, length, how).
+type Edges = Vec<Vec<(usize, f64, Edge)>>;
+
+/// The visibility graph round `all` discs: the start (node 0) and the goal (node 1), their
+/// tangent points on each disc, the discs' bitangents, and the free arcs between consecutive
+/// tangent points on each circle.
+fn visibility_graph(start: CourtPoint, goal: CourtPoint, all: &[Disc]) -> (Vec<Node>, Edges) {
     let mut nodes = vec![
         Node {
             p: start,
@@ -113,11 +105,8 @@ pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Opt
             angle: 0.0,
         },
     ];
-    let mut edges: Vec<Vec<(usize, f64, Edge)>> = vec![Vec::new(), Vec::new()];
-    let add_node = |nodes: &mut Vec<Node>,
-                    edges: &mut Vec<Vec<(usize, f64, Edge)>>,
-                    disc: usize,
-                    angle: f64| {
+    let mut edges: Edges = vec![Vec::new(), Vec::new()];
+    let add_node = |nodes: &mut Vec<Node>, edges: &mut Edges, disc: usize, angle: f64| {
         let a = angle.rem_euclid(TAU);
         nodes.push(Node {
             p: on_circle(&all[disc], a),
@@ -127,8 +116,8 @@ pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Opt
         edges.push(Vec::new());
         nodes.len() - 1
     };
-    let link = |edges: &mut Vec<Vec<(usize, f64, Edge)>>, nodes: &[Node], i: usize, j: usize| {
-        if segment_free(nodes[i].p, nodes[j].p, &all) {
+    let link = |edges: &mut Edges, nodes: &[Node], i: usize, j: usize| {
+        if segment_free(nodes[i].p, nodes[j].p, all) {
             let c = nodes[i].p.distance(nodes[j].p);
             edges[i].push((j, c, Edge::Line));
             edges[j].push((i, c, Edge::Line));
@@ -173,7 +162,12 @@ pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Opt
             }
         }
     }
-    // Arcs between angularly consecutive tangent points on each circle.
+    add_arcs(&nodes, &mut edges, all);
+    (nodes, edges)
+}
+
+/// Arcs between angularly consecutive tangent points on each circle, where free.
+fn add_arcs(nodes: &[Node], edges: &mut Edges, all: &[Disc]) {
     for (k, d) in all.iter().enumerate() {
         let mut on: Vec<usize> = (0..nodes.len())
             .filter(|&n| nodes[n].disc == Some(k))
@@ -185,7 +179,7 @@ pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Opt
         for w in 0..on.len() {
             let (i, j) = (on[w], on[(w + 1) % on.len()]);
             let sweep = (nodes[j].angle - nodes[i].angle).rem_euclid(TAU);
-            if arc_free(k, nodes[i].angle, sweep, &all) {
+            if arc_free(k, nodes[i].angle, sweep, all) {
                 let c = d.radius_m * sweep;
                 edges[i].push((
                     j,
@@ -208,8 +202,12 @@ pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Opt
             }
         }
     }
-    // Dijkstra from the start.
-    let n = nodes.len();
+}
+
+/// Dijkstra from node 0 until node 1 is settled: distances and each node's predecessor.
+#[allow(clippy::type_complexity)]
+fn dijkstra(edges: &Edges) -> (Vec<f64>, Vec<Option<(usize, Edge)>>) {
+    let n = edges.len();
     let mut dist = vec![f64::INFINITY; n];
     let mut prev: Vec<Option<(usize, Edge)>> = vec![None; n];
     let mut heap = BinaryHeap::new();
@@ -231,6 +229,26 @@ pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Opt
             }
         }
     }
+    (dist, prev)
+}
+
+/// The shortest path from `start` to `goal` that keeps out of every disc in `discs`, keeps clear
+/// of the net posts and does not cross the net. `None` when there is none.
+pub fn shortest_path(start: CourtPoint, goal: CourtPoint, discs: &[Disc]) -> Option<Optimum> {
+    let mut all: Vec<Disc> = discs
+        .iter()
+        .copied()
+        .filter(|d| d.radius_m > 1e-9)
+        .collect();
+    all.extend(post_discs());
+    if segment_free(start, goal, &all) {
+        return Some(Optimum {
+            length_m: start.distance(goal),
+            path: vec![start, goal],
+        });
+    }
+    let (nodes, edges) = visibility_graph(start, goal, &all);
+    let (dist, prev) = dijkstra(&edges);
     if !dist[1].is_finite() {
         return None;
     }

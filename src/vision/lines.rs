@@ -278,25 +278,7 @@ pub fn detect_lines_in_points(
     let mut used = vec![false; pts.len()];
     let mut lines: Vec<DetectedLine> = Vec::new();
     for _ in 0..opts.max_lines * 3 {
-        // Strongest remaining peak. Votes only ever decrease, so each θ row keeps an upper bound
-        // of its maximum; only the row with the highest bound is rescanned.
-        let (best, bi) = loop {
-            let (k, &bound) = row_bound
-                .iter()
-                .enumerate()
-                .max_by_key(|(_, b)| **b)
-                .unwrap_or((0, &0));
-            let row = &acc[k * n_rho..(k + 1) * n_rho];
-            let (r, &m) = row
-                .iter()
-                .enumerate()
-                .max_by_key(|(_, v)| **v)
-                .unwrap_or((0, &0));
-            row_bound[k] = m;
-            if m >= bound || row_bound.iter().all(|&b| b <= m) {
-                break (m, k * n_rho + r);
-            }
-        };
+        let (best, bi) = strongest_peak(&acc, &mut row_bound, n_rho);
         if best < min_votes {
             break;
         }
@@ -305,7 +287,6 @@ pub fn detect_lines_in_points(
         let rho = r as f64 * RHO_BIN - diag;
         let normal = [c, s];
         let offset = rho + c * cx + s * cy;
-        // Gather, refine, gather again.
         let mut line = DetectedLine {
             normal,
             offset,
@@ -314,22 +295,7 @@ pub fn detect_lines_in_points(
             support: 0,
             rms_px: 0.0,
         };
-        let mut members: Vec<usize> = Vec::new();
-        for pass in 0..3 {
-            let tol = if pass == 0 {
-                opts.inlier_px + 1.0
-            } else {
-                opts.inlier_px
-            };
-            members = (0..pts.len())
-                .filter(|&i| !used[i] && line.distance(pts[i]).abs() <= tol)
-                .collect();
-            let sel: Vec<[f64; 2]> = members.iter().map(|&i| pts[i]).collect();
-            match make_line(&sel) {
-                Some(l) => line = l,
-                None => break,
-            }
-        }
+        let members = gather_and_refine(&mut line, pts, &used, opts);
         // Remove these points' votes whatever happens, so the next peak is a different line.
         let take: Vec<usize> = if members.is_empty() {
             (0..pts.len())
@@ -365,6 +331,56 @@ pub fn detect_lines_in_points(
         }
     }
     merge_lines(lines, pts)
+}
+
+/// The strongest remaining Hough peak `(votes, index)`. Votes only ever decrease, so each θ row
+/// keeps an upper bound of its maximum in `row_bound`; only the row with the highest bound is
+/// rescanned.
+fn strongest_peak(acc: &[i32], row_bound: &mut [i32], n_rho: usize) -> (i32, usize) {
+    loop {
+        let (k, &bound) = row_bound
+            .iter()
+            .enumerate()
+            .max_by_key(|(_, b)| **b)
+            .unwrap_or((0, &0));
+        let row = &acc[k * n_rho..(k + 1) * n_rho];
+        let (r, &m) = row
+            .iter()
+            .enumerate()
+            .max_by_key(|(_, v)| **v)
+            .unwrap_or((0, &0));
+        row_bound[k] = m;
+        if m >= bound || row_bound.iter().all(|&b| b <= m) {
+            return (m, k * n_rho + r);
+        }
+    }
+}
+
+/// Gather the unused points near `line`, refine it on them, gather again (three passes, the
+/// first a pixel wider): the members of the last gathering.
+fn gather_and_refine(
+    line: &mut DetectedLine,
+    pts: &[[f64; 2]],
+    used: &[bool],
+    opts: &LineOptions,
+) -> Vec<usize> {
+    let mut members: Vec<usize> = Vec::new();
+    for pass in 0..3 {
+        let tol = if pass == 0 {
+            opts.inlier_px + 1.0
+        } else {
+            opts.inlier_px
+        };
+        members = (0..pts.len())
+            .filter(|&i| !used[i] && line.distance(pts[i]).abs() <= tol)
+            .collect();
+        let sel: Vec<[f64; 2]> = members.iter().map(|&i| pts[i]).collect();
+        match make_line(&sel) {
+            Some(l) => *line = l,
+            None => break,
+        }
+    }
+    members
 }
 
 /// Merge lines that are the same line (nearly parallel and within a few pixels along their

@@ -205,7 +205,13 @@ impl<'a> Ctx<'a> {
                 }
             }
         }
-        // Robot.
+        self.robot_hit(o, d, &mut best_t, &mut best);
+        self.net_hit(o, d, &mut best_t, &mut best);
+        best.unwrap_or(Hit::Colour(V3::zeros()))
+    }
+
+    /// The robot (a box with its marker on top), if it is nearer than `best_t`.
+    fn robot_hit(&self, o: &V3, d: &V3, best_t: &mut f64, best: &mut Option<Hit>) {
         if let Some(r) = self
             .scene
             .robot
@@ -213,8 +219,8 @@ impl<'a> Ctx<'a> {
             .filter(|r| hit_sphere(o, d, &V3::new(r.x_m, r.y_m, 0.07), 0.2).is_some())
         {
             if let Some((t, n, local)) = hit_robot(o, d, r) {
-                if t < best_t {
-                    best_t = t;
+                if t < *best_t {
+                    *best_t = t;
                     let p = o + d * t;
                     let col = if n.z > 0.5 {
                         let edge = ROBOT_SIZE_M[0] / 2.0 - 0.015;
@@ -228,11 +234,15 @@ impl<'a> Ctx<'a> {
                     } else {
                         lin([70, 70, 76])
                     };
-                    best = Some(Hit::Colour(self.shade(col, &n, &p)));
+                    *best = Some(Hit::Colour(self.shade(col, &n, &p)));
                 }
             }
         }
-        // Net and posts.
+    }
+
+    /// The net (white tape and strap, see-through dark mesh) and its posts, if nearer than
+    /// `best_t`.
+    fn net_hit(&self, o: &V3, d: &V3, best_t: &mut f64, best: &mut Option<Hit>) {
         if self.scene.net {
             for post_y in [-court::NET_POST_Y_M, court::NET_POST_Y_M] {
                 let cap = Capsule {
@@ -242,16 +252,16 @@ impl<'a> Ctx<'a> {
                     part: Part::Leg,
                 };
                 if let Some((t, n)) = hit_capsule(o, d, &cap) {
-                    if t < best_t {
-                        best_t = t;
+                    if t < *best_t {
+                        *best_t = t;
                         let p = o + d * t;
-                        best = Some(Hit::Colour(self.shade(lin([40, 70, 55]), &n, &p)));
+                        *best = Some(Hit::Colour(self.shade(lin([40, 70, 55]), &n, &p)));
                     }
                 }
             }
             if d.x.abs() > 1e-12 {
                 let t = -o.x / d.x;
-                if t > 1e-6 && t < best_t {
+                if t > 1e-6 && t < *best_t {
                     let p = o + d * t;
                     if let Some(top) = Court::net_height_m(p.y) {
                         if p.z >= 0.0 && p.z <= top {
@@ -263,7 +273,7 @@ impl<'a> Ctx<'a> {
                                 &p,
                             );
                             if tape || strap {
-                                best = Some(Hit::Colour(white));
+                                *best = Some(Hit::Colour(white));
                             } else {
                                 // Mesh: dark and partly see-through.
                                 let behind = match best.take() {
@@ -272,14 +282,13 @@ impl<'a> Ctx<'a> {
                                     None => V3::zeros(),
                                 };
                                 let mesh = lin([18, 20, 22]);
-                                best = Some(Hit::Colour(behind * 0.45 + mesh * 0.55));
+                                *best = Some(Hit::Colour(behind * 0.45 + mesh * 0.55));
                             }
                         }
                     }
                 }
             }
         }
-        best.unwrap_or(Hit::Colour(V3::zeros()))
     }
 
     pub(super) fn body_colour(&self, p: &Player, part: Part, pt: &V3, n: &V3) -> V3 {

@@ -335,9 +335,7 @@ fn colour_ball(
     let mut score = 0.5 + 0.5 * (1.0 - 0.5 * ecc);
     let mut court_m = None;
     if let Some(cam) = camera {
-        let Some(p) = ball_point(cam, cx, cy) else {
-            return None;
-        };
+        let p = ball_point(cam, cx, cy)?;
         let expected = cam.focal_px * BALL_RADIUS_M / distance_m(cam, p);
         let expected_area = std::f64::consts::PI * expected * expected / cos_off.powi(3);
         let ratio = n / expected_area.max(1.0);

@@ -243,44 +243,72 @@ pub fn detect_players(
         }
         // Windows side by side share their gradients; groups apart are resized on their own.
         for group in column_groups(upright) {
-            // The part of the level these windows cover, resized on its own.
-            let x0 = group.iter().map(|p| p.0).min().unwrap_or(0);
-            let y0 = group.iter().map(|p| p.1).min().unwrap_or(0);
-            let x1 = group.iter().map(|p| p.0).max().unwrap_or(0) + WIN_W;
-            let y1 = group.iter().map(|p| p.1).max().unwrap_or(0) + WIN_H;
-            let region = resize_region(
-                img,
-                x0 as f64 * scale,
-                y0 as f64 * scale,
-                scale,
-                x1 - x0,
-                y1 - y0,
-            );
-            let cols = (x1 - x0 - WIN_W) / 8 + 1;
-            let rows = (y1 - y0 - WIN_H) / 8 + 1;
-            let mut wanted = vec![false; cols * rows];
-            for &(x, y) in &group {
-                wanted[(y - y0) / 8 * cols + (x - x0) / 8] = true;
-            }
-            // `wanted` holds only the windows on the stride's grid.
-            let hits = scan_windows(&region, svm, 8, opts.threshold, &mut |x, y| {
-                wanted.get(y / 8 * cols + x / 8).copied().unwrap_or(false)
-            });
-            found.extend(hits.into_iter().map(|(x, y, score)| Detection {
-                bbox_px: [
-                    (x0 + x) as f64 * scale,
-                    (y0 + y) as f64 * scale,
-                    WIN_W as f64 * scale,
-                    WIN_H as f64 * scale,
-                ],
-                score,
-            }));
+            found.extend(scan_upright(img, svm, scale, &group, opts));
         }
         scale *= opts.scale_step;
     }
     let cam = geo.as_ref().and(camera);
+    let mut players = keep_players(img, cam, &found, opts);
+    players.truncate(opts.max_players);
+    players
+}
+
+/// One group of upright windows at pyramid level `scale`: the part of the level they cover,
+/// resized on its own and scanned at the stride's grid.
+fn scan_upright(
+    img: &RgbImage,
+    svm: &LinearSvm,
+    scale: f64,
+    group: &[(usize, usize)],
+    opts: &PlayerOptions,
+) -> Vec<Detection> {
+    // The part of the level these windows cover, resized on its own.
+    let x0 = group.iter().map(|p| p.0).min().unwrap_or(0);
+    let y0 = group.iter().map(|p| p.1).min().unwrap_or(0);
+    let x1 = group.iter().map(|p| p.0).max().unwrap_or(0) + WIN_W;
+    let y1 = group.iter().map(|p| p.1).max().unwrap_or(0) + WIN_H;
+    let region = resize_region(
+        img,
+        x0 as f64 * scale,
+        y0 as f64 * scale,
+        scale,
+        x1 - x0,
+        y1 - y0,
+    );
+    let cols = (x1 - x0 - WIN_W) / 8 + 1;
+    let rows = (y1 - y0 - WIN_H) / 8 + 1;
+    let mut wanted = vec![false; cols * rows];
+    for &(x, y) in group {
+        wanted[(y - y0) / 8 * cols + (x - x0) / 8] = true;
+    }
+    // `wanted` holds only the windows on the stride's grid.
+    let hits = scan_windows(&region, svm, 8, opts.threshold, &mut |x, y| {
+        wanted.get(y / 8 * cols + x / 8).copied().unwrap_or(false)
+    });
+    hits.into_iter()
+        .map(|(x, y, score)| Detection {
+            bbox_px: [
+                (x0 + x) as f64 * scale,
+                (y0 + y) as f64 * scale,
+                WIN_W as f64 * scale,
+                WIN_H as f64 * scale,
+            ],
+            score,
+        })
+        .collect()
+}
+
+/// The players among the windows `found`: the strongest of overlapping windows, placed on the
+/// court, supported, standing in the search area at a person's height, not a net post, and not
+/// a part of a player already kept.
+fn keep_players(
+    img: &RgbImage,
+    cam: Option<&Camera>,
+    found: &[Detection],
+    opts: &PlayerOptions,
+) -> Vec<Player> {
     let mut players: Vec<Player> = Vec::new();
-    let kept = non_max_suppression(found.clone(), opts.nms_iou);
+    let kept = non_max_suppression(found.to_vec(), opts.nms_iou);
     for d in kept {
         let Some(mut p) = place(img, cam, d) else {
             continue;
@@ -345,7 +373,6 @@ pub fn detect_players(
             players.push(p);
         }
     }
-    players.truncate(opts.max_players);
     players
 }
 
