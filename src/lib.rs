@@ -14,9 +14,15 @@
 //!   feet.
 //! - Transforms are named `a_from_b`; bare numbers carry their unit in the name (`radius_m`).
 //!
-//! The core modules (`court`, `camera`, `sim`, …) know nothing of egui, serial ports, threads or
-//! clocks; `link` is the serial edge (a real brick, or the simulated one on a pty) and the `gui`
-//! feature adds the desktop app.
+//! Layers (`docs/ARCHITECTURE.md` draws them; a module imports only from below):
+//! - ground floor: [`court`], [`world`], [`geometry`], [`backoff`], [`camera`];
+//! - core: [`vision`], [`calibration`], [`planning`], [`robot`], and [`retrieval`], the one
+//!   retrieval loop. They know nothing of egui, serial ports, threads or clocks;
+//! - edges: [`sim`] (renderer and closed-loop simulator), [`link`] (serial transport, the
+//!   simulated brick on a pty), [`source`] (frame sources), [`live`], [`cli`], and with the `gui`
+//!   feature `app`.
+
+#![warn(missing_docs)]
 
 #[cfg(feature = "gui")]
 pub mod app;

@@ -2,11 +2,12 @@
 //! in ../shared/scenes/synthetic, distorted lenses, and the annotated real photos in
 //! ../shared/scenes/real.
 
+mod common;
+
 use ballboy::calibration::{analyze, Calibration, CalibrationOptions};
 use ballboy::camera::{Homography, ImagePoint};
 use ballboy::court::{Court, CourtPoint};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
-use std::path::Path;
 
 fn pct(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -84,17 +85,9 @@ fn rendered_scenes_60() {
 /// The independent renderer's scenes, reported per image.
 #[test]
 fn shared_synthetic_scenes() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/synthetic");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("no {dir:?}: skipped");
+    let Some(names) = common::synthetic_scenes() else {
         return;
     };
-    let mut names: Vec<_> = entries
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "jpg"))
-        .collect();
-    names.sort();
     assert!(!names.is_empty(), "scenes present");
     let (mut found, mut kp, mut cam) = (0, Vec::new(), Vec::new());
     for p in &names {
@@ -284,7 +277,9 @@ type Job<'a> = (String, Vec<(Option<&'a str>, [f64; 2])>);
 /// strongly distorted 02 included.
 #[test]
 fn real_photos_with_keypoints() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/real");
+    let Some(dir) = common::real_photos_dir() else {
+        return;
+    };
     let cc: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.join("courtcheck_court_calibration.json")).unwrap(),
     )

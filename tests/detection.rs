@@ -1,5 +1,7 @@
 //! Ball detection on rendered scenes, placed on the court with the *fitted* calibration.
 
+mod common;
+
 use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use ballboy::vision::ball::{detect_balls, BallOptions};
@@ -66,17 +68,9 @@ fn ball_on_rendered_scenes_60() {
 /// The independent renderer's scenes: the ball per image where it is ≥ 4 px across.
 #[test]
 fn ball_on_shared_scenes() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/synthetic");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("no {dir:?}: skipped");
+    let Some(names) = common::synthetic_scenes() else {
         return;
     };
-    let mut names: Vec<_> = entries
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "jpg"))
-        .collect();
-    names.sort();
     let (mut eligible, mut found, mut errs) = (0, 0, Vec::new());
     for p in &names {
         let t: serde_json::Value =
@@ -135,7 +129,9 @@ fn ball_on_shared_scenes() {
 /// on the baseline) and 30 (a faint streak) are reported only.
 #[test]
 fn ball_on_real_photos() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/real");
+    let Some(dir) = common::real_photos_dir() else {
+        return;
+    };
     let mut jobs: Vec<(String, [f64; 4])> = vec![(
         "17_courtcam_iphone_corner-standing_green-hard_ball-players.jpg".into(),
         [856.0, 572.0, 6.0, 6.0],
@@ -431,11 +427,9 @@ fn players_on_rendered_scenes_60() {
 /// The independent renderer's scenes: the player per image.
 #[test]
 fn players_on_shared_scenes() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/synthetic");
-    if !dir.exists() {
-        eprintln!("no {dir:?}: skipped");
+    let Some(dir) = common::shared("scenes/synthetic") else {
         return;
-    }
+    };
     let svm = LinearSvm::default_people();
     let (mut n, mut found, mut falses, mut errs) = (0, 0, 0, Vec::new());
     for k in 0..13 {

@@ -1,16 +1,16 @@
 //! The HOG descriptor and OpenCV's default people detector against OpenCV's own outputs on the
 //! patches in `../shared/fixtures/hog` (descriptor max abs difference ≤ 1e-3, score within 0.01).
 
+mod common;
+
 use ballboy::vision::hog::{descriptor, LinearSvm, DESCRIPTOR_LEN};
-use std::path::Path;
 
 #[test]
 fn matches_opencv_on_the_reference_patches() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/fixtures/hog");
-    let Ok(text) = std::fs::read_to_string(dir.join("hog_reference.json")) else {
-        eprintln!("../shared/fixtures/hog not present: skipped");
+    let Some(dir) = common::shared("fixtures/hog") else {
         return;
     };
+    let text = std::fs::read_to_string(dir.join("hog_reference.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let svm = LinearSvm::default_people();
     // The shipped asset is the fixture's model.
@@ -60,11 +60,10 @@ fn matches_opencv_on_the_reference_patches() {
 #[test]
 fn multiscale_matches_opencv_boxes() {
     use ballboy::vision::hog::{detect_multiscale, DetectOptions};
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared");
-    let Ok(text) = std::fs::read_to_string(dir.join("fixtures/hog/hog_reference.json")) else {
-        eprintln!("../shared not present: skipped");
+    let Some(dir) = common::shared("") else {
         return;
     };
+    let text = std::fs::read_to_string(dir.join("fixtures/hog/hog_reference.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let svm = LinearSvm::default_people();
     for (name, boxes) in v["detectMultiScale"]["results"].as_object().unwrap() {

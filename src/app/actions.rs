@@ -3,7 +3,146 @@
 
 use super::*;
 
+/// What a person asked for in a panel or on the image, collected while the UI draws and applied
+/// in one place after the pass ([`BallboyApp::apply`]). STOP is not one: it acts at once.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    /// *Open image…*: a file dialog, then the image.
+    OpenImage,
+    /// *Demo court*.
+    DemoCourt,
+    /// *Plan path*.
+    Plan,
+    /// *Start retrieval* (or Enter, or the shutter key).
+    StartRetrieval,
+    /// *Rescan* the serial ports.
+    RescanPorts,
+    /// *Connect EV3* on the chosen port.
+    ConnectBrick,
+    /// *Disconnect* (the motors stopped first).
+    DisconnectBrick,
+    /// *Test motors*: both wheels at power 30 for half a second.
+    TestMotors,
+    /// *Open source*.
+    OpenSource,
+    /// *Close source*.
+    CloseSource,
+    /// *Grab still* (or the shutter key).
+    GrabStill,
+    /// *Click to calibrate* / *Done clicking*.
+    ToggleManual,
+    /// *Skip* the keypoint asked for.
+    ManualSkip,
+    /// *Undo* the last click.
+    ManualUndo,
+    /// A click on the image at this pixel: the next keypoint.
+    ManualClick([f64; 2]),
+    /// A clicked point was dragged.
+    ManualMoved,
+    /// *Save…* the calibration.
+    SaveCalibration,
+    /// *Load…* a calibration.
+    LoadCalibration,
+    /// The vision parameters changed: analyse the frame again.
+    Reanalyze,
+}
+
 impl BallboyApp {
+    /// Carry out one command.
+    pub fn apply(&mut self, cmd: Command, ctx: &egui::Context) {
+        match cmd {
+            Command::OpenImage => self.open_image_dialog(),
+            Command::DemoCourt => match Frame::demo() {
+                Ok(f) => self.set_frame(f),
+                Err(e) => self.status = e,
+            },
+            Command::Plan => self.start_plan(),
+            Command::StartRetrieval => self.start_retrieval(),
+            Command::RescanPorts => self.ports = list_ports(),
+            Command::ConnectBrick => self.connect_brick(),
+            Command::DisconnectBrick => {
+                if let Some(r) = &self.robot {
+                    r.send(workers::robot::RobotCmd::Disconnect);
+                }
+            }
+            Command::TestMotors => {
+                if let Some(r) = &self.robot {
+                    r.send(workers::robot::RobotCmd::TestDrive { power: 30, ms: 500 });
+                }
+            }
+            Command::OpenSource => self.open_source(ctx),
+            Command::CloseSource => {
+                self.grabber = None;
+                self.live_still = false;
+                self.live_texture = None;
+                self.status = "live source closed".into();
+            }
+            Command::GrabStill => self.grab_still(),
+            Command::ToggleManual => self.toggle_manual(),
+            Command::ManualSkip | Command::ManualUndo => {
+                if let Some(m) = &mut self.manual {
+                    if cmd == Command::ManualSkip {
+                        m.skip();
+                    } else {
+                        m.undo();
+                    }
+                }
+                self.manual_refit();
+            }
+            Command::ManualClick(px) => self.manual_click(px),
+            Command::ManualMoved => self.manual_refit(),
+            Command::SaveCalibration => self.save_calibration_dialog(),
+            Command::LoadCalibration => self.load_calibration_dialog(),
+            Command::Reanalyze => {
+                let cam = if self.camera_by_hand {
+                    self.frame.as_ref().and_then(|f| f.camera)
+                } else {
+                    None
+                };
+                self.reanalyze_with(cam);
+                self.status = "re-analysing with the new parameters…".into();
+            }
+        }
+    }
+
+    fn open_image_dialog(&mut self) {
+        if let Some(p) = rfd::FileDialog::new()
+            .add_filter("images", &["png", "jpg", "jpeg"])
+            .pick_file()
+        {
+            match Frame::open(&p) {
+                Ok(f) => self.set_frame(f),
+                Err(e) => self.status = e,
+            }
+        } else {
+            self.status = "no file chosen (or no file dialog on this desktop: pass a path on the command line or drop a file)".into();
+        }
+    }
+
+    fn save_calibration_dialog(&mut self) {
+        if let Some(p) = rfd::FileDialog::new()
+            .add_filter("json", &["json"])
+            .set_file_name("calibration.json")
+            .save_file()
+        {
+            self.status = match self.save_calibration(&p) {
+                Ok(()) => format!("calibration saved to {}", p.display()),
+                Err(e) => e,
+            };
+        }
+    }
+
+    fn load_calibration_dialog(&mut self) {
+        if let Some(p) = rfd::FileDialog::new()
+            .add_filter("json", &["json"])
+            .pick_file()
+        {
+            if let Err(e) = self.load_calibration(&p) {
+                self.status = e;
+            }
+        }
+    }
+
     /// The planning problem for the current frame.
     pub fn problem(&self) -> Option<Problem> {
         let f = self.frame.as_ref()?;

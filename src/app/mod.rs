@@ -14,6 +14,7 @@ mod state;
 mod view;
 pub mod workers;
 
+pub use actions::Command;
 pub use frame::Frame;
 pub use settings::Settings;
 use settings::SETTINGS_KEY;
@@ -34,6 +35,8 @@ use workers::vision::{VisionCmd, VisionEvent, VisionWorker};
 pub struct BallboyApp {
     /// Saved settings.
     pub settings: Settings,
+    /// What the panels asked for this frame, applied after the UI pass.
+    commands: Vec<Command>,
     /// Loaded frame.
     pub frame: Option<Frame>,
     texture: Option<egui::TextureHandle>,
@@ -92,6 +95,7 @@ impl BallboyApp {
         let ctx = cc.egui_ctx.clone();
         let vision = VisionWorker::spawn(Arc::new(move || ctx.request_repaint()));
         let mut app = Self {
+            commands: Vec::new(),
             settings,
             frame: None,
             texture: None,
@@ -222,6 +226,7 @@ impl BallboyApp {
                 .fill(egui::Color32::from_rgb(190, 30, 30))
                 .min_size(egui::vec2(240.0, 48.0));
                 if ui.add(stop).clicked() || ui.input(|i| i.key_pressed(egui::Key::Space)) {
+                    // STOP acts at once, not through the command queue.
                     self.stop();
                 }
                 ui.label(&self.status);
@@ -275,11 +280,15 @@ impl BallboyApp {
                 &self.settings,
             );
             match action {
-                view::ImageAction::Click(px) => self.manual_click(px),
-                view::ImageAction::Moved => self.manual_refit(),
+                view::ImageAction::Click(px) => self.commands.push(Command::ManualClick(px)),
+                view::ImageAction::Moved => self.commands.push(Command::ManualMoved),
                 view::ImageAction::None => {}
             }
         });
+        // What the panels asked for, in the order they asked.
+        for cmd in std::mem::take(&mut self.commands) {
+            self.apply(cmd, ui.ctx());
+        }
     }
 }
 

@@ -5,6 +5,20 @@
 //! lies inside one, its radius shrinks so the point stays reachable, as the paper says) and the
 //! net: a wall along `x = 0` between the posts, whose ends are small discs around the posts.
 //! Paths stay inside the court plus run-off ([`Court::in_play_area`]).
+//!
+//! - **Nearness penalty.** Eq 10 as printed, `N = max(40 − 10·d)`, only vanishes 4 m from the
+//!   player; its optimum on the paper's scene keeps 4 m away (L ≈ 14.3 m), so it cannot have
+//!   produced the paper's 11.90 m. The default is `N = max(0, 40·(1 − d/r))`, vanishing at the
+//!   keep-out radius `r`, measured at the path's closest approach (every point of every segment,
+//!   not only the vertices); [`Penalty::Literal`] is the printed form.
+//! - **Hard safety.** Every returned path is checked on its segments against every keep-out
+//!   disc, the net and the court plus run-off ([`check_path`]); a GA path that fails is repaired
+//!   (vertices pushed out, else the exact optimum), then smoothed without entering a disc.
+//! - **Exact optimum** ([`exact`]): a visibility graph over disc tangents, bitangents and arcs
+//!   (players and posts), solved with Dijkstra; every plan reports `ratio = length / optimum`.
+//! - **Improved mode**: the same cost and operators, seeded from the optimum's route, Gaussian
+//!   mutation that shrinks over the run, 400 generations, and more intermediate points when the
+//!   optimum winds round several discs.
 
 pub mod exact;
 pub mod ga;

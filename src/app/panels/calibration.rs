@@ -12,29 +12,13 @@ impl BallboyApp {
                 "Click to calibrate"
             };
             if ui.button(label).clicked() {
-                self.toggle_manual();
+                self.commands.push(Command::ToggleManual);
             }
             if ui.button("Save…").clicked() {
-                if let Some(p) = rfd::FileDialog::new()
-                    .add_filter("json", &["json"])
-                    .set_file_name("calibration.json")
-                    .save_file()
-                {
-                    self.status = match self.save_calibration(&p) {
-                        Ok(()) => format!("calibration saved to {}", p.display()),
-                        Err(e) => e,
-                    };
-                }
+                self.commands.push(Command::SaveCalibration);
             }
             if ui.button("Load…").clicked() {
-                if let Some(p) = rfd::FileDialog::new()
-                    .add_filter("json", &["json"])
-                    .pick_file()
-                {
-                    if let Err(e) = self.load_calibration(&p) {
-                        self.status = e;
-                    }
-                }
+                self.commands.push(Command::LoadCalibration);
             }
         });
         let Some(m) = &self.manual else { return };
@@ -51,16 +35,10 @@ impl BallboyApp {
         view::keypoint_diagram_ui(ui, next.map(|k| k.court_m), &m.points);
         ui.horizontal(|ui| {
             if ui.button("Skip").clicked() {
-                if let Some(m) = &mut self.manual {
-                    m.skip();
-                }
-                self.manual_refit();
+                self.commands.push(Command::ManualSkip);
             }
             if ui.button("Undo").clicked() {
-                if let Some(m) = &mut self.manual {
-                    m.undo();
-                }
-                self.manual_refit();
+                self.commands.push(Command::ManualUndo);
             }
         });
         ui.label("Drag a clicked point to move it.");

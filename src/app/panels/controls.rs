@@ -6,23 +6,10 @@ impl BallboyApp {
     pub(crate) fn controls_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("ballboy");
         if ui.button("Open image…").clicked() {
-            if let Some(p) = rfd::FileDialog::new()
-                .add_filter("images", &["png", "jpg", "jpeg"])
-                .pick_file()
-            {
-                match Frame::open(&p) {
-                    Ok(f) => self.set_frame(f),
-                    Err(e) => self.status = e,
-                }
-            } else {
-                self.status = "no file chosen (or no file dialog on this desktop: pass a path on the command line or drop a file)".into();
-            }
+            self.commands.push(Command::OpenImage);
         }
         if ui.button("Demo court").clicked() {
-            match Frame::demo() {
-                Ok(f) => self.set_frame(f),
-                Err(e) => self.status = e,
-            }
+            self.commands.push(Command::DemoCourt);
         }
         ui.separator();
         self.calibration_ui(ui);
@@ -74,7 +61,7 @@ impl BallboyApp {
             .add_enabled(!self.plan.running, egui::Button::new("Plan path"))
             .clicked()
         {
-            self.start_plan();
+            self.commands.push(Command::Plan);
         }
         ui.separator();
         if let Some(r) = &self.plan.latest {

@@ -34,13 +34,7 @@ impl BallboyApp {
         if (self.settings.vision, self.settings.ball) != before {
             // Show the mask the new thresholds give.
             self.settings.show_mask |= self.settings.vision.mask != before.0.mask;
-            let cam = if self.camera_by_hand {
-                self.frame.as_ref().and_then(|f| f.camera)
-            } else {
-                None
-            };
-            self.reanalyze_with(cam);
-            self.status = "re-analysing with the new parameters…".into();
+            self.commands.push(Command::Reanalyze);
         }
         egui::CollapsingHeader::new("PID follower").show(ui, |ui| {
             let f = &mut self.settings.follower;

@@ -19,7 +19,7 @@ impl BallboyApp {
                 .on_hover_text("list the serial ports again")
                 .clicked()
             {
-                self.ports = list_ports();
+                self.commands.push(Command::RescanPorts);
             }
         });
         ui.horizontal(|ui| {
@@ -42,24 +42,20 @@ impl BallboyApp {
                 .add_enabled(!connected, egui::Button::new("Connect EV3"))
                 .clicked()
             {
-                self.connect_brick();
+                self.commands.push(Command::ConnectBrick);
             }
             if ui
                 .add_enabled(connected, egui::Button::new("Disconnect"))
                 .clicked()
             {
-                if let Some(r) = &self.robot {
-                    r.send(workers::robot::RobotCmd::Disconnect);
-                }
+                self.commands.push(Command::DisconnectBrick);
             }
             if ui
                 .add_enabled(connected, egui::Button::new("Test motors"))
                 .on_hover_text("both wheels at power 30 for half a second")
                 .clicked()
             {
-                if let Some(r) = &self.robot {
-                    r.send(workers::robot::RobotCmd::TestDrive { power: 30, ms: 500 });
-                }
+                self.commands.push(Command::TestMotors);
             }
         });
         ui.label(match &self.brick_link {
@@ -92,7 +88,7 @@ impl BallboyApp {
             .clicked()
             || (shutter && !running)
         {
-            self.start_retrieval();
+            self.commands.push(Command::StartRetrieval);
         }
         ui.label(&self.robot_status);
     }

@@ -12,13 +12,10 @@ impl BallboyApp {
         ui.horizontal(|ui| {
             if self.grabber.is_none() {
                 if ui.button("Open source").clicked() {
-                    self.open_source(ui.ctx());
+                    self.commands.push(Command::OpenSource);
                 }
             } else if ui.button("Close source").clicked() {
-                self.grabber = None;
-                self.live_still = false;
-                self.live_texture = None;
-                self.status = "live source closed".into();
+                self.commands.push(Command::CloseSource);
             }
             let shutter = ui.input(|i| i.key_pressed(egui::Key::AudioVolumeUp));
             if ui
@@ -26,7 +23,7 @@ impl BallboyApp {
                 .clicked()
                 || (shutter && self.grabber.is_some())
             {
-                self.grab_still();
+                self.commands.push(Command::GrabStill);
             }
         });
         if self.grabber.is_some() {
