@@ -346,3 +346,49 @@ fn simulate_json_and_bad_input() {
         "{err}"
     );
 }
+
+/// `track` on a folder of rendered frames: one JSON line per frame with the people followed,
+/// then the summary; a source that does not exist is exit 2 with one line.
+#[test]
+fn track_follows_people_on_a_folder() {
+    let dir = tmp("track-frames");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut scene = ballboy::sim::Scene::random(
+        3,
+        1280,
+        720,
+        ballboy::sim::RandomSceneOptions {
+            net_and_player: Some(true),
+            ..Default::default()
+        },
+    );
+    for k in 0..4 {
+        scene.players[0].feet_m.y -= 0.08;
+        ballboy::sim::render(&scene)
+            .save(dir.join(format!("{k:04}.png")))
+            .unwrap();
+    }
+    let (code, out, err) = ballboy(&["track", "--source", dir.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("JSON lines"))
+        .collect();
+    assert_eq!(lines.len(), 5, "four frames and the summary");
+    assert_eq!(lines[0]["file"], "0000.png");
+    assert_eq!(lines[4]["frames"], 4);
+    let truth = scene.players[0].feet_m;
+    let last = lines[3]["players"].as_array().expect("players");
+    assert!(
+        last.iter().any(|p| {
+            let g = &p["feet_court_m"];
+            let (x, y) = (g[0].as_f64().unwrap(), g[1].as_f64().unwrap());
+            (x - truth.x).hypot(y - truth.y) < 0.5 && p["id"].as_u64().is_some()
+        }),
+        "the player is followed: {last:?}"
+    );
+    let (code, _, err) = ballboy(&["track", "--source", "/no/such/frames/"]);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+}

@@ -5,6 +5,7 @@ pub mod overlay;
 mod plan_cmd;
 mod render_cmd;
 mod simulate_cmd;
+mod track_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -60,6 +61,8 @@ pub enum Command {
     Map(analyze_cmd::MapArgs),
     /// Closed loop: rendered frames, tracking, GA, the simulated EV3 over a pty; one retrieval.
     Simulate(simulate_cmd::SimulateArgs),
+    /// Follow every person on a source's frames (a folder, a stream, a webcam).
+    Track(track_cmd::TrackArgs),
 }
 
 /// Run a parsed subcommand.
@@ -70,6 +73,7 @@ pub fn run(cmd: Command) -> Result<(), CliError> {
         Command::Analyze(a) => analyze_cmd::run(&a),
         Command::Map(a) => analyze_cmd::run_map(&a),
         Command::Simulate(a) => simulate_cmd::run(&a),
+        Command::Track(a) => track_cmd::run(&a),
     }
 }
 

@@ -168,6 +168,10 @@ pub trait FrameSource: Send {
     fn next_frame(&mut self) -> Result<RgbImage, SourceError>;
     /// What it is, for the status bar.
     fn describe(&self) -> String;
+    /// The name of the frame last returned, when it has one (a file's name).
+    fn frame_name(&self) -> Option<String> {
+        None
+    }
 }
 
 /// Open a source.
@@ -316,6 +320,10 @@ impl FrameSource for FolderSource {
         self.due = self.period.map(|p| Instant::now() + p);
         self.next += 1;
         load_rgb(p)
+    }
+    fn frame_name(&self) -> Option<String> {
+        let p = self.files.get(self.next.checked_sub(1)?)?;
+        Some(p.file_name()?.to_string_lossy().to_string())
     }
     fn describe(&self) -> String {
         format!(

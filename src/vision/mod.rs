@@ -1,9 +1,12 @@
-//! Image analysis: colour masks, court lines, the ball, the players (HOG) and the robot's marker tracker.
+//! Image analysis: colour masks, court lines, the ball, the players (HOG), the people followed
+//! frame after frame, and the robot's marker tracker.
 
+pub mod background;
 pub mod ball;
 pub mod colour;
 pub mod hog;
 pub mod lines;
 pub mod mask;
 pub mod people;
+pub mod player_tracker;
 pub mod tracker;

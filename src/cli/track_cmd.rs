@@ -1,0 +1,206 @@
+//! `ballboy track --source SPEC`: follow every person on a source's frames with a calibrated,
+//! still camera; one JSON line per frame, a summary line at the end, overlays on request.
+
+use super::overlay::{circle, draw_court_model, line, rect, text};
+use super::{CliError, EXIT_BAD_INPUT};
+use crate::calibration::file::calibration_from_json;
+use crate::calibration::{analyze, CalibrationOptions};
+use crate::camera::Camera;
+use crate::source::{open, SourceError, SourceSpec};
+use crate::vision::hog::LinearSvm;
+use crate::vision::player_tracker::{PlayerTracker, TrackedPerson, TrackerConfig};
+use clap::Args;
+use image::RgbImage;
+use serde_json::json;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Exit code when no court is found on the first frame.
+const EXIT_NO_COURT: u8 = 3;
+
+/// Arguments of `ballboy track`.
+#[derive(Debug, Args)]
+pub struct TrackArgs {
+    /// The frames: a folder (`frames/`, `frames/@15` to pace them), an http:// MJPEG stream, or
+    /// webcam:N.
+    #[arg(long)]
+    pub source: String,
+    /// A calibration saved by `analyze --json` or the app (else the first frame is calibrated).
+    #[arg(long)]
+    pub calibration: Option<PathBuf>,
+    /// One JSON object per frame, then a summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Write each frame with the people, their ids and trails to this folder as PNG.
+    #[arg(long)]
+    pub overlay: Option<PathBuf>,
+    /// Stop after this many frames (0: all).
+    #[arg(long, default_value_t = 0)]
+    pub max_frames: u64,
+    /// Frames per second of the source, for the filters' time step (a folder has no clock).
+    #[arg(long, default_value_t = 15.0)]
+    pub fps: f64,
+}
+
+/// Run `ballboy track`.
+pub fn run(a: &TrackArgs) -> Result<(), CliError> {
+    if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 1000.0) {
+        return Err(CliError::bad_input(format!(
+            "--fps must be between 0 and 1000, got {}",
+            a.fps
+        )));
+    }
+    let spec = SourceSpec::parse(&a.source).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let mut source = open(&spec).map_err(|e| CliError::bad_input(e.to_string()))?;
+    if let Some(dir) = &a.overlay {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| CliError::bad_input(format!("cannot create {}: {e}", dir.display())))?;
+    }
+    let svm = LinearSvm::default_people();
+    let mut camera: Option<Camera> = match &a.calibration {
+        Some(p) => Some(read_calibration(p)?),
+        None => None,
+    };
+    let mut tracker: Option<PlayerTracker> = None;
+    let mut trails: BTreeMap<u32, Vec<[f64; 2]>> = BTreeMap::new();
+    let (mut times, mut n) = (Vec::new(), 0u64);
+    let stdout = std::io::stdout();
+    loop {
+        if a.max_frames > 0 && n >= a.max_frames {
+            break;
+        }
+        let t_decode = Instant::now();
+        let frame = match source.next_frame() {
+            Ok(f) => f,
+            Err(SourceError::End) => break,
+            Err(e) if n == 0 => return Err(CliError::bad_input(e.to_string())),
+            Err(e) => {
+                eprintln!("the source stopped: {e}");
+                break;
+            }
+        };
+        let decode_ms = t_decode.elapsed().as_secs_f64() * 1e3;
+        let cam = match camera {
+            Some(c) => c,
+            None => {
+                let c = analyze(&frame, &CalibrationOptions::default())
+                    .calibration
+                    .map_err(|e| CliError {
+                        code: EXIT_NO_COURT,
+                        message: format!("no court found on the first frame: {e}"),
+                    })?
+                    .camera;
+                camera = Some(c);
+                c
+            }
+        };
+        let tr = tracker.get_or_insert_with(|| PlayerTracker::new(cam, TrackerConfig::default()));
+        let t0 = Instant::now();
+        let people = tr.step(&frame, 1.0 / a.fps, &svm);
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        times.push(ms);
+        for p in &people {
+            trails.entry(p.id).or_default().push(p.feet_px);
+        }
+        let name = source.frame_name().unwrap_or_else(|| format!("{n:06}"));
+        if a.json {
+            let players: Vec<_> = people.iter().map(person_json).collect();
+            let line = json!({"frame": n, "file": name, "players": players, "ms": ms, "decode_ms": decode_ms});
+            let _ = writeln!(stdout.lock(), "{line}");
+        } else {
+            eprint!("\rframe {n}: {} people, {ms:.0} ms   ", people.len());
+        }
+        if let Some(dir) = &a.overlay {
+            write_overlay(dir, &name, frame, &cam, &people, &trails)?;
+        }
+        n += 1;
+    }
+    if !a.json {
+        eprintln!();
+    }
+    if n == 0 {
+        return Err(CliError::bad_input("the source gave no frame"));
+    }
+    let mut sorted = times.clone();
+    sorted.sort_by(f64::total_cmp);
+    let pick =
+        |q: f64| sorted[((q * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)];
+    let summary =
+        json!({"frames": n, "median_ms": pick(0.5), "p95_ms": pick(0.95), "tracks": trails.len()});
+    if a.json {
+        println!("{summary}");
+    } else {
+        println!(
+            "{n} frames, {} people followed, {:.1} ms median, {:.1} ms 95th percentile",
+            trails.len(),
+            pick(0.5),
+            pick(0.95)
+        );
+    }
+    Ok(())
+}
+
+fn person_json(p: &TrackedPerson) -> serde_json::Value {
+    json!({
+        "id": p.id, "feet_px": p.feet_px, "feet_court_m": p.feet_court_m,
+        "bbox_px": p.bbox_px, "velocity_mps": p.velocity_mps, "sigma_m": p.sigma_m,
+    })
+}
+
+fn read_calibration(p: &Path) -> Result<Camera, CliError> {
+    let text = std::fs::read_to_string(p)
+        .map_err(|e| CliError::bad_input(format!("cannot read {}: {e}", p.display())))?;
+    calibration_from_json(&text)
+        .map(|c| c.camera())
+        .map_err(|e| CliError {
+            code: EXIT_BAD_INPUT,
+            message: format!("{}: {e}", p.display()),
+        })
+}
+
+/// A colour per id.
+fn id_colour(id: u32) -> [u8; 3] {
+    const C: [[u8; 3]; 6] = [
+        [255, 60, 60],
+        [60, 200, 255],
+        [255, 220, 40],
+        [120, 255, 120],
+        [255, 120, 255],
+        [255, 160, 60],
+    ];
+    C[id as usize % C.len()]
+}
+
+fn write_overlay(
+    dir: &Path,
+    name: &str,
+    mut img: RgbImage,
+    cam: &Camera,
+    people: &[TrackedPerson],
+    trails: &BTreeMap<u32, Vec<[f64; 2]>>,
+) -> Result<(), CliError> {
+    draw_court_model(&mut img, cam, 1.0);
+    for p in people {
+        let c = id_colour(p.id);
+        rect(&mut img, p.bbox_px, c, 2.0);
+        circle(&mut img, p.feet_px, 6.0, c, 2.0);
+        if let Some(t) = trails.get(&p.id) {
+            for w in t.windows(2) {
+                line(&mut img, w[0], w[1], c, 2.0);
+            }
+        }
+        let label = format!(
+            "{} ({:.1},{:.1})",
+            p.id, p.feet_court_m[0], p.feet_court_m[1]
+        );
+        text(&mut img, [p.bbox_px[0], p.bbox_px[1] - 18.0], &label, c, 2);
+    }
+    let stem = Path::new(name)
+        .file_stem()
+        .map_or_else(|| name.to_string(), |s| s.to_string_lossy().to_string());
+    let out = dir.join(format!("{stem}.png"));
+    img.save(&out)
+        .map_err(|e| CliError::bad_input(format!("cannot write {}: {e}", out.display())))
+}

@@ -1,0 +1,199 @@
+//! What moves against a still camera's view: a background model of the static scene on a coarse
+//! grid (robust to slow light changes, not learnt where a person stands), the foreground cells
+//! that are neither the background nor its shadow, and the person-sized blobs they form, each
+//! with its ground point (the silhouette's bottom) through the camera.
+
+use super::colour::differs_from_ground;
+use crate::camera::{Camera, ImagePoint};
+use crate::court::CourtPoint;
+use image::RgbImage;
+
+/// Grid step, pixels: the model keeps one colour per `STEP × STEP` cell.
+pub const STEP: u32 = 4;
+
+/// A foreground cell differs from the background by at least this much (R + G + B).
+const MIN_DIFFERENCE: f32 = 45.0;
+
+/// Learning rate of the background where nothing moves (per frame).
+const LEARN: f32 = 0.05;
+
+/// Learning rate where something moved but no person is followed there (ghosts of people who
+/// stood in the first frame fade in a few seconds).
+const LEARN_FOREGROUND: f32 = 0.01;
+
+/// The background model.
+#[derive(Debug, Clone)]
+pub struct Background {
+    cols: usize,
+    rows: usize,
+    mean: Vec<[f32; 3]>,
+    started: bool,
+}
+
+/// A person-sized region that differs from the background.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Blob {
+    /// Its box `[x, y, w, h]`, pixels.
+    pub bbox_px: [f64; 4],
+    /// The silhouette's bottom centre, pixels.
+    pub feet_px: [f64; 2],
+    /// That point on the court, metres.
+    pub feet_court_m: CourtPoint,
+    /// The standing height its box implies there, metres.
+    pub height_m: f64,
+    /// Foreground cells.
+    pub cells: usize,
+}
+
+impl Background {
+    /// A model for frames of `width × height`.
+    pub fn new(width: u32, height: u32) -> Self {
+        let (cols, rows) = ((width / STEP) as usize, (height / STEP) as usize);
+        Self {
+            cols,
+            rows,
+            mean: vec![[0.0; 3]; cols * rows],
+            started: false,
+        }
+    }
+
+    fn sample(img: &RgbImage, c: usize, r: usize) -> [f32; 3] {
+        let (x, y) = (c as u32 * STEP + STEP / 2, r as u32 * STEP + STEP / 2);
+        let p = img
+            .get_pixel(x.min(img.width() - 1), y.min(img.height() - 1))
+            .0;
+        [f32::from(p[0]), f32::from(p[1]), f32::from(p[2])]
+    }
+
+    /// The foreground cells of `img` (row-major, `cols × rows`): different from the background by
+    /// [`MIN_DIFFERENCE`] and not its shadow. The first frame starts the model and has none.
+    pub fn foreground(&mut self, img: &RgbImage) -> Vec<bool> {
+        let n = self.cols * self.rows;
+        if !self.started {
+            for r in 0..self.rows {
+                for c in 0..self.cols {
+                    self.mean[r * self.cols + c] = Self::sample(img, c, r);
+                }
+            }
+            self.started = true;
+            return vec![false; n];
+        }
+        let mut fg = vec![false; n];
+        for r in 0..self.rows {
+            for c in 0..self.cols {
+                let i = r * self.cols + c;
+                let p = Self::sample(img, c, r);
+                let m = self.mean[i];
+                let diff: f32 = (0..3).map(|k| (p[k] - m[k]).abs()).sum();
+                if diff >= MIN_DIFFERENCE {
+                    let px = [p[0] as u8, p[1] as u8, p[2] as u8];
+                    let g = [f64::from(m[0]), f64::from(m[1]), f64::from(m[2])];
+                    fg[i] = differs_from_ground(px, g);
+                }
+            }
+        }
+        fg
+    }
+
+    /// Learn `img` into the model: fast where nothing moved, slowly where something did, not at
+    /// all inside `protect` (the boxes of the people followed, `[x, y, w, h]` pixels).
+    pub fn learn(&mut self, img: &RgbImage, fg: &[bool], protect: &[[f64; 4]]) {
+        let step = f64::from(STEP);
+        for r in 0..self.rows {
+            for c in 0..self.cols {
+                let (u, v) = ((c as f64 + 0.5) * step, (r as f64 + 0.5) * step);
+                if protect
+                    .iter()
+                    .any(|b| u >= b[0] && u <= b[0] + b[2] && v >= b[1] && v <= b[1] + b[3])
+                {
+                    continue;
+                }
+                let i = r * self.cols + c;
+                let a = if fg[i] { LEARN_FOREGROUND } else { LEARN };
+                let p = Self::sample(img, c, r);
+                for (m, q) in self.mean[i].iter_mut().zip(p) {
+                    *m += a * (q - *m);
+                }
+            }
+        }
+    }
+
+    /// The connected regions of `fg` that a standing person 1.0–2.4 m tall, seen by `cam`, could
+    /// be, with their feet on the court or its run-off.
+    pub fn blobs(&self, fg: &[bool], cam: &Camera) -> Vec<Blob> {
+        let (cols, rows) = (self.cols, self.rows);
+        let mut seen = vec![false; fg.len()];
+        let mut out = Vec::new();
+        let mut stack = Vec::new();
+        for start in 0..fg.len() {
+            if !fg[start] || seen[start] {
+                continue;
+            }
+            seen[start] = true;
+            stack.push(start);
+            let (mut c0, mut c1, mut r0, mut r1, mut n) = (usize::MAX, 0, usize::MAX, 0, 0);
+            let mut cells = Vec::new();
+            while let Some(i) = stack.pop() {
+                let (c, r) = (i % cols, i / cols);
+                (c0, c1, r0, r1) = (c0.min(c), c1.max(c), r0.min(r), r1.max(r));
+                n += 1;
+                cells.push((c, r));
+                for dr in -1i64..=1 {
+                    for dc in -1i64..=1 {
+                        let (cc, rr) = (c as i64 + dc, r as i64 + dr);
+                        if cc < 0 || rr < 0 || cc >= cols as i64 || rr >= rows as i64 {
+                            continue;
+                        }
+                        let j = rr as usize * cols + cc as usize;
+                        if fg[j] && !seen[j] {
+                            seen[j] = true;
+                            stack.push(j);
+                        }
+                    }
+                }
+            }
+            if n < 12 {
+                continue;
+            }
+            // The feet: the mean column of the silhouette's lowest rows, at its bottom edge.
+            let low: Vec<f64> = cells
+                .iter()
+                .filter(|&&(_, r)| r + 2 >= r1)
+                .map(|&(c, _)| c as f64)
+                .collect();
+            let step = f64::from(STEP);
+            let foot_u = (low.iter().sum::<f64>() / low.len().max(1) as f64 + 0.5) * step;
+            let foot_v = (r1 as f64 + 1.0) * step;
+            let bbox = [
+                c0 as f64 * step,
+                r0 as f64 * step,
+                (c1 - c0 + 1) as f64 * step,
+                (r1 - r0 + 1) as f64 * step,
+            ];
+            if let Some(b) = person_blob(cam, bbox, [foot_u, foot_v], n) {
+                out.push(b);
+            }
+        }
+        out
+    }
+}
+
+/// The blob `bbox` with its feet at `feet`, if a standing person could be it.
+fn person_blob(cam: &Camera, bbox: [f64; 4], feet: [f64; 2], cells: usize) -> Option<Blob> {
+    let g = cam.court_from_image(ImagePoint::new(feet[0], feet[1]))?;
+    if !g.within_runoff(0.5) {
+        return None;
+    }
+    let foot = cam.project([g.x, g.y, 0.0])?;
+    let head = cam.project([g.x, g.y, 1.8])?;
+    let px_per_18 = (foot.v - head.v).abs().max(1.0);
+    let height_m = 1.8 * bbox[3] / px_per_18;
+    let aspect = bbox[2] / bbox[3].max(1.0);
+    ((1.0..=2.4).contains(&height_m) && (0.15..=1.3).contains(&aspect)).then_some(Blob {
+        bbox_px: bbox,
+        feet_px: feet,
+        feet_court_m: g,
+        height_m,
+        cells,
+    })
+}

@@ -1,0 +1,501 @@
+//! Following the people on court frame after frame (pure: no threads, no clocks; the caller
+//! passes each frame and the time since the last).
+//!
+//! The camera is calibrated and does not move, so every person is a point on the ground with a
+//! height that fits there. The whole geometry-aware search ([`detect_players`]) runs on the first
+//! frame and then at a low rate to pick up people who come into view; in between, each track is
+//! confirmed by the same search on a small crop round where its filter predicts it (the crop
+//! keeps the camera exact: its principal point moves with the crop). Each person has a constant
+//! velocity Kalman filter on the court (x, y, vx, vy), its measurement noise the ground distance
+//! a few pixels span at the feet (far people are placed less surely), and a stable id.
+//! Detections are given to tracks nearest first within a gate that grows with the track's
+//! uncertainty; a track not confirmed for a while is dropped.
+
+use super::background::{Background, Blob};
+use super::hog::LinearSvm;
+use super::people::{detect_players, Player, PlayerOptions};
+use crate::camera::{Camera, ImagePoint};
+use crate::court::CourtPoint;
+use image::RgbImage;
+use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
+use serde::Serialize;
+
+/// Knobs of the [`PlayerTracker`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackerConfig {
+    /// The detector's settings (the same search on the whole frame and on the crops).
+    pub detector: PlayerOptions,
+    /// Run the whole-frame search every this many frames (the first frame always).
+    pub full_search_every: u64,
+    /// Random acceleration of a person, m/s² (1 σ): players sprint and stop.
+    pub accel_mps2: f64,
+    /// Pixel error of a foot point (1 σ), turned into metres at each person's feet.
+    pub feet_sigma_px: f64,
+    /// Smallest measurement error, metres.
+    pub min_sigma_m: f64,
+    /// A detection joins a track within this many of the track's σ (and at least `gate_min_m`).
+    pub gate_sigmas: f64,
+    /// Smallest gate, metres.
+    pub gate_min_m: f64,
+    /// A track not confirmed for this long is dropped, seconds.
+    pub max_unseen_s: f64,
+    /// A track is reported once it was confirmed this many times.
+    pub min_hits: u32,
+    /// The crop round a predicted person reaches this many body heights to each side.
+    pub crop_widths: f64,
+    /// Two tracks closer than this merge into the older, metres.
+    pub merge_m: f64,
+    /// A track started from motion alone (no detector window) counts once it has moved this
+    /// far from where it started, metres (a ghost of the background does not move)…
+    pub motion_proof_m: f64,
+    /// …within this long, seconds; else it is dropped.
+    pub motion_proof_s: f64,
+}
+
+impl Default for TrackerConfig {
+    fn default() -> Self {
+        Self {
+            detector: PlayerOptions::default(),
+            full_search_every: 15,
+            accel_mps2: 4.0,
+            feet_sigma_px: 3.0,
+            min_sigma_m: 0.05,
+            gate_sigmas: 3.0,
+            gate_min_m: 0.8,
+            max_unseen_s: 1.0,
+            min_hits: 2,
+            crop_widths: 0.6,
+            merge_m: 0.4,
+            motion_proof_m: 0.5,
+            motion_proof_s: 1.5,
+        }
+    }
+}
+
+/// One person followed on the court.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrackedPerson {
+    /// Stable id.
+    pub id: u32,
+    /// The ground point between the feet, metres (the filter's).
+    pub feet_court_m: [f64; 2],
+    /// Velocity on the court, m/s.
+    pub velocity_mps: [f64; 2],
+    /// Position uncertainty (1 σ, the larger axis), metres.
+    pub sigma_m: f64,
+    /// The last detection's box `[x, y, w, h]`, pixels.
+    pub bbox_px: [f64; 4],
+    /// The filter's feet in the image, pixels.
+    pub feet_px: [f64; 2],
+    /// Frames that confirmed it.
+    pub hits: u32,
+    /// Seconds since it was last confirmed (0 when confirmed in this frame).
+    pub unseen_s: f64,
+}
+
+/// A track's filter and bookkeeping.
+#[derive(Debug, Clone)]
+struct Track {
+    id: u32,
+    x: Vector4<f64>,
+    p: Matrix4<f64>,
+    last: Player,
+    hits: u32,
+    unseen_s: f64,
+    /// Where it started, and whether the detector has confirmed it (else it came from motion).
+    born: CourtPoint,
+    age_s: f64,
+    detector_seen: bool,
+}
+
+impl Track {
+    /// Whether it is a person: found by the detector, or moved like one.
+    fn proven(&self, cfg: &TrackerConfig) -> bool {
+        self.detector_seen || self.position().distance(self.born) >= cfg.motion_proof_m
+    }
+
+    fn position(&self) -> CourtPoint {
+        CourtPoint::new(self.x[0], self.x[1])
+    }
+
+    fn sigma_m(&self) -> f64 {
+        let m = self.p.fixed_view::<2, 2>(0, 0).into_owned();
+        m.symmetric_eigenvalues().max().max(0.0).sqrt()
+    }
+
+    fn predict(&mut self, dt: f64, accel: f64) {
+        let f = Matrix4::new(
+            1.0, 0.0, dt, 0.0, //
+            0.0, 1.0, 0.0, dt, //
+            0.0, 0.0, 1.0, 0.0, //
+            0.0, 0.0, 0.0, 1.0,
+        );
+        let q2 = accel * accel;
+        let (a, b, c) = (dt.powi(4) / 4.0, dt.powi(3) / 2.0, dt * dt);
+        let q = Matrix4::new(
+            a, 0.0, b, 0.0, //
+            0.0, a, 0.0, b, //
+            b, 0.0, c, 0.0, //
+            0.0, b, 0.0, c,
+        ) * q2;
+        self.x = f * self.x;
+        self.p = f * self.p * f.transpose() + q;
+        self.unseen_s += dt;
+        self.age_s += dt;
+    }
+
+    fn update(&mut self, z: CourtPoint, sigma_m: f64, det: Player) {
+        let r = Matrix2::identity() * (sigma_m * sigma_m);
+        let s = self.p.fixed_view::<2, 2>(0, 0).into_owned() + r;
+        let Some(s_inv) = s.try_inverse() else {
+            return;
+        };
+        let k = self.p.fixed_view::<4, 2>(0, 0).into_owned() * s_inv;
+        let y = Vector2::new(z.x - self.x[0], z.y - self.x[1]);
+        self.x += k * y;
+        let mut kh = Matrix4::zeros();
+        kh.fixed_view_mut::<4, 2>(0, 0).copy_from(&k);
+        self.p = (Matrix4::identity() - kh) * self.p;
+        self.last = det;
+        self.hits += 1;
+        self.unseen_s = 0.0;
+    }
+}
+
+/// Follows every person in view of a calibrated, still camera.
+#[derive(Debug, Clone)]
+pub struct PlayerTracker {
+    camera: Camera,
+    cfg: TrackerConfig,
+    tracks: Vec<Track>,
+    next_id: u32,
+    frames: u64,
+    background: Option<Background>,
+}
+
+impl PlayerTracker {
+    /// A tracker for frames from `camera`.
+    pub fn new(camera: Camera, cfg: TrackerConfig) -> Self {
+        Self {
+            camera,
+            cfg,
+            tracks: Vec::new(),
+            next_id: 1,
+            frames: 0,
+            background: None,
+        }
+    }
+
+    /// The next frame, `dt_s` after the previous one: the people followed in it (those confirmed
+    /// at least [`TrackerConfig::min_hits`] times), by id.
+    pub fn step(&mut self, img: &RgbImage, dt_s: f64, svm: &LinearSvm) -> Vec<TrackedPerson> {
+        let dt = dt_s.max(1e-3);
+        for t in &mut self.tracks {
+            t.predict(dt, self.cfg.accel_mps2);
+        }
+        let full = self
+            .frames
+            .is_multiple_of(self.cfg.full_search_every.max(1));
+        self.frames += 1;
+        let mut detections: Vec<Player> = if full {
+            detect_players(img, Some(&self.camera), svm, &self.cfg.detector)
+        } else {
+            Vec::new()
+        };
+        if !full {
+            // Each crop confirms its own track: the detection nearest the prediction. New
+            // people come from the whole-frame search only.
+            for k in 0..self.tracks.len() {
+                let here = self.tracks[k].position();
+                let nearest = self
+                    .search_near(img, k, svm)
+                    .into_iter()
+                    .filter_map(|d| {
+                        let g = d.feet_court_m?;
+                        Some((CourtPoint::new(g[0], g[1]).distance(here), d))
+                    })
+                    .min_by(|a, b| a.0.total_cmp(&b.0));
+                detections.extend(nearest.map(|(_, d)| d));
+            }
+        }
+        let bg = self
+            .background
+            .get_or_insert_with(|| Background::new(img.width(), img.height()));
+        let fg = bg.foreground(img);
+        let blobs = bg.blobs(&fg, &self.camera);
+        self.associate(detections, true);
+        self.follow_motion(blobs);
+        self.prune();
+        let protect: Vec<[f64; 4]> = self.tracks.iter().map(|t| grown(t.last.bbox_px)).collect();
+        if let Some(bg) = self.background.as_mut() {
+            bg.learn(img, &fg, &protect);
+        }
+        self.people()
+    }
+
+    /// The people as they stand now (confirmed tracks), by id.
+    pub fn people(&self) -> Vec<TrackedPerson> {
+        let mut out: Vec<TrackedPerson> = self
+            .tracks
+            .iter()
+            .filter(|t| t.hits >= self.cfg.min_hits && t.proven(&self.cfg))
+            .map(|t| {
+                let feet_px = self
+                    .camera
+                    .project_ground(t.position())
+                    .map_or(t.last.feet_px, |q| [q.u, q.v]);
+                TrackedPerson {
+                    id: t.id,
+                    feet_court_m: [t.x[0], t.x[1]],
+                    velocity_mps: [t.x[2], t.x[3]],
+                    sigma_m: t.sigma_m(),
+                    bbox_px: t.last.bbox_px,
+                    feet_px,
+                    hits: t.hits,
+                    unseen_s: t.unseen_s,
+                }
+            })
+            .collect();
+        out.sort_by_key(|p| p.id);
+        out
+    }
+
+    /// The detector on a crop round track `k`'s prediction: its people, in full-frame pixels.
+    fn search_near(&self, img: &RgbImage, k: usize, svm: &LinearSvm) -> Vec<Player> {
+        let t = &self.tracks[k];
+        let Some(roi) = self.crop_round(t.position(), t.last.bbox_px[3]) else {
+            return Vec::new();
+        };
+        let [x0, y0, w, h] = roi;
+        let crop = image::imageops::crop_imm(img, x0, y0, w, h).to_image();
+        let mut cam = self.camera;
+        cam.width = w;
+        cam.height = h;
+        cam.principal_px = [
+            cam.principal_px[0] - f64::from(x0),
+            cam.principal_px[1] - f64::from(y0),
+        ];
+        let (dx, dy) = (f64::from(x0), f64::from(y0));
+        detect_players(&crop, Some(&cam), svm, &self.cfg.detector)
+            .into_iter()
+            .map(|mut p| {
+                p.window_px[0] += dx;
+                p.window_px[1] += dy;
+                p.bbox_px[0] += dx;
+                p.bbox_px[1] += dy;
+                p.feet_px[0] += dx;
+                p.feet_px[1] += dy;
+                p
+            })
+            .collect()
+    }
+
+    /// The image rectangle `[x, y, w, h]` round a person whose feet are at `feet` and who looked
+    /// `height_px` tall: the body, `crop_widths` heights to each side, a third of one below the
+    /// feet (the legs are followed down to the ground) and above the head.
+    fn crop_round(&self, feet: CourtPoint, height_px: f64) -> Option<[u32; 4]> {
+        let cam = &self.camera;
+        let f = cam.project_ground(feet)?;
+        let head = cam.project([feet.x, feet.y, 1.9])?;
+        let hpx = (f.v - head.v).abs().max(height_px).max(40.0);
+        let (iw, ih) = (f64::from(cam.width), f64::from(cam.height));
+        // At least two detector windows wide and high, for the small far people.
+        let half_w = (self.cfg.crop_widths * hpx + 32.0).max(64.0);
+        let (top, bottom) = ((1.4 * hpx).max(200.0), (0.4 * hpx).max(56.0));
+        let x0 = (f.u - half_w).clamp(0.0, iw);
+        let x1 = (f.u + half_w).clamp(0.0, iw);
+        let y0 = (f.v - top).clamp(0.0, ih);
+        let y1 = (f.v + bottom).clamp(0.0, ih);
+        let (w, h) = ((x1 - x0).floor(), (y1 - y0).floor());
+        (w >= 64.0 && h >= 128.0).then_some([x0 as u32, y0 as u32, w as u32, h as u32])
+    }
+
+    fn measurement_sigma(&self, det: &Player, feet: CourtPoint) -> f64 {
+        measurement_sigma(&self.camera, &self.cfg, det, feet)
+    }
+
+    /// Give each detection to the nearest free track within its gate, nearest pairs first; the
+    /// rest start tracks.
+    fn associate(&mut self, detections: Vec<Player>, from_detector: bool) {
+        let mut dets: Vec<(Player, CourtPoint)> = detections
+            .into_iter()
+            .filter_map(|d| {
+                let g = d.feet_court_m?;
+                Some((d, CourtPoint::new(g[0], g[1])))
+            })
+            .collect();
+        // The same person found from two tracks' crops (or two windows on one person): keep one.
+        let mut unique: Vec<(Player, CourtPoint)> = Vec::new();
+        for (d, g) in dets.drain(..) {
+            match unique.iter_mut().find(|(u, q)| {
+                q.distance(g) < self.cfg.merge_m || overlap(&u.bbox_px, &d.bbox_px) > 0.5
+            }) {
+                Some(u) if u.0.score < d.score => *u = (d, g),
+                Some(_) => {}
+                None => unique.push((d, g)),
+            }
+        }
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (ti, t) in self.tracks.iter().enumerate() {
+            let gate = (self.cfg.gate_sigmas * t.sigma_m()).max(self.cfg.gate_min_m);
+            for (di, (_, g)) in unique.iter().enumerate() {
+                let d = t.position().distance(*g);
+                if d <= gate {
+                    pairs.push((d, ti, di));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (mut track_used, mut det_used) =
+            (vec![false; self.tracks.len()], vec![false; unique.len()]);
+        for (_, ti, di) in pairs {
+            if track_used[ti] || det_used[di] {
+                continue;
+            }
+            track_used[ti] = true;
+            det_used[di] = true;
+            let (det, g) = unique[di];
+            let sigma = self.measurement_sigma(&det, g);
+            self.tracks[ti].update(g, sigma, det);
+            self.tracks[ti].detector_seen |= from_detector;
+        }
+        for (di, (det, g)) in unique.into_iter().enumerate() {
+            if det_used[di] {
+                continue;
+            }
+            let sigma = self.measurement_sigma(&det, g);
+            let mut p = Matrix4::zeros();
+            p[(0, 0)] = sigma * sigma;
+            p[(1, 1)] = sigma * sigma;
+            // A person starts at rest, give or take a run.
+            p[(2, 2)] = 4.0;
+            p[(3, 3)] = 4.0;
+            self.tracks.push(Track {
+                id: self.next_id,
+                x: Vector4::new(g.x, g.y, 0.0, 0.0),
+                p,
+                last: det,
+                hits: 1,
+                unseen_s: 0.0,
+                born: g,
+                age_s: 0.0,
+                detector_seen: from_detector,
+            });
+            self.next_id += 1;
+        }
+    }
+
+    /// Motion: the tracks no detector window confirmed in this frame take the blob nearest their
+    /// prediction (its silhouette's feet); blobs clear of every track start tracks of their own.
+    fn follow_motion(&mut self, blobs: Vec<Blob>) {
+        let as_player = |b: &Blob| Player {
+            window_px: b.bbox_px,
+            bbox_px: b.bbox_px,
+            feet_px: b.feet_px,
+            feet_court_m: Some([b.feet_court_m.x, b.feet_court_m.y]),
+            height_m: Some(b.height_m),
+            score: 0.0,
+            support: 0,
+        };
+        let mut used = vec![false; blobs.len()];
+        for t in &mut self.tracks {
+            if t.unseen_s == 0.0 {
+                // Confirmed by the detector: the blobs on it are this person.
+                for (k, b) in blobs.iter().enumerate() {
+                    if overlap(&grown(t.last.bbox_px), &b.bbox_px) > 0.5 {
+                        used[k] = true;
+                    }
+                }
+                continue;
+            }
+            let gate = (self.cfg.gate_sigmas * t.sigma_m()).max(self.cfg.gate_min_m);
+            let best = blobs
+                .iter()
+                .enumerate()
+                .filter(|(k, b)| !used[*k] && b.feet_court_m.distance(t.position()) <= gate)
+                .min_by(|a, b| {
+                    let da = a.1.feet_court_m.distance(t.position());
+                    da.total_cmp(&b.1.feet_court_m.distance(t.position()))
+                });
+            if let Some((k, b)) = best {
+                used[k] = true;
+                let det = as_player(b);
+                let sigma = measurement_sigma(&self.camera, &self.cfg, &det, b.feet_court_m);
+                t.update(b.feet_court_m, sigma, det);
+            }
+        }
+        let fresh: Vec<Player> = blobs
+            .iter()
+            .enumerate()
+            .filter(|(k, b)| {
+                !used[*k]
+                    && self
+                        .tracks
+                        .iter()
+                        .all(|t| overlap(&grown(t.last.bbox_px), &b.bbox_px) < 0.3)
+            })
+            .map(|(_, b)| as_player(b))
+            .collect();
+        self.associate(fresh, false);
+    }
+
+    /// Drop tracks not confirmed for too long, tracks from motion that never moved like a
+    /// person, and the younger of two that merged.
+    fn prune(&mut self) {
+        let (max_unseen, cfg) = (self.cfg.max_unseen_s, self.cfg);
+        self.tracks.retain(|t| {
+            t.unseen_s <= max_unseen && (t.proven(&cfg) || t.age_s <= cfg.motion_proof_s)
+        });
+        let mut keep = vec![true; self.tracks.len()];
+        for i in 0..self.tracks.len() {
+            for j in i + 1..self.tracks.len() {
+                let (a, b) = (&self.tracks[i], &self.tracks[j]);
+                let same = a.position().distance(b.position()) < self.cfg.merge_m
+                    || (a.unseen_s == 0.0
+                        && b.unseen_s == 0.0
+                        && overlap(&a.last.bbox_px, &b.last.bbox_px) > 0.5);
+                if keep[i] && keep[j] && same {
+                    // Tracks are kept in creation order: the older (smaller id) stays.
+                    keep[j] = false;
+                }
+            }
+        }
+        let mut k = keep.into_iter();
+        self.tracks.retain(|_| k.next().unwrap_or(true));
+    }
+}
+
+/// How much of the smaller of two boxes `[x, y, w, h]` the other covers (0–1).
+fn overlap(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    let ix = (a[0] + a[2]).min(b[0] + b[2]) - a[0].max(b[0]);
+    let iy = (a[1] + a[3]).min(b[1] + b[3]) - a[1].max(b[1]);
+    if ix <= 0.0 || iy <= 0.0 {
+        return 0.0;
+    }
+    let smaller = (a[2] * a[3]).min(b[2] * b[3]).max(1e-9);
+    ix * iy / smaller
+}
+
+/// The ground distance a few pixels span at `feet`, metres: the measurement's σ.
+fn measurement_sigma(cam: &Camera, cfg: &TrackerConfig, det: &Player, feet: CourtPoint) -> f64 {
+    let [u, v] = det.feet_px;
+    let s = cfg.feet_sigma_px;
+    let d = [(s, 0.0), (0.0, s)]
+        .iter()
+        .filter_map(|&(du, dv)| {
+            cam.court_from_image(ImagePoint::new(u + du, v + dv))
+                .map(|q| q.distance(feet))
+        })
+        .fold(0.0, f64::max);
+    d.max(cfg.min_sigma_m)
+}
+
+/// A box `[x, y, w, h]` grown by a quarter of its size on every side.
+fn grown(b: [f64; 4]) -> [f64; 4] {
+    [
+        b[0] - 0.25 * b[2],
+        b[1] - 0.25 * b[3],
+        1.5 * b[2],
+        1.5 * b[3],
+    ]
+}

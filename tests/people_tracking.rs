@@ -1,0 +1,130 @@
+//! People followed frame after frame on rendered sequences with exact truth: players walking
+//! and running across the court (one crossing another), seen by the scene's camera at 15 fps.
+//! Figures printed with `--nocapture`: feet error against the truth, the share of frames each
+//! person is tracked in, id switches and false tracks.
+
+use ballboy::court::CourtPoint;
+use ballboy::sim::render::render;
+use ballboy::sim::scene::Player;
+use ballboy::sim::{RandomSceneOptions, Scene};
+use ballboy::vision::hog::LinearSvm;
+use ballboy::vision::player_tracker::{PlayerTracker, TrackerConfig};
+
+/// A second player in other clothes.
+fn other_player(feet_m: CourtPoint) -> Player {
+    Player {
+        feet_m,
+        height_m: 1.75,
+        facing_deg: 90.0,
+        shirt: [30, 60, 200],
+        shorts: [230, 230, 230],
+        skin: [170, 120, 90],
+        hair: [20, 20, 20],
+    }
+}
+
+/// One sequence: the scene's player and a second one walk on straight lines (the second
+/// crossing the first's path), `frames` frames at 15 fps.
+fn sequence(seed: u64, frames: usize) -> (Scene, Vec<Vec<CourtPoint>>) {
+    let mut scene = Scene::random(
+        seed,
+        1280,
+        720,
+        RandomSceneOptions {
+            net_and_player: Some(true),
+            balls: Some(0),
+            ..RandomSceneOptions::default()
+        },
+    );
+    let first = scene.players[0].feet_m;
+    // Near the first player, across its way, both inside the near half.
+    let second = CourtPoint::new(first.x, (first.y + 3.0).clamp(-5.0, 5.0));
+    scene.players.push(other_player(second));
+    // Velocities: the first walks along the baseline's direction, the second runs across it.
+    let v = [(0.0, -1.2), (1.5, -1.0)];
+    let path = (0..frames)
+        .map(|k| {
+            let t = k as f64 / 15.0;
+            (0..2)
+                .map(|i| {
+                    let s = if i == 0 { first } else { second };
+                    CourtPoint::new(s.x + v[i].0 * t, s.y + v[i].1 * t)
+                })
+                .collect()
+        })
+        .collect();
+    (scene, path)
+}
+
+#[test]
+fn players_followed_on_rendered_sequences() {
+    let svm = LinearSvm::default_people();
+    let (mut errors, mut in_view, mut tracked, mut switches, mut false_tracks, mut n_frames) =
+        (Vec::new(), 0usize, 0usize, 0usize, 0usize, 0usize);
+    for seed in [3u64, 11, 17] {
+        let (mut scene, path) = sequence(seed, 30);
+        let mut tracker = PlayerTracker::new(scene.camera, TrackerConfig::default());
+        let mut last_id: [Option<u32>; 2] = [None, None];
+        for (k, truth) in path.iter().enumerate() {
+            for (i, p) in truth.iter().enumerate() {
+                scene.players[i].feet_m = *p;
+            }
+            let img = render(&scene);
+            let people = tracker.step(&img, 1.0 / 15.0, &svm);
+            if k < 2 {
+                continue; // a track is reported from its second confirmation
+            }
+            n_frames += 1;
+            let mut claimed = vec![false; people.len()];
+            for (i, p) in truth.iter().enumerate() {
+                if !scene
+                    .camera
+                    .project_ground(*p)
+                    .is_some_and(|q| scene.camera.contains(q))
+                {
+                    continue;
+                }
+                in_view += 1;
+                let best = people
+                    .iter()
+                    .enumerate()
+                    .map(|(j, t)| {
+                        let g = CourtPoint::new(t.feet_court_m[0], t.feet_court_m[1]);
+                        (g.distance(*p), j)
+                    })
+                    .filter(|(d, _)| *d < 1.0)
+                    .min_by(|a, b| a.0.total_cmp(&b.0));
+                if let Some((d, j)) = best {
+                    tracked += 1;
+                    claimed[j] = true;
+                    errors.push(d);
+                    let id = people[j].id;
+                    if last_id[i].is_some_and(|l| l != id) {
+                        switches += 1;
+                    }
+                    last_id[i] = Some(id);
+                }
+            }
+            false_tracks += claimed.iter().filter(|c| !**c).count();
+            if std::env::var_os("TRACK_DEBUG").is_some() {
+                for (j, t) in people.iter().enumerate().filter(|(j, _)| !claimed[*j]) {
+                    let g = CourtPoint::new(t.feet_court_m[0], t.feet_court_m[1]);
+                    let d = truth.iter().map(|p| p.distance(g)).fold(f64::MAX, f64::min);
+                    eprintln!("seed {seed} frame {k}: false track {j} id {} at {:?}, {d:.2} m from a player, hits {}, box {:?}", t.id, t.feet_court_m, t.hits, t.bbox_px);
+                }
+            }
+        }
+    }
+    errors.sort_by(f64::total_cmp);
+    let q = |f: f64| errors[((errors.len() - 1) as f64 * f).round() as usize];
+    let share = tracked as f64 / in_view as f64;
+    println!(
+        "tracked {tracked}/{in_view} person-frames ({:.1} %), feet error median {:.1} cm, 90th {:.1} cm, {switches} id switches, {false_tracks} false tracks in {n_frames} frames",
+        100.0 * share,
+        100.0 * q(0.5),
+        100.0 * q(0.9)
+    );
+    assert!(share >= 0.8, "tracked {share}");
+    assert!(q(0.5) <= 0.25, "feet median {}", q(0.5));
+    assert!(switches <= 3, "{switches} id switches");
+}
