@@ -51,5 +51,47 @@ fn bench_detection(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_detection);
+/// The people tracker's step on rendered frames with two players (the camera's truth), warmed up:
+/// crops round the predictions, motion, and every 15th frame the whole-frame search, as in a run.
+fn bench_people_tracker(c: &mut Criterion) {
+    use ballboy::vision::player_tracker::{PlayerTracker, TrackerConfig};
+    let mut g = c.benchmark_group("people_tracker");
+    g.sample_size(30);
+    let svm = LinearSvm::default_people();
+    for (w, h) in [(1280u32, 720u32), (1920, 1080)] {
+        let mut scene = Scene::random(
+            3,
+            w,
+            h,
+            RandomSceneOptions {
+                net_and_player: Some(true),
+                balls: Some(0),
+                ..Default::default()
+            },
+        );
+        let mut second = scene.players[0];
+        second.feet_m.y = (second.feet_m.y + 3.0).clamp(-5.0, 5.0);
+        scene.players.push(second);
+        let frames: Vec<_> = (0..4)
+            .map(|k| {
+                scene.players[0].feet_m.y -= 0.08 * f64::from(k);
+                render(&scene)
+            })
+            .collect();
+        let mut tracker = PlayerTracker::new(scene.camera, TrackerConfig::default());
+        for f in &frames {
+            tracker.step(f, 1.0 / 15.0, &svm);
+        }
+        let mut k = 0;
+        g.bench_function(format!("step_{w}x{h}"), |b| {
+            b.iter(|| {
+                k += 1;
+                tracker.step(black_box(&frames[k % 4]), 1.0 / 15.0, &svm)
+            });
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_detection, bench_people_tracker);
 criterion_main!(benches);

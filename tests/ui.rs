@@ -275,6 +275,8 @@ fn click_to_calibrate_undo_save_and_load() {
     h.get_by_label("Click to calibrate").click();
     h.step();
     assert!(h.state().manual.is_some(), "manual mode on");
+    // A command is applied after the frame that asked for it; the next frame shows it.
+    h.step();
     h.get_by_label_contains("Click: near baseline, left doubles corner");
     let truth = h
         .state()

@@ -285,8 +285,12 @@ impl BallboyApp {
                 view::ImageAction::None => {}
             }
         });
-        // What the panels asked for, in the order they asked.
-        for cmd in std::mem::take(&mut self.commands) {
+        // What the panels asked for, in the order they asked; the next frame shows the result.
+        let commands = std::mem::take(&mut self.commands);
+        if !commands.is_empty() {
+            ui.ctx().request_repaint();
+        }
+        for cmd in commands {
             self.apply(cmd, ui.ctx());
         }
     }

@@ -450,13 +450,18 @@ impl PlayerTracker {
         for i in 0..self.tracks.len() {
             for j in i + 1..self.tracks.len() {
                 let (a, b) = (&self.tracks[i], &self.tracks[j]);
+                // One person, two tracks: near on the court, or on the same pixels (far away a
+                // pixel is tens of centimetres, and two detections of one person disagree).
                 let same = a.position().distance(b.position()) < self.cfg.merge_m
-                    || (a.unseen_s == 0.0
-                        && b.unseen_s == 0.0
-                        && overlap(&a.last.bbox_px, &b.last.bbox_px) > 0.5);
+                    || overlap(&a.last.bbox_px, &b.last.bbox_px) > 0.5;
                 if keep[i] && keep[j] && same {
-                    // Tracks are kept in creation order: the older (smaller id) stays.
-                    keep[j] = false;
+                    // The one confirmed more recently stays; on a tie the older (tracks are kept
+                    // in creation order, so the smaller id).
+                    if b.unseen_s < a.unseen_s {
+                        keep[i] = false;
+                    } else {
+                        keep[j] = false;
+                    }
                 }
             }
         }
