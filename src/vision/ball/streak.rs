@@ -34,6 +34,19 @@ pub(super) struct Bar {
 ///
 /// Its score, under 0.5 like every contrast ball, then rests on its `contrast`, evenness and
 /// bare frame, not on roundness, yellowness or area (a streak has none of a ball's).
+/// Least evenness of a streak's surroundings (see [`streak_score`]).
+const STREAK_EVEN_MIN: f64 = 0.85;
+/// Least share of bare ground in the frame round a streak.
+const STREAK_BARE_MIN: f64 = 0.9;
+/// A streak is at least this many times as long as wide…
+const STREAK_ELONGATION_MIN: f64 = 2.5;
+/// …this many ball diameters long…
+const STREAK_LENGTH_DIAMETERS: [f64; 2] = [2.0, 30.0];
+/// …and this many wide.
+const STREAK_WIDTH_DIAMETERS: [f64; 2] = [0.55, 1.5];
+/// A streak is at most this much brighter than a white ball diluted by its length allows.
+const STREAK_BRIGHTNESS_SPARE: f64 = 1.2;
+
 pub(super) fn streak_score(
     img: &RgbImage,
     grounds: &[[f64; 3]],
@@ -43,16 +56,17 @@ pub(super) fn streak_score(
     contrast: f64,
     even: f64,
 ) -> Option<f64> {
-    if grounds.is_empty() || even < 0.85 {
+    if grounds.is_empty() || even < STREAK_EVEN_MIN {
         return None;
     }
     let (len, wid, axis) = principal_axes(&bar.moments);
-    if len < 2.5 * wid
-        || len < 2.0 * diameter_px
-        || len > 30.0 * diameter_px
-        || wid > 1.5 * diameter_px + 1.0
-        || wid < 0.55 * diameter_px
-        || f64::from(bar.peak) * len / diameter_px > 1.2 * f64::from(bar.headroom)
+    if len < STREAK_ELONGATION_MIN * wid
+        || len < STREAK_LENGTH_DIAMETERS[0] * diameter_px
+        || len > STREAK_LENGTH_DIAMETERS[1] * diameter_px
+        || wid > STREAK_WIDTH_DIAMETERS[1] * diameter_px + 1.0
+        || wid < STREAK_WIDTH_DIAMETERS[0] * diameter_px
+        || f64::from(bar.peak) * len / diameter_px
+            > STREAK_BRIGHTNESS_SPARE * f64::from(bar.headroom)
     {
         return None;
     }
@@ -69,7 +83,7 @@ pub(super) fn streak_score(
     }
     let gap = (wid / 2.0).max(2.0);
     let bare = frame_bare(img, grounds, bar.centre, axis, len / 2.0, wid / 2.0, gap);
-    (bare >= 0.9).then(|| 0.5 * (1.0 - (-contrast).exp()) * even * bare)
+    (bare >= STREAK_BARE_MIN).then(|| 0.5 * (1.0 - (-contrast).exp()) * even * bare)
 }
 
 /// Length and width (pixels) of the rectangle with the region moments `m` (n, Σx, Σy, Σxx, Σyy,
