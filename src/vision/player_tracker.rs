@@ -12,8 +12,8 @@
 //! uncertainty; a track not confirmed for a while is dropped.
 
 use super::background::{Background, Blob};
-use super::hog::LinearSvm;
-use super::people::{detect_players, Player, PlayerOptions};
+use super::hog::{LinearSvm, WIN_H};
+use super::people::{detect_players, Player, PlayerOptions, FEET_FRAC, HEAD_FRAC};
 use crate::camera::{Camera, ImagePoint};
 use crate::court::CourtPoint;
 use image::RgbImage;
@@ -276,7 +276,15 @@ impl PlayerTracker {
             cam.principal_px[1] - f64::from(y0),
         ];
         let (dx, dy) = (f64::from(x0), f64::from(y0));
-        detect_players(&crop, Some(&cam), svm, &self.cfg.detector)
+        // Only the pyramid levels where this person can be (from 0.75 of the height it last
+        // had), on the whole-frame search's grid of levels.
+        let mut opts = self.cfg.detector;
+        let expected = t.last.bbox_px[3].max(1.0) / (WIN_H as f64 * (FEET_FRAC - HEAD_FRAC));
+        let k = ((0.75 * expected / opts.min_scale).ln() / opts.scale_step.ln()).floor();
+        if k > 0.0 {
+            opts.min_scale *= opts.scale_step.powf(k);
+        }
+        detect_players(&crop, Some(&cam), svm, &opts)
             .into_iter()
             .map(|mut p| {
                 p.window_px[0] += dx;

@@ -205,7 +205,7 @@ pub fn detect_players(
     let max_scale = (w / WIN_W as f64).min(h / WIN_H as f64);
     let step = opts.stride.max(8);
     let mut found = Vec::new();
-    let mut scale = opts.min_scale.clamp(0.1, 1.0);
+    let mut scale = opts.min_scale.clamp(0.1, max_scale.max(1.0));
     if geo.is_none() {
         scale = 1.0;
     }
