@@ -13,7 +13,9 @@ use crate::camera::Camera;
 use crate::court::CourtPoint;
 use crate::robot::brick::{Brick, BrickError};
 use crate::robot::mission::{Action, Mission, MissionConfig, Observation};
-use crate::vision::ball::{detect_balls, BallOptions};
+use crate::vision::ball::{ball_states_in, detect_balls, target_ball, BallOptions};
+use crate::vision::hog::LinearSvm;
+use crate::vision::people::{detect_players, PlayerOptions};
 use crate::vision::tracker::RobotTracker;
 use crate::world::Pose;
 use image::RgbImage;
@@ -26,14 +28,14 @@ pub enum SetupError {
     /// No court in the first frame.
     #[error("calibration failed on the first frame: {0}")]
     Calibration(#[from] CalibrationError),
-    /// No ball in the first frame.
+    /// No ball on the ground in the first frame.
     #[error("no ball found in the first frame")]
     NoBall,
 }
 
 /// The camera and the ball of a retrieval from its first frame: a given camera or one
-/// calibrated from the court lines, then a given ball or the first one found that lies on the
-/// court.
+/// calibrated from the court lines, then a given ball or the best-ranked one found lying on the
+/// ground (not held by a person found in the frame, not flying).
 ///
 /// # Errors
 /// No court, or no ball.
@@ -52,11 +54,20 @@ pub fn first_frame(
     };
     let ball = match ball_m {
         Some(b) => b,
-        None => detect_balls(img, Some(&camera), &BallOptions::default())
-            .iter()
-            .find_map(|b| b.court_m)
-            .map(|c| CourtPoint::new(c[0], c[1]))
-            .ok_or(SetupError::NoBall)?,
+        None => {
+            // Only a ball on the ground is a target: not one in a hand, on a racket or flying.
+            let balls = detect_balls(img, Some(&camera), &BallOptions::default());
+            let svm = LinearSvm::default_people();
+            let boxes: Vec<[f64; 4]> =
+                detect_players(img, Some(&camera), &svm, &PlayerOptions::default())
+                    .iter()
+                    .map(|p| p.bbox_px)
+                    .collect();
+            target_ball(&balls, &ball_states_in(img, &camera, &balls, &boxes))
+                .and_then(|b| b.court_m)
+                .map(|c| CourtPoint::new(c[0], c[1]))
+                .ok_or(SetupError::NoBall)?
+        }
     };
     Ok((camera, ball))
 }

@@ -6,7 +6,9 @@ use crate::calibration::file::{calibration_value, CalibrationJson};
 use crate::calibration::{analyze, Analysis, CalibrationOptions};
 use crate::camera::ImagePoint;
 use crate::court::CourtPoint;
-use crate::vision::ball::{detect_balls, Ball, BallOptions};
+use crate::vision::ball::{
+    ball_states, ball_states_in, detect_balls, target_ball, Ball, BallOptions, BallState,
+};
 use crate::vision::hog::LinearSvm;
 use crate::vision::people::{detect_players, Player, PlayerOptions};
 use clap::Args;
@@ -36,8 +38,8 @@ pub struct AnalyzeArgs {
 }
 
 /// A ball as JSON.
-fn ball_json(b: &Ball) -> Value {
-    json!({"pixel": b.pixel, "court_m": b.court_m, "radius_px": b.radius_px, "score": b.score})
+fn ball_json(b: &Ball, state: BallState) -> Value {
+    json!({"pixel": b.pixel, "court_m": b.court_m, "radius_px": b.radius_px, "score": b.score, "state": state})
 }
 
 /// A player as JSON.
@@ -50,7 +52,18 @@ fn player_json(p: &Player) -> Value {
 }
 
 /// The analysis as the JSON object of the issue.
-pub fn analysis_json(a: &Analysis, balls: &[Ball], players: &[Player], timings: Value) -> Value {
+pub fn analysis_json(
+    img: &image::RgbImage,
+    a: &Analysis,
+    balls: &[Ball],
+    players: &[Player],
+    timings: Value,
+) -> Value {
+    let boxes: Vec<[f64; 4]> = players.iter().map(|p| p.bbox_px).collect();
+    let states = match a.calibration.as_ref() {
+        Ok(c) => ball_states_in(img, &c.camera, balls, &boxes),
+        Err(_) => ball_states(balls, &boxes),
+    };
     let lines: Vec<Value> = a
         .lines
         .iter()
@@ -82,8 +95,9 @@ pub fn analysis_json(a: &Analysis, balls: &[Ball], players: &[Player], timings: 
         })),
         "calibration": calibration,
         "error": a.calibration.as_ref().err().map(ToString::to_string),
-        "ball": balls.first().map(ball_json),
-        "balls": balls.iter().map(ball_json).collect::<Vec<_>>(),
+        "ball": balls.first().map(|b| ball_json(b, states[0])),
+        "balls": balls.iter().zip(&states).map(|(b, s)| ball_json(b, *s)).collect::<Vec<_>>(),
+        "target_ball": target_ball(balls, &states).map(|b| ball_json(&b, BallState::Ground)),
         "player": players.first().map(player_json),
         "players": players.iter().map(player_json).collect::<Vec<_>>(),
         "timings_ms": timings,
@@ -130,6 +144,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::bad_input(format!("cannot write {}: {e}", out.display())))?;
     }
     let v = analysis_json(
+        &img,
         &a,
         &balls,
         &players,

@@ -1,5 +1,6 @@
 //! `ballboy track --source SPEC`: follow every person on a source's frames with a calibrated,
-//! still camera; one JSON line per frame, a summary line at the end, overlays on request.
+//! still camera, and every ball with its state (on the ground, held, flying); one JSON line per
+//! frame, a summary line at the end, overlays on request.
 
 use super::overlay::{circle, draw_court_model, line, rect, text};
 use super::{CliError, EXIT_BAD_INPUT};
@@ -7,6 +8,7 @@ use crate::calibration::file::calibration_from_json;
 use crate::calibration::{analyze, CalibrationOptions};
 use crate::camera::Camera;
 use crate::source::{open, SourceError, SourceSpec};
+use crate::vision::ball::{ball_states_in, detect_balls, Ball, BallOptions, BallState};
 use crate::vision::hog::LinearSvm;
 use crate::vision::player_tracker::{PlayerTracker, TrackedPerson, TrackerConfig};
 use clap::Args;
@@ -99,6 +101,9 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
         let tr = tracker.get_or_insert_with(|| PlayerTracker::new(cam, TrackerConfig::default()));
         let t0 = Instant::now();
         let people = tr.step(&frame, 1.0 / a.fps, &svm);
+        let balls = detect_balls(&frame, Some(&cam), &BallOptions::default());
+        let boxes: Vec<[f64; 4]> = people.iter().map(|p| p.bbox_px).collect();
+        let states = ball_states_in(&frame, &cam, &balls, &boxes);
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         times.push(ms);
         for p in &people {
@@ -107,13 +112,19 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
         let name = source.frame_name().unwrap_or_else(|| format!("{n:06}"));
         if a.json {
             let players: Vec<_> = people.iter().map(person_json).collect();
-            let line = json!({"frame": n, "file": name, "players": players, "ms": ms, "decode_ms": decode_ms});
+            let balls: Vec<_> = balls
+                .iter()
+                .zip(&states)
+                .map(|(b, s)| json!({"pixel": b.pixel, "court_m": b.court_m, "state": s}))
+                .collect();
+            let line = json!({"frame": n, "file": name, "players": players, "balls": balls, "ms": ms, "decode_ms": decode_ms});
             let _ = writeln!(stdout.lock(), "{line}");
         } else {
             eprint!("\rframe {n}: {} people, {ms:.0} ms   ", people.len());
         }
         if let Some(dir) = &a.overlay {
-            write_overlay(dir, &name, frame, &cam, &people, &trails)?;
+            let marks: Vec<(Ball, BallState)> = balls.iter().copied().zip(states).collect();
+            write_overlay(dir, &name, frame, &cam, (&people, &marks), &trails)?;
         }
         n += 1;
     }
@@ -178,10 +189,20 @@ fn write_overlay(
     name: &str,
     mut img: RgbImage,
     cam: &Camera,
-    people: &[TrackedPerson],
+    (people, balls): (&[TrackedPerson], &[(Ball, BallState)]),
     trails: &BTreeMap<u32, Vec<[f64; 2]>>,
 ) -> Result<(), CliError> {
     draw_court_model(&mut img, cam, 1.0);
+    for (b, s) in balls {
+        // Green: on the ground (a target); orange: held; sky blue: flying.
+        let c = match s {
+            BallState::Ground => [60, 255, 60],
+            BallState::Held => [255, 150, 0],
+            BallState::Flight => [120, 200, 255],
+            BallState::Elsewhere => [160, 160, 160],
+        };
+        circle(&mut img, b.pixel, b.radius_px.max(4.0) + 3.0, c, 2.0);
+    }
     for p in people {
         let c = id_colour(p.id);
         rect(&mut img, p.bbox_px, c, 2.0);

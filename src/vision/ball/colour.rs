@@ -193,5 +193,6 @@ pub(super) fn colour_ball(
         court_m,
         radius_px,
         score,
+        flying: false,
     })
 }

@@ -378,6 +378,7 @@ pub(super) fn measure_spot(
         * even
         * on_court;
     let mut court_m = None;
+    let mut flying = false;
     if let Some(cam) = camera {
         let p = ball_point(cam, cx, cy)?;
         // Paint is neutral (on a blue court it is yellower than the ground, but not yellow).
@@ -405,7 +406,10 @@ pub(super) fn measure_spot(
             })
             .flatten();
         match streak {
-            Some(s) => score = score.max(s),
+            Some(s) => {
+                flying = s >= score;
+                score = score.max(s);
+            }
             None if streak_only => return None,
             None => {}
         }
@@ -417,6 +421,7 @@ pub(super) fn measure_spot(
         court_m,
         radius_px,
         score,
+        flying,
     })
 }
 

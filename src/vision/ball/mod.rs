@@ -100,6 +100,102 @@ pub struct Ball {
     pub radius_px: f64,
     /// 0–1, higher is more ball-like.
     pub score: f64,
+    /// Found flying: a motion streak, or crossing the net's tape.
+    #[serde(default)]
+    pub flying: bool,
+}
+
+/// What a ball is doing, for the robot: only a ball on the ground is fetched.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BallState {
+    /// Lying on the ground (or rolling): a target.
+    Ground,
+    /// In a person's hand or on a racket: inside a person's box, above the ankles.
+    Held,
+    /// In the air: a motion streak, or crossing the net.
+    Flight,
+    /// Not on the court's surface: what surrounds it is not the court's ground (a mark on a
+    /// score panel, a ball in the stands).
+    Elsewhere,
+}
+
+/// The lowest share of a person's box that is the feet and ankles: a ball there lies on the
+/// ground beside them.
+const ANKLE_FRAC: f64 = 0.12;
+
+/// Each ball's state on a still, given the people found in it: flying when found as a streak or
+/// over the net; held when inside a person's box (`bbox_px`) above its lowest part (the ankles;
+/// a racket's optic-yellow frame is held too); else on the ground.
+pub fn ball_states(balls: &[Ball], people_bbox_px: &[[f64; 4]]) -> Vec<BallState> {
+    balls
+        .iter()
+        .map(|b| {
+            let [u, v] = b.pixel;
+            let held = people_bbox_px.iter().any(|&[x, y, w, h]| {
+                u >= x && u <= x + w && v >= y && v <= y + (1.0 - ANKLE_FRAC) * h
+            });
+            if b.flying {
+                BallState::Flight
+            } else if held {
+                BallState::Held
+            } else {
+                BallState::Ground
+            }
+        })
+        .collect()
+}
+
+/// [`ball_states`], and with the camera a ball said to lie on the ground must lie on the court's
+/// own colours: most of a ring 2.5 radii round it is the court's or the run-off's ground (or its
+/// shadow, or line paint), else it is [`BallState::Elsewhere`].
+pub fn ball_states_in(
+    img: &RgbImage,
+    cam: &Camera,
+    balls: &[Ball],
+    people_bbox_px: &[[f64; 4]],
+) -> Vec<BallState> {
+    let grounds = ground_colours(img, cam);
+    let (w, h) = (img.width() as i32, img.height() as i32);
+    ball_states(balls, people_bbox_px)
+        .into_iter()
+        .zip(balls)
+        .map(|(state, b)| {
+            if state != BallState::Ground || grounds.is_empty() {
+                return state;
+            }
+            let r = (2.5 * b.radius_px).round().max(4.0) as i32;
+            let (cu, cv) = (b.pixel[0].round() as i32, b.pixel[1].round() as i32);
+            let ring: Vec<[u8; 3]> = ring_offsets(r)
+                .into_iter()
+                .map(|(dx, dy)| (cu + dx, cv + dy))
+                .filter(|&(u, v)| u >= 0 && v >= 0 && u < w && v < h)
+                .map(|(u, v)| img.get_pixel(u as u32, v as u32).0)
+                .collect();
+            let court = ring
+                .iter()
+                .filter(|&&p| {
+                    grounds
+                        .iter()
+                        .any(|&g| !differs_from_ground(p, g) || is_paint(p, g))
+                })
+                .count();
+            if ring.is_empty() || (court as f64) < 0.5 * ring.len() as f64 {
+                BallState::Elsewhere
+            } else {
+                state
+            }
+        })
+        .collect()
+}
+
+/// The ball to fetch: the best-ranked one on the ground that is placed on the court.
+pub fn target_ball(balls: &[Ball], states: &[BallState]) -> Option<Ball> {
+    balls
+        .iter()
+        .zip(states)
+        .find(|(b, s)| **s == BallState::Ground && b.court_m.is_some())
+        .map(|(b, _)| *b)
 }
 /// HSV (all 0–1) of an sRGB pixel.
 pub fn hsv(p: [u8; 3]) -> (f32, f32, f32) {
@@ -253,6 +349,45 @@ fn distance_m(cam: &Camera, p: [f64; 3]) -> f64 {
 }
 #[cfg(test)]
 mod tests {
+    /// A ball in a person's hand or on the racket is held, one by the feet lies on the ground,
+    /// a streak flies; the target is the best-ranked ball on the ground.
+    #[test]
+    fn held_and_flying_balls_are_not_targets() {
+        let ball = |u: f64, v: f64, score: f64, flying: bool| Ball {
+            pixel: [u, v],
+            court_m: Some([u / 100.0, v / 100.0]),
+            radius_px: 4.0,
+            score,
+            flying,
+        };
+        let person = [[100.0, 100.0, 60.0, 170.0]];
+        let balls = [
+            ball(120.0, 180.0, 0.9, false), // in the hand
+            ball(620.0, 300.0, 0.8, true),  // a streak
+            ball(130.0, 265.0, 0.7, false), // by the feet
+            ball(400.0, 400.0, 0.6, false), // alone on the court
+        ];
+        let states = ball_states(&balls, &person);
+        assert_eq!(
+            states,
+            [
+                BallState::Held,
+                BallState::Flight,
+                BallState::Ground,
+                BallState::Ground
+            ]
+        );
+        assert_eq!(
+            target_ball(&balls, &states).map(|b| b.pixel),
+            Some([130.0, 265.0])
+        );
+        assert_eq!(
+            target_ball(&balls[..2], &states[..2]),
+            None,
+            "nothing to fetch"
+        );
+    }
+
     use super::*;
     use image::Rgb;
 

@@ -252,6 +252,7 @@ impl Tape {
             court_m: Some([0.0, sy / sw]),
             radius_px: diameter / 2.0,
             score: 0.5 * (1.0 - (-peak / 300.0).exp()),
+            flying: true,
         })
     }
 }
