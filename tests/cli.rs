@@ -392,3 +392,54 @@ fn track_follows_people_on_a_folder() {
     assert_eq!(code, 2, "{err}");
     assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
 }
+
+/// Negative numbers wherever a coordinate or a number is expected (half of all court points have
+/// one), and ranges said in words.
+#[test]
+fn negative_numbers_and_ranges() {
+    let dir = tmp("negatives");
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("scene.png");
+    let truth = dir.join("scene.json");
+    let (code, _, err) = ballboy(&[
+        "render",
+        "--seed",
+        "5",
+        "--out",
+        png.to_str().unwrap(),
+        "--truth",
+        truth.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = ballboy(&["analyze", png.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let cal = dir.join("analysis.json");
+    std::fs::write(&cal, out).unwrap();
+    let (code, out, err) = ballboy(&[
+        "map",
+        "--calibration",
+        cal.to_str().unwrap(),
+        "--to-image",
+        "-5,2",
+        "3,-4",
+        "--to-court",
+        "640,500",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let m: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(m["to_image"][0]["court_m"][0], -5.0);
+    assert_eq!(m["to_image"][1]["court_m"][1], -4.0);
+    assert_eq!(m["to_court"].as_array().map(Vec::len), Some(1));
+    let (code, out, err) = ballboy(&[
+        "plan", "--start", "-1,7", "--ball", "-10,1", "--player", "-5,2", "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let p: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(p["path_m"][0][0], -1.0);
+    let (code, _, err) = ballboy(&["plan", "--start", "0,7", "--ball", "10,1", "--radius", "-1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("between 0 and 10 m, got -1"), "{err}");
+    let (code, _, err) = ballboy(&["simulate", "--seed", "-1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("must be 0 or more, got -1"), "{err}");
+}

@@ -174,8 +174,7 @@ pub struct MapArgs {
     /// A JSON file written by `ballboy analyze --json`.
     #[arg(long)]
     pub calibration: PathBuf,
-    /// Court points `x,y` (metres) to map to pixels (write `--to-image=-5,2` when the first
-    /// number is negative).
+    /// Court points `x,y` (metres) to map to pixels (negative numbers welcome: `-5,2`).
     #[arg(long, num_args = 1..)]
     pub to_image: Vec<String>,
     /// Pixels `u,v` to map to court metres.

@@ -86,7 +86,7 @@ where
     I: IntoIterator<Item = T>,
     T: Into<std::ffi::OsString> + Clone,
 {
-    let cli = match Cli::try_parse_from(args) {
+    let cli = match Cli::try_parse_from(negatives_attached(args)) {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;
@@ -113,6 +113,57 @@ where
             eprintln!("error: {}", e.message);
             ExitCode::from(e.code)
         }
+    }
+}
+
+/// The arguments with every value that starts with a minus sign (`-5,2`, `-1`, `-0.5`) attached
+/// to the option it belongs to (`--to-image=-5,2`), so that it is not taken for an option: half
+/// of all court points have a negative coordinate. A value after another value of a
+/// multi-valued option becomes a new occurrence of that option.
+fn negatives_attached<I, T>(args: I) -> Vec<std::ffi::OsString>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let mut out: Vec<std::ffi::OsString> = Vec::new();
+    let mut option: Option<String> = None;
+    for a in args {
+        let a: std::ffi::OsString = a.into();
+        let text = a.to_string_lossy().to_string();
+        let negative = text.len() > 1
+            && text.starts_with('-')
+            && text[1..].starts_with(|c: char| c.is_ascii_digit() || c == '.');
+        // After an attached value, the option's next values are attached too.
+        let after_attached = option.as_ref().is_some_and(|o| {
+            out.last()
+                .is_some_and(|l| l.to_string_lossy().starts_with(&format!("{o}=")))
+        });
+        if negative || (after_attached && !text.starts_with('-')) {
+            if let Some(o) = &option {
+                if out.last().is_some_and(|l| l.to_string_lossy() == *o) {
+                    out.pop();
+                }
+                out.push(format!("{o}={text}").into());
+                continue;
+            }
+        }
+        option = (text.starts_with("--") && !text.contains('=') && text.len() > 2)
+            .then(|| text.clone())
+            .or(if text.starts_with('-') { None } else { option });
+        out.push(a);
+    }
+    out
+}
+
+/// Parse a whole number at least 0 (a seed), saying so in words.
+///
+/// # Errors
+/// Not a whole number, or negative.
+pub fn non_negative(s: &str) -> Result<u64, String> {
+    match s.trim().parse::<i128>() {
+        Ok(v) if v < 0 => Err(format!("must be 0 or more, got {v}")),
+        Ok(v) => u64::try_from(v).map_err(|_| format!("must be at most {}, got {v}", u64::MAX)),
+        Err(_) => Err(format!("must be a whole number 0 or more, got {s:?}")),
     }
 }
 

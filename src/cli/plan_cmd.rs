@@ -27,7 +27,7 @@ pub struct PlanArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub drop: Option<String>,
     /// GA seed.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::non_negative)]
     pub seed: u64,
     /// `paper` (the paper's GA) or `improved`.
     #[arg(long, default_value = "paper")]
@@ -80,6 +80,12 @@ fn output(p: &Plan) -> Output {
 
 /// Run `ballboy plan`.
 pub fn run(a: &PlanArgs) -> Result<(), CliError> {
+    if !(a.radius.is_finite() && (0.0..=10.0).contains(&a.radius)) {
+        return Err(CliError::bad_input(format!(
+            "--radius is the keep-out radius round each player: between 0 and 10 m, got {}",
+            a.radius
+        )));
+    }
     let start = point(&a.start, "--start")?;
     let balls = a
         .ball

@@ -16,7 +16,7 @@ use std::time::Duration;
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// Scene seed (also seeds the noise and the GA).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::non_negative)]
     pub seed: u64,
     /// A truth JSON from `ballboy render --robot --truth` to use instead of a random scene
     /// (its robot is the start pose and the drop point).
