@@ -169,19 +169,9 @@ impl Retrieval {
         &self.tracker
     }
 
-    /// Whether the brick answered its last poll.
-    pub fn link_ok(&self) -> bool {
-        self.link_ok
-    }
-
     /// Frames tracked.
     pub fn frames(&self) -> u64 {
         self.frames
-    }
-
-    /// The ball being fetched, metres.
-    pub fn ball_m(&self) -> CourtPoint {
-        self.ball_m
     }
 
     /// The loop's settings.

@@ -25,11 +25,6 @@ pub(super) fn net_tape_px(h: &Matrix3<f64>, width: u32, height: u32) -> Vec<[[f6
     vec![[a, c], [c, b]]
 }
 
-/// Distance from a point to a segment, pixels.
-pub(super) fn segment_distance(s: [[f64; 2]; 2], p: [f64; 2]) -> f64 {
-    crate::geometry::point_segment_distance(p, s[0], s[1])
-}
-
 /// The centre points not on the image of the net's top tape under `h` (see [`on_tape`]): seen
 /// from behind a baseline the tape is a long white line just below the far service line and
 /// baseline, and pulls the fit when its points are taken for theirs.
@@ -59,7 +54,7 @@ pub(super) fn on_tape(
 ) -> bool {
     let d = tape
         .iter()
-        .map(|s| segment_distance(*s, p))
+        .map(|s| crate::geometry::point_segment_distance(p, s[0], s[1]))
         .fold(f64::INFINITY, f64::min);
     d <= band_px && ground.iter().all(|&l| dist_line(l, p).abs() > d)
 }

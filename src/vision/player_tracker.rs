@@ -197,27 +197,25 @@ impl PlayerTracker {
             .frames
             .is_multiple_of(self.cfg.full_search_every.max(1));
         self.frames += 1;
-        let mut detections: Vec<Player> = if full {
+        let detections: Vec<Player> = if full {
             detect_players(img, Some(&self.camera), svm, &self.cfg.detector)
         } else {
-            Vec::new()
-        };
-        if !full {
             // Each crop confirms its own track: the detection nearest the prediction. New
             // people come from the whole-frame search only.
-            for k in 0..self.tracks.len() {
-                let here = self.tracks[k].position();
-                let nearest = self
-                    .search_near(img, k, svm)
-                    .into_iter()
-                    .filter_map(|d| {
-                        let g = d.feet_court_m?;
-                        Some((CourtPoint::new(g[0], g[1]).distance(here), d))
-                    })
-                    .min_by(|a, b| a.0.total_cmp(&b.0));
-                detections.extend(nearest.map(|(_, d)| d));
-            }
-        }
+            (0..self.tracks.len())
+                .filter_map(|k| {
+                    let here = self.tracks[k].position();
+                    self.search_near(img, k, svm)
+                        .into_iter()
+                        .filter_map(|d| {
+                            let g = d.feet_court_m?;
+                            Some((CourtPoint::new(g[0], g[1]).distance(here), d))
+                        })
+                        .min_by(|a, b| a.0.total_cmp(&b.0))
+                        .map(|(_, d)| d)
+                })
+                .collect()
+        };
         let bg = self
             .background
             .get_or_insert_with(|| Background::new(img.width(), img.height()));
@@ -318,10 +316,6 @@ impl PlayerTracker {
         (w >= 64.0 && h >= 128.0).then_some([x0 as u32, y0 as u32, w as u32, h as u32])
     }
 
-    fn measurement_sigma(&self, det: &Player, feet: CourtPoint) -> f64 {
-        measurement_sigma(&self.camera, &self.cfg, det, feet)
-    }
-
     /// Give each detection to the nearest free track within its gate, nearest pairs first; the
     /// rest start tracks.
     fn associate(&mut self, detections: Vec<Player>, from_detector: bool) {
@@ -363,7 +357,7 @@ impl PlayerTracker {
             track_used[ti] = true;
             det_used[di] = true;
             let (det, g) = unique[di];
-            let sigma = self.measurement_sigma(&det, g);
+            let sigma = measurement_sigma(&self.camera, &self.cfg, &det, g);
             self.tracks[ti].update(g, sigma, det);
             self.tracks[ti].detector_seen |= from_detector;
         }
@@ -371,7 +365,7 @@ impl PlayerTracker {
             if det_used[di] {
                 continue;
             }
-            let sigma = self.measurement_sigma(&det, g);
+            let sigma = measurement_sigma(&self.camera, &self.cfg, &det, g);
             let mut p = Matrix4::zeros();
             p[(0, 0)] = sigma * sigma;
             p[(1, 1)] = sigma * sigma;
