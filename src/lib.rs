@@ -15,7 +15,8 @@
 //! - Transforms are named `a_from_b`; bare numbers carry their unit in the name (`radius_m`).
 //!
 //! Layers (`docs/ARCHITECTURE.md` draws them; a module imports only from below):
-//! - ground floor: [`court`], [`world`], [`geometry`], [`backoff`], [`camera`];
+//! - ground floor: [`court`], [`world`], [`geometry`], [`backoff`], [`par`] (a map over the
+//!   cores), [`camera`];
 //! - core: [`vision`], [`calibration`], [`planning`], [`robot`], and [`retrieval`], the one
 //!   retrieval loop. They know nothing of egui, serial ports, threads or clocks;
 //! - edges: [`sim`] (renderer and closed-loop simulator), [`link`] (serial transport, the
@@ -34,6 +35,7 @@ pub mod court;
 pub mod geometry;
 pub mod link;
 pub mod live;
+pub mod par;
 pub mod planning;
 pub mod retrieval;
 pub mod robot;

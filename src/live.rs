@@ -28,8 +28,6 @@ pub struct LiveOptions {
     pub max_time: Duration,
     /// Where to bring the ball (None: where the robot was first seen).
     pub drop_m: Option<CourtPoint>,
-    /// Players' feet, metres (the caller's detections; they are kept out of for the whole run).
-    pub players_m: Vec<CourtPoint>,
     /// The camera, when already calibrated (by hand or on a still); None: calibrate the first
     /// frame.
     pub camera: Option<Camera>,
@@ -45,7 +43,6 @@ impl Default for LiveOptions {
             poll_every: 3,
             max_time: Duration::from_secs(300),
             drop_m: None,
-            players_m: Vec::new(),
             camera: None,
             ball_m: None,
         }
@@ -111,6 +108,8 @@ pub struct LiveFrame<'a> {
     pub phase: String,
     /// The path being followed, metres.
     pub path: &'a [CourtPoint],
+    /// The people tracked on court.
+    pub people: &'a [crate::vision::player_tracker::TrackedPerson],
 }
 
 /// Run one retrieval on live frames. Any fault stops the wheels first; when the source ends or
@@ -145,6 +144,7 @@ pub fn run_live_observed<T: Read + Write>(
         mission: opts.mission,
         dead_man_ms: opts.dead_man_ms,
         poll_every: opts.poll_every,
+        ..RetrievalConfig::default()
     };
     let mut run = Retrieval::waiting(camera, ball, opts.drop_m, cfg);
     let t0 = Instant::now();
@@ -171,7 +171,7 @@ pub fn run_live_observed<T: Read + Write>(
         frame_times.push(t);
         let est = run.track(&img, dt);
         run.supervise_link(brick, t, &mut NoHooks);
-        run.control(t, est, &opts.players_m, brick, &mut NoHooks);
+        run.control(t, est, brick, &mut NoHooks);
         let shown = LiveFrame {
             t_s: t,
             number: run.frames(),
@@ -183,6 +183,7 @@ pub fn run_live_observed<T: Read + Write>(
                     format!("{:?}", m.phase)
                 }),
             path: run.mission().map_or(&[], |m| m.path()),
+            people: run.people(),
         };
         if !observer(&shown) {
             run.stop(t, brick, &mut NoHooks);

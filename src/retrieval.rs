@@ -2,7 +2,9 @@
 //! simulated clock and renders its frames) and the live loop ([`crate::live`], which reads a
 //! camera and the wall clock): the first frame's setup (camera and ball), the robot tracked in
 //! every frame, the link supervised with replied polls and paced reconnects, and the
-//! [`Mission`]'s actions sent to the [`Brick`]. The safety rules live in the mission; this is the
+//! [`Mission`]'s actions sent to the [`Brick`]. The people on court come from the
+//! [`PlayerTracker`] on the same frames (a few times a second), never from outside: the mission's
+//! keep-outs are where the camera sees people now, grown with how unsure each place is. The safety rules live in the mission; this is the
 //! one place that feeds it and carries out what it says.
 //!
 //! Pure: no threads and no clocks (time is the caller's `t_s`); the brick is any byte stream.
@@ -16,8 +18,9 @@ use crate::robot::mission::{Action, Mission, MissionConfig, Observation};
 use crate::vision::ball::{ball_states_in, detect_balls, target_ball, BallOptions};
 use crate::vision::hog::LinearSvm;
 use crate::vision::people::{detect_players, PlayerOptions};
+use crate::vision::player_tracker::{PlayerTracker, TrackedPerson, TrackerConfig};
 use crate::vision::tracker::RobotTracker;
-use crate::world::Pose;
+use crate::world::{Person, Pose};
 use image::RgbImage;
 use std::io::{Read, Write};
 use thiserror::Error;
@@ -82,6 +85,10 @@ pub struct RetrievalConfig {
     pub dead_man_ms: i32,
     /// Supervise the link with a replied poll every this many frames.
     pub poll_every: u32,
+    /// Follow the people on every this many frames (the robot is tracked on every frame).
+    pub people_every: u32,
+    /// The people tracker's settings.
+    pub people: TrackerConfig,
 }
 
 impl Default for RetrievalConfig {
@@ -90,6 +97,8 @@ impl Default for RetrievalConfig {
             mission: MissionConfig::default(),
             dead_man_ms: 120,
             poll_every: 3,
+            people_every: 3,
+            people: TrackerConfig::default(),
         }
     }
 }
@@ -119,6 +128,12 @@ impl<T: Read + Write> LinkHooks<T> for NoHooks {}
 pub struct Retrieval {
     camera: Camera,
     tracker: RobotTracker,
+    people: PlayerTracker,
+    svm: LinearSvm,
+    /// The people as last tracked, and the time since their frame.
+    players: Vec<TrackedPerson>,
+    people_dt_s: f64,
+    people_steps: u32,
     mission: Option<Mission>,
     ball_m: CourtPoint,
     drop_m: Option<CourtPoint>,
@@ -149,6 +164,11 @@ impl Retrieval {
         Self {
             camera,
             tracker: RobotTracker::new(camera),
+            people: PlayerTracker::new(camera, cfg.people),
+            svm: LinearSvm::default_people(),
+            players: Vec::new(),
+            people_dt_s: 0.0,
+            people_steps: 0,
             mission: None,
             ball_m,
             drop_m,
@@ -179,8 +199,36 @@ impl Retrieval {
         &self.cfg
     }
 
-    /// Track the robot in the next frame, `dt_s` after the previous one.
+    /// The people as last tracked (id, place, velocity, σ).
+    pub fn people(&self) -> &[TrackedPerson] {
+        &self.players
+    }
+
+    /// The people as the mission sees them.
+    pub fn persons(&self) -> Vec<Person> {
+        self.players
+            .iter()
+            .map(|p| Person {
+                id: p.id,
+                feet_m: CourtPoint::new(p.feet_court_m[0], p.feet_court_m[1]),
+                velocity_mps: p.velocity_mps,
+                sigma_m: p.sigma_m,
+            })
+            .collect()
+    }
+
+    /// Track the robot in the next frame, `dt_s` after the previous one, and the people on
+    /// every [`RetrievalConfig::people_every`]-th frame (the first one included).
     pub fn track(&mut self, frame: &RgbImage, dt_s: f64) -> Option<Pose> {
+        self.people_dt_s += dt_s;
+        if self
+            .frames
+            .is_multiple_of(u64::from(self.cfg.people_every.max(1)))
+        {
+            self.players = self.people.step(frame, self.people_dt_s, &self.svm);
+            self.people_dt_s = 0.0;
+            self.people_steps = self.people_steps.saturating_add(1);
+        }
         self.frames += 1;
         self.tracker.track(frame, dt_s)
     }
@@ -215,7 +263,7 @@ impl Retrieval {
         }
     }
 
-    /// One controller step at `t_s` with the tracked pose and the players' feet: the mission
+    /// One controller step at `t_s` with the tracked pose and the tracked people: the mission
     /// decides (it starts here when the robot is first seen) and its actions are sent, each as
     /// soon as decided. Returns the actions, for the caller's bookkeeping (the simulator's world
     /// side of the gripper).
@@ -223,10 +271,13 @@ impl Retrieval {
         &mut self,
         t_s: f64,
         pose: Option<Pose>,
-        players: &[CourtPoint],
         brick: &mut Brick<T>,
         hooks: &mut dyn LinkHooks<T>,
     ) -> Vec<Action> {
+        // Nothing moves before the people tracker could confirm whoever is on court.
+        if self.people_steps < self.cfg.people.min_hits {
+            return Vec::new();
+        }
         if self.mission.is_none() {
             if let Some(p) = pose {
                 let drop = self.drop_m.unwrap_or(p.point());
@@ -236,6 +287,7 @@ impl Retrieval {
                 );
             }
         }
+        let players = self.persons();
         let Some(mission) = self.mission.as_mut() else {
             return Vec::new();
         };
@@ -243,7 +295,7 @@ impl Retrieval {
             t_s,
             pose,
             lost_for_s: self.tracker.lost_for_s(),
-            players,
+            players: &players,
             link_ok: self.link_ok,
         });
         for a in &actions {

@@ -50,3 +50,29 @@ pub fn wrap(a: f64) -> f64 {
     }
     x
 }
+
+/// A person on the court as the controller sees them: where they stand, how they move and how
+/// sure that is (from a tracker, or given).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Person {
+    /// Stable id (0 for a person given by hand).
+    pub id: u32,
+    /// The ground point between the feet, metres.
+    pub feet_m: CourtPoint,
+    /// Velocity on the court, m/s.
+    pub velocity_mps: [f64; 2],
+    /// Position uncertainty (1 σ), metres.
+    pub sigma_m: f64,
+}
+
+impl Person {
+    /// A person known to stand at `feet_m` exactly.
+    pub fn standing(feet_m: CourtPoint) -> Self {
+        Self {
+            id: 0,
+            feet_m,
+            velocity_mps: [0.0; 2],
+            sigma_m: 0.0,
+        }
+    }
+}

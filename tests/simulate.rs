@@ -18,10 +18,11 @@ fn simulate(opts: &SimOptions) -> SimReport {
     try_simulate(opts).unwrap_or_else(|e| panic!("seed {}: {e}", opts.seed))
 }
 
-/// 50 seeded scenes (random viewpoint, surface, players): at least 48 pick the ball up within
-/// 10 cm and bring it back; the keep-out is never entered.
-#[test]
-fn fifty_seeded_retrievals() {
+/// Run the 50 seeded scenes with `faults` on two threads and check them: at least 48 pick the
+/// ball up within 10 cm and bring it back, no true keep-out is ever entered, the people are
+/// tracked (players come from the tracker only; the truth scores), and every timed stop came
+/// within 200 ms of its cause.
+fn fifty_retrievals(faults: Faults) {
     let seeds: Vec<u64> = (1..=50).collect();
     let reports: Vec<(u64, Result<SimReport, String>)> = std::thread::scope(|s| {
         let handles: Vec<_> = seeds
@@ -33,6 +34,7 @@ fn fifty_seeded_retrievals() {
                         .map(|&seed| {
                             let opts = SimOptions {
                                 seed,
+                                faults,
                                 ..SimOptions::default()
                             };
                             (seed, try_simulate(&opts))
@@ -47,10 +49,9 @@ fn fifty_seeded_retrievals() {
             .collect()
     });
     let mut ok = 0;
-    let mut pickups = Vec::new();
-    let mut track = Vec::new();
-    let mut heading = Vec::new();
-    let mut durations = Vec::new();
+    let (mut pickups, mut track, mut heading, mut durations) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut people, mut shares, mut stop_ms) = (Vec::new(), Vec::new(), Vec::new());
     for (seed, r) in &reports {
         let r = match r {
             Ok(r) => r,
@@ -61,8 +62,13 @@ fn fifty_seeded_retrievals() {
         };
         let good = r.reached && r.returned && r.pickup_error_m.is_some_and(|e| e <= 0.10);
         ok += usize::from(good);
+        let timed: Vec<(String, f64)> = r
+            .stops
+            .iter()
+            .filter_map(|s| s.stopped_after_ms.map(|m| (s.reason.clone(), m.round())))
+            .collect();
         println!(
-            "seed {seed:2}: reached {} returned {} pickup {:?} clearance {:?} {:.1} s track {:?} heading {:?} stops {} {:?}",
+            "seed {seed:2}: reached {} returned {} pickup {:?} clearance {:?} {:.1} s track {:?} heading {:?} people {:?} in {:?} stops {} timed {timed:?} {:?}",
             r.reached,
             r.returned,
             r.pickup_error_m.map(|e| (e * 1000.0).round() / 1000.0),
@@ -70,6 +76,8 @@ fn fifty_seeded_retrievals() {
             r.duration_s,
             r.tracking_error_median_m.map(|e| (e * 1000.0).round() / 1000.0),
             r.heading_error_median_deg.map(|e| (e * 10.0).round() / 10.0),
+            r.player_tracking_error_median_m.map(|e| (e * 100.0).round() / 100.0),
+            r.players_tracked_share.map(|e| (e * 1000.0).round() / 1000.0),
             r.stops.len(),
             r.failure
         );
@@ -81,22 +89,46 @@ fn fifty_seeded_retrievals() {
         pickups.extend(r.pickup_error_m);
         track.extend(r.tracking_error_median_m);
         heading.extend(r.heading_error_median_deg);
+        people.extend(r.player_tracking_error_median_m);
+        shares.extend(r.players_tracked_share);
+        stop_ms.extend(timed.iter().map(|t| t.1));
         durations.push(r.duration_s);
     }
     let med = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
+    let worst = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     println!(
-        "{ok}/50 retrieved; pickup median {:.3} m; tracking median {:.3} m, heading {:.1}°; duration median {:.1} s",
+        "{ok}/50 retrieved; pickup median {:.3} m; tracking median {:.3} m, heading {:.1}°; duration median {:.1} s; people: feet error median of the runs' medians {:.3} m, tracked in {:.1} % of player-frames at worst; slowest timed stop {:.0} ms of {}",
         med(&mut pickups),
         med(&mut track),
         med(&mut heading),
-        med(&mut durations)
+        med(&mut durations),
+        med(&mut people),
+        100.0 * shares.iter().copied().fold(1.0, f64::min),
+        worst(&stop_ms),
+        stop_ms.len()
     );
     assert!(ok >= 48, "only {ok}/50 retrievals");
     assert!(med(&mut track) <= 0.05, "tracking median");
     assert!(med(&mut heading) <= 5.0, "heading median");
+    assert!(med(&mut people) <= 0.15, "people feet median");
+    assert!(
+        shares.iter().all(|&s| s >= 0.95),
+        "a run's players tracked in under 95 % of the frames"
+    );
+    assert!(
+        worst(&stop_ms) <= 200.0,
+        "a stop after {} ms",
+        worst(&stop_ms)
+    );
+}
+
+/// 50 seeded scenes (random viewpoint, surface, standing players).
+#[test]
+fn fifty_seeded_retrievals() {
+    fifty_retrievals(Faults::default());
 }
 
 /// A cut link, a one-second camera blackout and a player walking onto the path: each stops the

@@ -560,3 +560,69 @@ fn retrieval_with_the_connected_ev3_on_live_frames_then_stop() {
     h.step();
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// On a live source whose still calibrated the camera, every person is followed on the live
+/// frames (id, trail, keep-out on the map and the image), and a plan made while someone walks
+/// is made again once they moved.
+#[test]
+fn people_followed_live_and_the_plan_follows_them() {
+    use ballboy::court::CourtPoint;
+    use ballboy::sim::{render::render, RandomSceneOptions, Scene};
+    let dir = std::env::temp_dir().join(format!("ballboy-ui-people-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut scene = Scene::random(
+        3,
+        1280,
+        720,
+        RandomSceneOptions {
+            net_and_player: Some(true),
+            balls: Some(1),
+            ..RandomSceneOptions::default()
+        },
+    );
+    // The player walks 0.6 m/s along the baseline's direction, 60 frames played at 6 fps (the
+    // folder ends after 10 s: time for the still to be calibrated and the walk followed).
+    let start = scene.players[0].feet_m;
+    for k in 0..60 {
+        let t = f64::from(k) / 6.0;
+        scene.players[0].feet_m = CourtPoint::new(start.x, start.y - 0.6 * t);
+        render(&scene)
+            .save(dir.join(format!("f{k:02}.png")))
+            .unwrap();
+    }
+    let mut h = harness();
+    h.step();
+    h.state_mut().settings.source_spec = format!("{}@6", dir.display());
+    h.get_by_label("Open source").click();
+    wait_for(&mut h, 30, "opened", |a| a.status.contains("live"));
+    let t0 = Instant::now();
+    while !h.state().live_still && t0.elapsed() < Duration::from_secs(30) {
+        h.get_by_label("Grab still").click();
+        h.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    wait_for(&mut h, 120, "the still is calibrated and analysed", |a| {
+        a.frame
+            .as_ref()
+            .is_some_and(|f| f.camera.is_some() && f.detected_balls.is_some())
+    });
+    h.get_by_label("Plan path").click();
+    wait_for(&mut h, 120, "a person followed over several frames", |a| {
+        a.people.trails.values().any(|t| t.len() >= 4)
+    });
+    h.get_by_label_contains("people followed in");
+    let walking = h
+        .state()
+        .people
+        .people
+        .iter()
+        .any(|p| p.velocity_mps[0].hypot(p.velocity_mps[1]) > 0.3);
+    assert!(walking, "someone walks: {:?}", h.state().people.people);
+    wait_for(&mut h, 120, "planned again after the person moved", |a| {
+        a.status.contains("someone moved")
+    });
+    h.get_by_label("Close source").click();
+    h.step();
+    assert!(h.state().people.people.is_empty(), "closing forgets them");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -75,6 +75,11 @@ impl BallboyApp {
                 self.grabber = None;
                 self.live_still = false;
                 self.live_texture = None;
+                self.people.clear();
+                self.people_status.clear();
+                if let Some(v) = &self.vision {
+                    v.send(VisionCmd::ResetTracking);
+                }
                 self.status = "live source closed".into();
             }
             Command::GrabStill => self.grab_still(),
@@ -150,10 +155,24 @@ impl BallboyApp {
         Some(Problem {
             start: CourtPoint::new(self.settings.start_m[0], self.settings.start_m[1]),
             goal,
-            players: f.players(),
+            players: self.players_now(),
             radius_m: self.settings.radius_m,
             obstacles: Vec::new(),
         })
+    }
+
+    /// The players to keep out of: the people followed on the live source when they are
+    /// followed, else the still's.
+    pub fn players_now(&self) -> Vec<CourtPoint> {
+        if self.grabber.is_some() && self.people.updates > 0 {
+            self.people
+                .people
+                .iter()
+                .map(|p| CourtPoint::new(p.feet_court_m[0], p.feet_court_m[1]))
+                .collect()
+        } else {
+            self.frame.as_ref().map_or_else(Vec::new, Frame::players)
+        }
     }
 
     /// Start planning (the "Plan path" button).
@@ -162,6 +181,8 @@ impl BallboyApp {
             self.status = "nothing to plan: no ball on the court".into();
             return;
         };
+        // Remembered even when the problem is refused, so that only a new move plans again.
+        self.planned_players = Some(problem.players.clone());
         if let Err(e) = problem.validate() {
             self.status = format!("cannot plan: {e}");
             return;
@@ -224,6 +245,7 @@ impl BallboyApp {
         match scene {
             Some(scene) => {
                 self.robot_track = RobotTrack::default();
+                self.people.clear();
                 r.send(workers::robot::RobotCmd::Start {
                     scene: Box::new(scene),
                     seed: self.settings.ga.seed,
@@ -268,6 +290,7 @@ impl BallboyApp {
             return;
         };
         self.robot_track = RobotTrack::default();
+        self.people.clear();
         r.send(workers::robot::RobotCmd::StartLive {
             frames: Box::new(g.follow(
                 self.settings.source_spec.trim(),
@@ -275,7 +298,6 @@ impl BallboyApp {
             )),
             camera: Some(camera),
             ball_m: Some(ball),
-            players_m: f.players(),
             follower: self.settings.follower,
         });
         self.motors_after_stop = None;

@@ -2,19 +2,73 @@
 
 use super::*;
 
+/// The plan is made again when a followed person moved this far from where they stood when it
+/// was made, metres.
+const REPLAN_MOVE_M: f64 = 0.5;
+
 impl BallboyApp {
     pub(crate) fn drain_vision(&mut self) {
         let Some(v) = &self.vision else { return };
-        while let Ok(VisionEvent::FrameAnalyzed {
-            id,
-            analysis,
-            balls,
-            players,
-            elapsed_ms,
-        }) = v.rx.try_recv()
+        let events: Vec<VisionEvent> = v.rx.try_iter().collect();
+        for ev in events {
+            match ev {
+                VisionEvent::FrameAnalyzed {
+                    id,
+                    analysis,
+                    balls,
+                    players,
+                    elapsed_ms,
+                } => self.on_analyzed(id, analysis, balls, players, elapsed_ms),
+                VisionEvent::People {
+                    number,
+                    people,
+                    elapsed_ms,
+                } => self.on_people(number, people, elapsed_ms),
+            }
+        }
+    }
+
+    /// The people on a live frame: shown with their trails; the plan is made again when
+    /// someone moved since it was made (the robot thread follows them itself).
+    fn on_people(
+        &mut self,
+        number: u64,
+        people: Vec<crate::vision::player_tracker::TrackedPerson>,
+        elapsed_ms: f64,
+    ) {
+        if self.robot_frames || self.grabber.is_none() {
+            return;
+        }
+        self.people.update(people);
+        self.people_status = format!(
+            "live frame {number}: {} people followed in {elapsed_ms:.0} ms",
+            self.people.people.len()
+        );
+        let moved = self.planned_players.as_ref().is_some_and(|then| {
+            let now = self.players_now();
+            then.len() != now.len()
+                || then
+                    .iter()
+                    .zip(&now)
+                    .any(|(a, b)| a.distance(*b) > REPLAN_MOVE_M)
+        });
+        if moved && !self.plan.running {
+            self.start_plan();
+            self.status = format!("someone moved: planning again; {}", self.status);
+        }
+    }
+
+    fn on_analyzed(
+        &mut self,
+        id: u64,
+        analysis: Arc<Analysis>,
+        balls: Vec<crate::vision::ball::Ball>,
+        players: Vec<crate::vision::people::Player>,
+        elapsed_ms: f64,
+    ) {
         {
             if id != self.frame_id {
-                continue;
+                return;
             }
             match &analysis.calibration {
                 Ok(_) if self.camera_by_hand => {
@@ -119,8 +173,10 @@ impl BallboyApp {
                     tracked,
                     phase,
                     path,
+                    people,
                 } => {
                     self.robot_track.update(tracked, path);
+                    self.people.update(people);
                     self.robot_status = format!(
                         "t {t_s:.1} s · {phase}{}{}",
                         pose.map_or(String::new(), |p| format!(
@@ -216,7 +272,29 @@ impl BallboyApp {
                 if self.settings.live_view {
                     self.show_live(ctx, &l.frame);
                 }
+                self.follow_people(&l);
             }
         }
+    }
+
+    /// Hand a new live frame to the people tracker when the still grabbed from this source
+    /// calibrated the camera (the robot thread follows the people itself during a retrieval).
+    fn follow_people(&self, l: &crate::source::grabber::Latest) {
+        if !self.live_still || self.robot_frames {
+            return;
+        }
+        let (Some(v), Some(camera)) = (&self.vision, self.frame.as_ref().and_then(|f| f.camera))
+        else {
+            return;
+        };
+        if (l.frame.width(), l.frame.height()) != (camera.width, camera.height) {
+            return;
+        }
+        v.send(VisionCmd::Track {
+            number: l.number,
+            image: l.frame.clone(),
+            at: l.at,
+            camera,
+        });
     }
 }

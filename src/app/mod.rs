@@ -9,6 +9,7 @@ mod actions;
 mod events;
 mod frame;
 mod panels;
+mod people;
 mod settings;
 mod state;
 mod view;
@@ -57,6 +58,13 @@ pub struct BallboyApp {
     live_texture: Option<egui::TextureHandle>,
     live_count: (std::time::Instant, u64, f64),
     robot: Option<workers::robot::RobotWorker>,
+    /// The people tracked on court (on the live frames, or by the robot thread during a
+    /// retrieval).
+    pub people: people::PeopleTrack,
+    /// What the people tracker last said.
+    pub people_status: String,
+    /// The players the current plan keeps out of (None before a plan).
+    planned_players: Option<Vec<CourtPoint>>,
     /// What the robot panel shows (brick, phase, pose).
     pub robot_status: String,
     /// Wheel powers read back after the last STOP (None before any).
@@ -107,6 +115,9 @@ impl BallboyApp {
             analysis: None,
             mask_texture: None,
             view: view::ViewState::default(),
+            people: people::PeopleTrack::default(),
+            people_status: String::new(),
+            planned_players: None,
             grabber: None,
             live_number: 0,
             live_texture: None,
@@ -250,6 +261,7 @@ impl BallboyApp {
                     self.frame.as_ref(),
                     &self.plan,
                     &self.robot_track,
+                    &self.people,
                     &self.settings,
                 );
             });
@@ -275,6 +287,7 @@ impl BallboyApp {
                     mask: self.mask_texture.as_ref(),
                     analysis: self.analysis.as_deref(),
                     robot: &self.robot_track,
+                    people: &self.people,
                 },
                 &self.plan,
                 &self.settings,

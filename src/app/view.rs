@@ -1,11 +1,13 @@
 //! Drawing: the image view with overlays, the top-down court map, the fitness plot.
 
+use super::people::{draw_people, PeopleTrack};
 use super::{Frame, PlanView, RobotTrack, Settings};
 use crate::calibration::manual::{ClickedPoint, ManualCalibration};
 use crate::calibration::Analysis;
 use crate::camera::Camera;
 use crate::court::{self, Court, CourtPoint};
 use crate::planning::post_discs;
+use crate::robot::mission::KEEP_OUT_SIGMAS;
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 
 /// Zoom and pan of the image view, and the clicked point being dragged.
@@ -82,6 +84,8 @@ pub struct Layers<'a> {
     pub analysis: Option<&'a Analysis>,
     /// The robot during a retrieval.
     pub robot: &'a RobotTrack,
+    /// The people tracked on court.
+    pub people: &'a PeopleTrack,
 }
 
 const ROBOT: Color32 = Color32::from_rgb(255, 150, 0);
@@ -194,6 +198,14 @@ pub fn image_view_ui(
         &painter,
         layers.robot,
         s * 20.0,
+        |p| cam.project_ground(p).map(|q| screen(q.u, q.v)),
+        |pts| project_polyline(cam, pts, &screen),
+    );
+    draw_people(
+        &painter,
+        layers.people,
+        settings.radius_m,
+        KEEP_OUT_SIGMAS,
         |p| cam.project_ground(p).map(|q| screen(q.u, q.v)),
         |pts| project_polyline(cam, pts, &screen),
     );
@@ -544,6 +556,7 @@ pub fn court_map_ui(
     frame: Option<&Frame>,
     plan: &PlanView,
     robot: &RobotTrack,
+    people: &PeopleTrack,
     settings: &Settings,
 ) {
     let size = Vec2::new(ui.available_width(), ui.available_width() * 1.9);
@@ -611,6 +624,14 @@ pub fn court_map_ui(
         &painter,
         robot,
         s,
+        |p| Some(map(p)),
+        |pts| pts.iter().map(|p| map(*p)).collect(),
+    );
+    draw_people(
+        &painter,
+        people,
+        settings.radius_m,
+        KEEP_OUT_SIGMAS,
         |p| Some(map(p)),
         |pts| pts.iter().map(|p| map(*p)).collect(),
     );

@@ -141,6 +141,16 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
                 .min_clearance_m
                 .map_or("-".into(), |c| format!("{c:.2} m")),
         );
+        if let (Some(e), Some(share)) = (
+            report.player_tracking_error_median_m,
+            report.players_tracked_share,
+        ) {
+            println!(
+                "  people tracked in {:.1} % of player-frames, feet error median {:.2} m",
+                share * 100.0,
+                e
+            );
+        }
         for s in &report.stops {
             println!(
                 "  stop {} at {:.2} s, stopped after {}",

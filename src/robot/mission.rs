@@ -7,7 +7,7 @@ use super::brick::{Brick, BrickError};
 use super::drive::{DriveCommand, FollowerConfig, PathFollower};
 use crate::court::CourtPoint;
 use crate::planning::{check_path, plan, Disc, GaConfig, Path, Problem, DEFAULT_KEEP_OUT_M};
-use crate::world::Pose;
+use crate::world::{Person, Pose};
 use serde::{Deserialize, Serialize};
 
 /// Tunables of a retrieval.
@@ -28,8 +28,12 @@ pub struct MissionConfig {
     /// Resume after this long with the robot seen again, the link up and the players still,
     /// seconds.
     pub resume_after_s: f64,
-    /// A player who moved less than this in `resume_after_s` is standing, metres.
+    /// A player who moved less than this (plus twice their position σ) in `resume_after_s` is
+    /// standing, metres.
     pub still_m: f64,
+    /// Each keep-out grows by this many of its person's position σ (a person placed less surely
+    /// is kept further from).
+    pub keep_out_sigmas: f64,
     /// Gripper power and time.
     pub gripper_power: i32,
     /// Gripper move time, ms.
@@ -46,6 +50,7 @@ impl Default for MissionConfig {
             lost_stop_s: 0.09,
             resume_after_s: 0.5,
             still_m: 0.08,
+            keep_out_sigmas: KEEP_OUT_SIGMAS,
             gripper_power: 40,
             gripper_ms: 400,
         }
@@ -158,8 +163,8 @@ pub struct Observation<'a> {
     pub pose: Option<Pose>,
     /// Seconds since the marker was last seen.
     pub lost_for_s: f64,
-    /// Players' feet, metres.
-    pub players: &'a [CourtPoint],
+    /// The people on court.
+    pub players: &'a [Person],
     /// Whether the brick answers.
     pub link_ok: bool,
 }
@@ -180,7 +185,7 @@ pub struct Mission {
     /// Every halt so far.
     pub halts: Vec<HaltEvent>,
     ok_since_s: Option<f64>,
-    players_ref: Vec<CourtPoint>,
+    players_ref: Vec<Person>,
     players_moved_at_s: f64,
     plans: u64,
     last_t_s: Option<f64>,
@@ -188,13 +193,35 @@ pub struct Mission {
     camera_m: Option<[f64; 3]>,
 }
 
+/// The point `dist_m` along `path` from its start (its end when shorter).
+fn point_along(path: &[CourtPoint], dist_m: f64) -> CourtPoint {
+    let mut left = dist_m;
+    for w in path.windows(2) {
+        let seg = w[0].distance(w[1]);
+        if seg >= left && seg > 0.0 {
+            let k = left / seg;
+            return CourtPoint::new(
+                w[0].x + k * (w[1].x - w[0].x),
+                w[0].y + k * (w[1].y - w[0].y),
+            );
+        }
+        left -= seg;
+    }
+    path.last().copied().unwrap_or_default()
+}
+
+/// How many of a person's position σ their keep-out grows by, by default.
+pub const KEEP_OUT_SIGMAS: f64 = 2.0;
+
 /// Tallest player assumed when working out what a player hides from the camera, metres.
 pub const PLAYER_HEIGHT_M: f64 = 1.95;
+/// Half the width a player hides from the camera (arms included), metres.
+pub const PLAYER_HALF_WIDTH_M: f64 = 0.35;
 
 /// Discs covering the ground a standing player hides from a camera at `camera_m`, out to
 /// `max_m` behind the player (so the robot stays in sight). The wedge starts at the keep-out
-/// edge (inside it the keep-out rules), widens with distance, and each disc adds the robot's
-/// half-length.
+/// edge (inside it the keep-out rules), is a body with arms wide at the player and widens with
+/// distance, and each disc adds the robot's half-length.
 pub fn occlusion_discs(
     player: CourtPoint,
     camera_m: [f64; 3],
@@ -216,7 +243,7 @@ pub fn occlusion_discs(
     let mut out = Vec::new();
     let mut s = (keep_out_m - 0.3).max(0.0);
     while s <= behind {
-        let r = 0.3 * (d + s) / d + 0.15;
+        let r = PLAYER_HALF_WIDTH_M * (d + s) / d + 0.15;
         let c = CourtPoint::new(player.x + ux * s, player.y + uy * s);
         if !crate::court::Court::in_play_area(c) {
             break;
@@ -311,36 +338,64 @@ impl Mission {
         self.follower = None;
     }
 
-    fn discs(&self, extra_m: f64, players: &[CourtPoint]) -> Vec<Disc> {
+    /// A person's keep-out radius: the configured one grown with how unsure their place is.
+    fn keep_out_of(&self, p: &Person) -> f64 {
+        self.cfg.keep_out_m + self.cfg.keep_out_sigmas * p.sigma_m.max(0.0)
+    }
+
+    fn discs(&self, extra_m: f64, players: &[Person]) -> Vec<Disc> {
         players
             .iter()
-            .map(|&p| Disc {
-                centre: p,
-                radius_m: self.cfg.keep_out_m + extra_m,
+            .map(|p| Disc {
+                centre: p.feet_m,
+                radius_m: self.keep_out_of(p) + extra_m,
             })
             .collect()
     }
 
-    fn plan_leg(&mut self, from: CourtPoint, to: CourtPoint, players: &[CourtPoint]) -> bool {
+    fn plan_leg(&mut self, from: CourtPoint, to: CourtPoint, players: &[Person]) -> bool {
         self.plans += 1;
         // The margin gives way when the robot already stands inside it (never the keep-out).
         let nearest = players
             .iter()
-            .map(|p| p.distance(from))
+            .map(|p| p.feet_m.distance(from))
             .fold(f64::INFINITY, f64::min);
         let radius_m = (self.cfg.keep_out_m + self.cfg.plan_margin_m)
             .min(nearest - 0.05)
             .max(self.cfg.keep_out_m);
-        let obstacles = self.camera_m.map_or_else(Vec::new, |c| {
-            players
-                .iter()
-                .flat_map(|&p| occlusion_discs(p, c, self.cfg.keep_out_m, 12.0))
-                .collect()
-        });
+        // A keep-out grown by its person's uncertainty is an obstacle of its own (it shrinks
+        // like the keep-out when the robot or the ball lies inside it).
+        // It keeps the same margin on top (which gives way the same way).
+        let mut obstacles: Vec<Disc> = players
+            .iter()
+            .map(|p| {
+                let grown = self.keep_out_of(p);
+                let r = (grown + self.cfg.plan_margin_m)
+                    .min(p.feet_m.distance(from) - 0.05)
+                    .max(grown);
+                Disc {
+                    centre: p.feet_m,
+                    radius_m: r,
+                }
+            })
+            .filter(|d| d.radius_m > radius_m)
+            .collect();
+        if let Some(c) = self.camera_m {
+            obstacles.extend(players.iter().flat_map(|p| {
+                // Where the person stands is known to σ: so is the ground they hide.
+                let grow_m = self.cfg.keep_out_sigmas * p.sigma_m.max(0.0);
+                occlusion_discs(p.feet_m, c, self.cfg.keep_out_m, 12.0)
+                    .into_iter()
+                    .map(move |d| Disc {
+                        radius_m: d.radius_m + grow_m,
+                        ..d
+                    })
+            }));
+        }
         let problem = Problem {
             start: from,
             goal: to,
-            players: players.to_vec(),
+            players: players.iter().map(|p| p.feet_m).collect(),
             radius_m,
             obstacles,
         };
@@ -358,16 +413,19 @@ impl Mission {
         }
     }
 
-    /// Remember when the players last moved (by more than `still_m` from where they stood).
-    fn note_players(&mut self, players: &[CourtPoint], t: f64) {
-        let moved = self.players_ref.len() != players.len()
-            || self
-                .players_ref
-                .iter()
-                .zip(players)
-                .any(|(a, b)| a.distance(*b) > self.cfg.still_m);
+    /// Remember when the players last moved: someone came or went, or someone moved by more
+    /// than `still_m` (and twice their σ, so a tracker's jitter is not a step) from where they
+    /// stood.
+    fn note_players(&mut self, players: &[Person], t: f64) {
+        let mut now = players.to_vec();
+        now.sort_by_key(|p| p.id);
+        let moved = self.players_ref.len() != now.len()
+            || self.players_ref.iter().zip(&now).any(|(a, b)| {
+                a.id != b.id
+                    || a.feet_m.distance(b.feet_m) > self.cfg.still_m + 2.0 * b.sigma_m.max(0.0)
+            });
         if moved {
-            self.players_ref = players.to_vec();
+            self.players_ref = now;
             self.players_moved_at_s = t;
         }
     }
@@ -382,14 +440,27 @@ impl Mission {
             Some(HaltReason::TrackingLost)
         } else {
             let pose = obs.pose.unwrap_or_default();
-            let too_close = obs
-                .players
-                .iter()
-                .any(|p| p.distance(pose.point()) < self.cfg.keep_out_m + 0.05);
-            let blocked = self.follower.is_some() && {
-                let rem = self.remaining(&pose);
-                rem.len() > 1 && !check_path(&rem, &self.discs(0.1, obs.players)).ok()
-            };
+            let rem = self.remaining(&pose);
+            // Within the keep-out is too close; within its growth by the person's σ only while
+            // the path ahead does not lead away from them.
+            let ahead = point_along(&rem, 0.3);
+            let too_close = obs.players.iter().any(|p| {
+                let d = p.feet_m.distance(pose.point());
+                d < self.cfg.keep_out_m + 0.05
+                    || (d < self.keep_out_of(p) + 0.05
+                        && !(self.follower.is_some() && ahead.distance(p.feet_m) > d + 0.01))
+            });
+            // The discs ahead: one the robot already stands in counts from where it stands.
+            let discs: Vec<Disc> = self
+                .discs(0.1, obs.players)
+                .into_iter()
+                .map(|d| Disc {
+                    radius_m: d.radius_m.min(d.centre.distance(pose.point()) - 0.05),
+                    ..d
+                })
+                .collect();
+            let blocked =
+                self.follower.is_some() && rem.len() > 1 && !check_path(&rem, &discs).ok();
             if too_close && moving {
                 Some(HaltReason::PlayerTooClose)
             } else if blocked && moving {
@@ -509,7 +580,7 @@ mod tests {
     use super::*;
     use crate::robot::drive::DiffDrive;
 
-    fn obs(t: f64, pose: Pose, players: &[CourtPoint]) -> Observation<'_> {
+    fn obs(t: f64, pose: Pose, players: &[Person]) -> Observation<'_> {
         Observation {
             t_s: t,
             pose: Some(pose),
@@ -519,11 +590,80 @@ mod tests {
         }
     }
 
+    /// A person placed less surely is kept further from: the halt for a person too close and
+    /// the planned path both use the keep-out grown by twice the σ; a tracker's jitter within
+    /// that σ is not a person moving, so a halted retrieval resumes.
+    #[test]
+    fn keep_out_grows_with_sigma_and_jitter_is_standing() {
+        let start = Pose {
+            x_m: 1.0,
+            y_m: 1.0,
+            heading_rad: 0.0,
+        };
+        let near = |sigma_m: f64| Person {
+            id: 4,
+            feet_m: CourtPoint::new(1.0, 3.6),
+            velocity_mps: [0.0; 2],
+            sigma_m,
+        };
+        // 2.6 m away: outside a sure person's 2 m keep-out (+5 cm), inside an unsure one's.
+        for (sigma, halts) in [(0.0, false), (0.4, true)] {
+            let mut m = Mission::new(
+                CourtPoint::new(9.0, 1.5),
+                start.point(),
+                MissionConfig::default(),
+            );
+            let acts = m.step(&obs(0.0, start, &[near(sigma)]));
+            assert_eq!(
+                m.halted() == Some(HaltReason::PlayerTooClose),
+                halts,
+                "σ {sigma}: {acts:?}"
+            );
+        }
+        // The plan keeps the grown disc's distance from an unsure person.
+        let mut m = Mission::new(
+            CourtPoint::new(9.0, 1.0),
+            start.point(),
+            MissionConfig::default(),
+        );
+        let unsure = Person {
+            id: 1,
+            feet_m: CourtPoint::new(5.0, 1.0),
+            velocity_mps: [0.0; 2],
+            sigma_m: 0.3,
+        };
+        m.step(&obs(0.0, start, &[unsure]));
+        let path = m.path().to_vec();
+        assert!(path.len() > 1);
+        let grown = [Disc {
+            centre: unsure.feet_m,
+            radius_m: 2.0 + 2.0 * 0.3,
+        }];
+        assert!(check_path(&path, &grown).ok(), "the path clears 2 m + 2σ");
+        // Jitter of a standing person (within 2σ + still_m) is standing; a step is not.
+        let mut m = Mission::new(
+            CourtPoint::new(9.0, 1.0),
+            start.point(),
+            MissionConfig::default(),
+        );
+        let at = |x: f64| Person {
+            feet_m: CourtPoint::new(x, 6.0),
+            ..unsure
+        };
+        m.note_players(&[at(5.0)], 0.0);
+        m.note_players(&[at(5.3)], 1.0);
+        assert_eq!(m.players_moved_at_s, 0.0, "0.3 m of jitter at σ 0.3 m");
+        m.note_players(&[at(6.0)], 2.0);
+        assert_eq!(m.players_moved_at_s, 2.0, "a 1 m step is moving");
+        m.note_players(&[at(6.0), Person { id: 9, ..at(0.0) }], 3.0);
+        assert_eq!(m.players_moved_at_s, 3.0, "someone new");
+    }
+
     /// With perfect tracking: to the ball, grab, back, release; faults halt at once and the
     /// mission resumes when they clear.
     #[test]
     fn retrieves_and_halts() {
-        let players = [CourtPoint::new(5.0, 1.0)];
+        let players = [Person::standing(CourtPoint::new(5.0, 1.0))];
         let start = Pose {
             x_m: 1.0,
             y_m: 1.0,
@@ -562,7 +702,7 @@ mod tests {
             }
             robot.step(powers, dt, [0.0; 2]);
             assert!(
-                robot.pose.point().distance(players[0]) > 2.0,
+                robot.pose.point().distance(players[0].feet_m) > 2.0,
                 "keep-out entered"
             );
             t += dt;
@@ -590,7 +730,7 @@ mod tests {
             Action::Drive { .. }
         ));
         // A player stepping onto the path halts with that reason.
-        let blocker = [CourtPoint::new(5.0, 1.2)];
+        let blocker = [Person::standing(CourtPoint::new(5.0, 1.2))];
         assert_eq!(m.step(&obs(5.2, start, &blocker)), vec![Action::Stop]);
         assert_eq!(m.halted(), Some(HaltReason::PlayerInPath));
         // In sight of a camera, the plan keeps out of the ground the player hides from it.
@@ -611,7 +751,11 @@ mod tests {
             y_m: 1.0,
             heading_rad: 0.0,
         };
-        m.step(&obs(0.0, here, &[CourtPoint::new(10.0, 0.0)]));
+        m.step(&obs(
+            0.0,
+            here,
+            &[Person::standing(CourtPoint::new(10.0, 0.0))],
+        ));
         let path = m.path().to_vec();
         assert!(check_path(&path, &hidden).ok(), "the path stays in sight");
         // Lost tracking halts.

@@ -19,7 +19,7 @@ use crate::planning::{check_path, path_length, Disc};
 use crate::retrieval::{first_frame, LinkHooks, Retrieval, RetrievalConfig, SetupError};
 use crate::robot::brick::{Brick, BrickError, BrickSide};
 use crate::robot::drive::DiffDrive;
-use crate::robot::mission::{Action, Mission, MissionConfig, Phase};
+use crate::robot::mission::{Action, HaltReason, Mission, MissionConfig, Phase};
 use crate::world::{wrap, Pose, BALL_RADIUS_M, ROBOT_SIZE_M};
 use image::RgbImage;
 use rand::{RngExt, SeedableRng};
@@ -143,6 +143,11 @@ pub struct SimReport {
     pub stops: Vec<StopReport>,
     /// Median tracking error (filtered pose vs truth) over the frames with a track, metres.
     pub tracking_error_median_m: Option<f64>,
+    /// Median distance from each true player to the nearest tracked person, over the frames
+    /// (players with no tracked person within 1 m left out), metres; null with no player.
+    pub player_tracking_error_median_m: Option<f64>,
+    /// Share of player-frames with a tracked person within 1 m (null with no player).
+    pub players_tracked_share: Option<f64>,
     /// Median heading error, degrees.
     pub heading_error_median_deg: Option<f64>,
     /// Error of the ball position found in the first frame, metres.
@@ -216,6 +221,8 @@ pub struct FrameInfo<'a> {
     pub phase: &'a Phase,
     /// The current plan.
     pub path: &'a [CourtPoint],
+    /// The people the retrieval tracks.
+    pub people: &'a [crate::vision::player_tracker::TrackedPerson],
     /// Both wheel motors are off on the brick.
     pub motors_off: bool,
 }
@@ -259,10 +266,8 @@ pub fn run_with<T: Read + Write, S: BrickSide>(
         run.score_tracking(est);
         run.notice_walker_onset();
         run.retrieval.supervise_link(brick, run.t, &mut hooks);
-        let players = run.players_m();
-        let actions = run
-            .retrieval
-            .control(run.t, est, &players, brick, &mut hooks);
+        run.score_people();
+        let actions = run.retrieval.control(run.t, est, brick, &mut hooks);
         run.apply_actions(&actions);
         run.advance_world(side);
         if run.gave_up_on_pickup() {
@@ -362,11 +367,14 @@ struct SimRun<'o> {
     min_clear: Option<f64>,
     track_err: Vec<f64>,
     head_err: Vec<f64>,
+    people_err: Vec<f64>,
+    people_missed: u64,
     clock: StopClock,
     onsets: Vec<(&'static str, f64)>,
     link_cut: FaultWindow,
     blackout: FaultWindow,
     walk_started: bool,
+    walk_started_at_s: f64,
     walk_onset: bool,
     first_leg_len: Option<f64>,
     stopped_by_operator: bool,
@@ -412,6 +420,7 @@ impl<'o> SimRun<'o> {
             mission: opts.mission,
             dead_man_ms: opts.dead_man_ms,
             poll_every: opts.poll_every,
+            ..RetrievalConfig::default()
         };
         cfg.mission.ga.seed = opts.seed;
         let mission =
@@ -438,11 +447,14 @@ impl<'o> SimRun<'o> {
             min_clear: None,
             track_err: Vec::new(),
             head_err: Vec::new(),
+            people_err: Vec::new(),
+            people_missed: 0,
             clock: StopClock::default(),
             onsets: Vec::new(),
             link_cut: FaultWindow::Waiting,
             blackout: FaultWindow::Waiting,
             walk_started: false,
+            walk_started_at_s: 0.0,
             walk_onset: false,
             first_leg_len: None,
             stopped_by_operator: false,
@@ -504,6 +516,7 @@ impl<'o> SimRun<'o> {
             );
             if let Some(w) = walker {
                 self.walk_started = true;
+                self.walk_started_at_s = t;
                 self.walkers.push(w);
             }
         }
@@ -540,6 +553,7 @@ impl<'o> SimRun<'o> {
             tracked: est,
             phase: &mission.phase,
             path: mission.path(),
+            people: self.retrieval.people(),
             motors_off: out[1] == 0 && out[2] == 0,
         }
     }
@@ -560,6 +574,23 @@ impl<'o> SimRun<'o> {
         if !self.walk_started || self.walk_onset {
             return;
         }
+        // The controller may stop for the walker before the true disc reaches the path (the
+        // tracked disc grows with its σ): stopped 0 ms after the cause.
+        let early = self.mission().halts.last().copied().filter(|h| {
+            matches!(
+                h.reason,
+                HaltReason::PlayerInPath | HaltReason::PlayerTooClose
+            ) && h.at_s >= self.walk_started_at_s
+                && self.mission().halted() == Some(h.reason)
+        });
+        if let Some(h) = early {
+            self.walk_onset = true;
+            self.onsets.push(("player_in_path", h.at_s));
+            self.clock
+                .resolved
+                .push((self.onsets.len() - 1, h.at_s, h.at_s));
+            return;
+        }
         let rem = self.mission().remaining(&self.robot.pose);
         let keep_out_m = self.retrieval.config().mission.keep_out_m;
         let discs: Vec<Disc> = self
@@ -576,13 +607,30 @@ impl<'o> SimRun<'o> {
         }
     }
 
-    /// Every player's feet (standing and walking), metres.
+    /// Every player's true feet (standing and walking), metres.
     fn players_m(&self) -> Vec<CourtPoint> {
         self.players
             .iter()
             .chain(self.walkers.iter().map(|w| &w.0))
             .map(|p| p.feet_m)
             .collect()
+    }
+
+    /// The people tracker against the truth: each true player's distance to the nearest tracked
+    /// person (a player with none within 1 m counts as missed).
+    fn score_people(&mut self) {
+        let tracked = self.retrieval.persons();
+        for p in self.players_m() {
+            let d = tracked
+                .iter()
+                .map(|q| q.feet_m.distance(p))
+                .fold(f64::INFINITY, f64::min);
+            if d <= 1.0 {
+                self.people_err.push(d);
+            } else {
+                self.people_missed += 1;
+            }
+        }
     }
 
     /// The world's side of the gripper: the ball is picked up or put down.
@@ -729,6 +777,12 @@ impl<'o> SimRun<'o> {
             stops,
             tracking_error_median_m: median(&mut self.track_err),
             heading_error_median_deg: median(&mut self.head_err),
+            player_tracking_error_median_m: median(&mut self.people_err),
+            players_tracked_share: {
+                let seen = self.people_err.len() as f64;
+                let all = seen + self.people_missed as f64;
+                (all > 0.0).then(|| seen / all)
+            },
             ball_error_m: self.ball_error_m,
             failure,
         }

@@ -282,6 +282,8 @@ impl PlayerTracker {
         if k > 0.0 {
             opts.min_scale *= opts.scale_step.powf(k);
         }
+        // Where a person was a moment ago, fewer windows need to agree that one is there.
+        opts.min_support = (opts.min_support / 2).max(2);
         detect_players(&crop, Some(&cam), svm, &opts)
             .into_iter()
             .map(|mut p| {

@@ -32,6 +32,17 @@ impl BallboyApp {
                 "frame {} · {:.1} fps",
                 self.live_number, self.live_count.2
             ));
+            if self.live_still {
+                let text = if self.people_status.is_empty() {
+                    "people: waiting for the first live frame"
+                } else {
+                    &self.people_status
+                };
+                ui.label(text)
+                    .on_hover_text("the people on court, followed on every live frame the tracker keeps up with: id, speed, σ; the plan is made again when one moves 0.5 m");
+            } else {
+                ui.label("people: grab a still to calibrate, then they are followed");
+            }
         }
     }
 }

@@ -43,8 +43,6 @@ pub enum RobotCmd {
         camera: Option<crate::camera::Camera>,
         /// The ball, metres (None: find it in the first frame).
         ball_m: Option<CourtPoint>,
-        /// Players' feet to keep out of, metres.
-        players_m: Vec<CourtPoint>,
         /// PID gains and powers of the path follower.
         follower: crate::robot::drive::FollowerConfig,
     },
@@ -85,6 +83,8 @@ pub enum RobotEvent {
         phase: String,
         /// The plan.
         path: Vec<CourtPoint>,
+        /// The people tracked in the frame.
+        people: Vec<crate::vision::player_tracker::TrackedPerson>,
     },
     /// STOP was obeyed: the wheel motors' powers on the brick afterwards.
     Stopped {
@@ -217,7 +217,6 @@ impl RobotThread {
                 mut frames,
                 camera,
                 ball_m,
-                players_m,
                 follower,
             } => {
                 let Some((_, b)) = &mut self.held else {
@@ -227,7 +226,6 @@ impl RobotThread {
                 let mut opts = crate::live::LiveOptions {
                     camera,
                     ball_m,
-                    players_m,
                     ..crate::live::LiveOptions::default()
                 };
                 opts.mission.follower = follower;
@@ -415,6 +413,7 @@ fn retrieve(
                 tracked: f.tracked,
                 phase: format!("{:?}", f.phase),
                 path: f.path.to_vec(),
+                people: f.people.to_vec(),
             });
         }
         !out.stopped()
@@ -452,6 +451,7 @@ fn retrieve_live(
                 tracked: f.tracked,
                 phase: f.phase.clone(),
                 path: f.path.to_vec(),
+                people: f.people.to_vec(),
             });
         }
         !out.stopped()

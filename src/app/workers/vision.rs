@@ -1,11 +1,12 @@
-//! The vision worker thread: calibrates each new frame and finds the ball and the players, off
-//! the UI thread.
+//! The vision worker thread: calibrates each new frame and finds the ball and the players, and
+//! follows the people on the live source's frames with a [`PlayerTracker`], off the UI thread.
 
 use super::Waker;
 use crate::calibration::{analyze, Analysis, CalibrationOptions};
 use crate::vision::ball::{detect_balls, Ball, BallOptions};
 use crate::vision::hog::LinearSvm;
 use crate::vision::people::{detect_players, Player, PlayerOptions};
+use crate::vision::player_tracker::{PlayerTracker, TrackedPerson, TrackerConfig};
 use image::RgbImage;
 use std::sync::mpsc::{self, Receiver, Sender};
 use std::sync::Arc;
@@ -31,6 +32,20 @@ pub enum VisionCmd {
         /// the automatic fit.
         camera: Option<crate::camera::Camera>,
     },
+    /// Follow the people on a live frame seen by `camera` (a new camera starts a new tracker;
+    /// the newest queued frame wins).
+    Track {
+        /// The live frame's number, echoed in the event.
+        number: u64,
+        /// Pixels.
+        image: Arc<RgbImage>,
+        /// When it arrived.
+        at: Instant,
+        /// The calibrated camera the frames come from.
+        camera: crate::camera::Camera,
+    },
+    /// Forget the people followed (the source was closed).
+    ResetTracking,
     /// End the thread.
     Shutdown,
 }
@@ -48,6 +63,15 @@ pub enum VisionEvent {
         balls: Vec<Ball>,
         /// Players found (the geometry-aware search when the court was found).
         players: Vec<Player>,
+        /// Time taken, milliseconds.
+        elapsed_ms: f64,
+    },
+    /// The people on a live frame.
+    People {
+        /// The live frame's number.
+        number: u64,
+        /// The people followed, by id.
+        people: Vec<TrackedPerson>,
         /// Time taken, milliseconds.
         elapsed_ms: f64,
     },
@@ -95,42 +119,99 @@ impl Drop for VisionWorker {
     }
 }
 
+/// The people tracker of the live frames: its camera and the last frame's arrival.
+struct Following {
+    camera: crate::camera::Camera,
+    tracker: PlayerTracker,
+    last: Instant,
+}
+
 fn run(rx: &Receiver<VisionCmd>, tx: &Sender<VisionEvent>, wake: &Waker) {
     let svm = LinearSvm::default_people();
-    while let Ok(mut cmd) = rx.recv() {
-        // Skip to the newest queued command.
-        while let Ok(next) = rx.try_recv() {
-            cmd = next;
+    let mut following: Option<Following> = None;
+    while let Ok(first) = rx.recv() {
+        // Skip to the newest queued analysis and the newest live frame.
+        let (mut analyze, mut track) = (None, None);
+        for cmd in std::iter::once(first).chain(rx.try_iter()) {
+            match cmd {
+                VisionCmd::Shutdown => return,
+                VisionCmd::ResetTracking => {
+                    following = None;
+                    track = None;
+                }
+                c @ VisionCmd::Analyze { .. } => analyze = Some(c),
+                c @ VisionCmd::Track { .. } => track = Some(c),
+            }
         }
-        let VisionCmd::Analyze {
+        if let Some(VisionCmd::Analyze {
             id,
             image,
             opts,
             ball,
-            camera: given,
-        } = cmd
-        else {
-            return;
-        };
-        let t0 = Instant::now();
-        let analysis = Arc::new(analyze(&image, &opts));
-        let camera = given.or_else(|| analysis.calibration.as_ref().ok().map(|c| c.camera));
-        let balls = detect_balls(&image, camera.as_ref(), &ball);
-        let players = detect_players(&image, camera.as_ref(), &svm, &PlayerOptions::default());
-        let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
-        if tx
-            .send(VisionEvent::FrameAnalyzed {
-                id,
-                analysis,
-                balls,
-                players,
-                elapsed_ms,
-            })
-            .is_err()
+            camera,
+        }) = analyze
         {
-            return;
+            let ev = analyze_frame(id, &image, &opts, &ball, camera, &svm);
+            if tx.send(ev).is_err() {
+                return;
+            }
+            wake();
         }
-        wake();
+        if let Some(VisionCmd::Track {
+            number,
+            image,
+            at,
+            camera,
+        }) = track
+        {
+            let t0 = Instant::now();
+            let f = match following.take() {
+                Some(f) if f.camera == camera => f,
+                _ => Following {
+                    camera,
+                    tracker: PlayerTracker::new(camera, TrackerConfig::default()),
+                    last: at,
+                },
+            };
+            let mut f = f;
+            let dt = at.saturating_duration_since(f.last).as_secs_f64();
+            f.last = at;
+            let people = f.tracker.step(&image, dt.max(1e-3), &svm);
+            following = Some(f);
+            let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
+            let ev = VisionEvent::People {
+                number,
+                people,
+                elapsed_ms,
+            };
+            if tx.send(ev).is_err() {
+                return;
+            }
+            wake();
+        }
+    }
+}
+
+/// Calibrate one frame (unless a camera is given) and find its balls and players.
+fn analyze_frame(
+    id: u64,
+    image: &RgbImage,
+    opts: &CalibrationOptions,
+    ball: &BallOptions,
+    given: Option<crate::camera::Camera>,
+    svm: &LinearSvm,
+) -> VisionEvent {
+    let t0 = Instant::now();
+    let analysis = Arc::new(analyze(image, opts));
+    let camera = given.or_else(|| analysis.calibration.as_ref().ok().map(|c| c.camera));
+    let balls = detect_balls(image, camera.as_ref(), ball);
+    let players = detect_players(image, camera.as_ref(), svm, &PlayerOptions::default());
+    VisionEvent::FrameAnalyzed {
+        id,
+        analysis,
+        balls,
+        players,
+        elapsed_ms: t0.elapsed().as_secs_f64() * 1e3,
     }
 }
 
@@ -153,7 +234,10 @@ mod tests {
             camera: None,
         });
         let VisionEvent::FrameAnalyzed { id, analysis, .. } =
-            w.rx.recv_timeout(Duration::from_secs(60)).unwrap();
+            w.rx.recv_timeout(Duration::from_secs(60)).unwrap()
+        else {
+            panic!("an analysis was asked for");
+        };
         assert_eq!(id, 7);
         assert!(!analysis.lines.is_empty(), "lines found");
     }

@@ -9,7 +9,7 @@ use super::*;
 pub(super) fn place(img: &RgbImage, camera: Option<&Camera>, d: Detection) -> Option<Player> {
     let [x, y, bw, bh] = d.bbox_px;
     let top_v = y + HEAD_FRAC * bh;
-    let (fu, fv) = refine_feet(img, [x, y, bw, bh])?;
+    let (fu, fv) = refine_feet(img, [x, y, bw, bh], camera)?;
     let feet_court = camera.and_then(|c| c.court_from_image(ImagePoint::new(fu, fv)));
     let height_m = camera
         .zip(feet_court)
@@ -44,8 +44,26 @@ pub(super) fn row_median(
 /// they stay connected, through short gaps, past the window's bottom if the legs go on (the
 /// detector often frames head to knees). Returns the ground point between the feet: across, the
 /// middle of the legs' extent over the last rows; down, the mean bottom row of the columns that
-/// end near the lowest one (both feet of a stride).
-pub(super) fn refine_feet(img: &RgbImage, b: [f64; 4]) -> Option<(f64, f64)> {
+/// end near the lowest one (both feet of a stride). With a camera, paint that lies on a court
+/// line is ground, not legs (a line running through the feet would lead the legs down it).
+pub(super) fn refine_feet(
+    img: &RgbImage,
+    b: [f64; 4],
+    camera: Option<&Camera>,
+) -> Option<(f64, f64)> {
+    let court = crate::court::Court::default();
+    let court_lines = court.lines();
+    let on_court_line = |u: i64, v: i64| {
+        camera.is_some_and(|cam| {
+            // The pixel's footprint: its centre and its four neighbours' on the ground.
+            [(0, 0), (-1, 0), (1, 0), (0, -1), (0, 1)]
+                .iter()
+                .any(|&(du, dv)| {
+                    cam.court_from_image(ImagePoint::new((u + du) as f64, (v + dv) as f64))
+                        .is_some_and(|g| court_lines.iter().any(|l| l.contains(g)))
+                })
+        })
+    };
     let (iw, ih) = (i64::from(img.width()), i64::from(img.height()));
     let [x, y, bw, bh] = b;
     let c0 = (x + bw * 0.15).round().max(0.0) as i64;
@@ -70,10 +88,31 @@ pub(super) fn refine_feet(img: &RgbImage, b: [f64; 4]) -> Option<(f64, f64)> {
     // Per column of the legs, the lowest row where it is still a leg pixel.
     let mut col_low: Vec<Option<i64>> = vec![None; width];
     let mut gap = 0;
-    for v in knee..=end {
-        let ground = row_median(img, v as u32, g0, g1, &mut buf);
+    let grounds: Vec<[f64; 3]> = (knee..=end)
+        .map(|v| row_median(img, v as u32, g0, g1, &mut buf))
+        .collect();
+    // The paint's own colour, from the lines beside the legs (the brightest tenth).
+    let line_rgb = camera.and_then(|_| {
+        let mut paint: Vec<[u8; 3]> = Vec::new();
+        for (k, v) in (knee..=end).enumerate().step_by(2) {
+            for u in (i64::from(g0)..=i64::from(g1)).step_by(2) {
+                let p = img.get_pixel(u as u32, v as u32).0;
+                if (u < c0 || u > c1) && is_paint(p, grounds[k]) && on_court_line(u, v) {
+                    paint.push(p);
+                }
+            }
+        }
+        paint.sort_by_key(|p| p.iter().map(|&c| u32::from(c)).sum::<u32>());
+        paint.get(paint.len() * 9 / 10).copied()
+    });
+    for (k, v) in (knee..=end).enumerate() {
+        let ground = grounds[k];
         let row: Vec<bool> = (c0..=c1)
-            .map(|u| differs_from_ground(img.get_pixel(u as u32, v as u32).0, ground))
+            .map(|u| {
+                let p = img.get_pixel(u as u32, v as u32).0;
+                differs_from_ground(p, ground)
+                    && !(is_line_paint(p, ground, line_rgb) && on_court_line(u, v))
+            })
             .collect();
         // Legs only narrow or widen slowly downwards; a court line or a shadow leaving the feet
         // sideways is cut off where it leaves the legs' span.
@@ -111,6 +150,7 @@ pub(super) fn refine_feet(img: &RgbImage, b: [f64; 4]) -> Option<(f64, f64)> {
             col_low[c] = Some(v);
         }
         spans.push((v, cols[0], cols[cols.len() - 1]));
+
         lowest = Some(v);
         prev = Some(row);
     }
@@ -143,3 +183,31 @@ pub(super) fn refine_feet(img: &RgbImage, b: [f64; 4]) -> Option<(f64, f64)> {
 
 /// How far above the lowest leg pixel a foot's bottom may be, percent of the window height.
 pub(super) const FEET_BAND: i64 = 8;
+
+/// Whether pixel `p` on a court line's footprint is the line (its paint `line`, or a blend of
+/// the paint and the ground `g` at the line's edge) rather than something on it (a shoe).
+/// Without the paint's colour, any paint-like pixel is the line.
+fn is_line_paint(p: [u8; 3], g: [f64; 3], line: Option<[u8; 3]>) -> bool {
+    let Some(l) = line else {
+        return is_paint(p, g);
+    };
+    let p = p.map(f64::from);
+    let l = l.map(f64::from);
+    let (ps, gs, ls) = (
+        p.iter().sum::<f64>(),
+        g.iter().sum::<f64>(),
+        l.iter().sum::<f64>(),
+    );
+    if ls - gs < 30.0 {
+        return is_paint(p.map(|c| c as u8), g);
+    }
+    let a = ((ps - gs) / (ls - gs)).clamp(0.0, 1.0);
+    let r2: f64 = (0..3)
+        .map(|c| (p[c] - (g[c] + a * (l[c] - g[c]))).powi(2))
+        .sum();
+    a > 0.15 && r2.sqrt() < LINE_BLEND_TOL
+}
+
+/// How far (RGB distance) a pixel may be from the blend of ground and paint its brightness
+/// predicts and still be the line.
+const LINE_BLEND_TOL: f64 = 18.0;

@@ -203,54 +203,130 @@ pub fn detect_players(
         .filter(|_| opts.min_figure_rows > 0.0)
         .map(|_| FigureMask::new(img));
     let max_scale = (w / WIN_W as f64).min(h / WIN_H as f64);
-    let step = opts.stride.max(8);
-    let mut found = Vec::new();
     let mut scale = opts.min_scale.clamp(0.1, max_scale.max(1.0));
     if geo.is_none() {
         scale = 1.0;
     }
+    let mut scales = Vec::new();
     while scale <= max_scale {
-        let (lw, lh) = ((w / scale).floor() as usize, (h / scale).floor() as usize);
-        let windows = match &geo {
-            Some(g) => accepted_windows(g, figure.as_ref(), scale, lw, lh, opts),
-            None => {
-                let mut all = Vec::new();
-                for y in (0..=lh.saturating_sub(WIN_H)).step_by(step) {
-                    for x in (0..=lw.saturating_sub(WIN_W)).step_by(step) {
-                        all.push((x, y, 0));
-                    }
-                }
-                all
-            }
-        };
-        // Where a standing person leans in the image (a high camera's verticals converge), the
-        // windows are scored on a rotated copy of the image that stands them upright.
-        let mut leaning: std::collections::BTreeMap<i32, Vec<(usize, usize)>> =
-            std::collections::BTreeMap::new();
-        let mut upright = Vec::with_capacity(windows.len());
-        for (x, y, k) in windows {
-            if k == 0 {
-                upright.push((x, y));
-            } else {
-                leaning.entry(k).or_default().push((x, y));
-            }
-        }
-        for (k, windows) in leaning {
-            for group in column_groups(windows) {
-                let lean = f64::from(k) * LEAN_STEP_RAD;
-                found.extend(scan_leaning(img, svm, scale, lean, &group, opts));
-            }
-        }
-        // Windows side by side share their gradients; groups apart are resized on their own.
-        for group in column_groups(upright) {
-            found.extend(scan_upright(img, svm, scale, &group, opts));
-        }
+        scales.push(scale);
         scale *= opts.scale_step;
     }
+    // The windows of every level, then the groups of windows scored on all cores, in order.
+    let passes: Vec<Pass> = crate::par::map_ordered(scales.len(), |i| {
+        level_passes(img, geo.as_ref(), figure.as_ref(), scales[i], opts)
+    })
+    .into_iter()
+    .flatten()
+    .collect();
+    let found: Vec<Detection> = crate::par::map_ordered(passes.len(), |i| {
+        let p = &passes[i];
+        match p.lean {
+            0 => scan_upright(img, svm, p.scale, &p.windows, opts),
+            k => scan_leaning(
+                img,
+                svm,
+                p.scale,
+                f64::from(k) * LEAN_STEP_RAD,
+                &p.windows,
+                opts,
+            ),
+        }
+    })
+    .concat();
     let cam = geo.as_ref().and(camera);
     let mut players = keep_players(img, cam, &found, opts);
     players.truncate(opts.max_players);
     players
+}
+
+/// One group of windows of one pyramid level, scored together (on a copy of the image turned
+/// by `lean` steps when it is not 0).
+struct Pass {
+    scale: f64,
+    lean: i32,
+    windows: Vec<(usize, usize)>,
+}
+
+/// Every window of pyramid level `scale` worth scoring (those the geometry accepts, or all on
+/// the stride's grid without a camera), in groups: by lean (where a standing person leans in the
+/// image, as a high camera's verticals converge, the windows are scored on a rotated copy that
+/// stands them upright), then side by side (neighbours share their gradients; a wide group is
+/// cut into column bands, so that the cores share a large level).
+fn level_passes(
+    img: &RgbImage,
+    geo: Option<&Geometry>,
+    figure: Option<&FigureMask>,
+    scale: f64,
+    opts: &PlayerOptions,
+) -> Vec<Pass> {
+    let (w, h) = (f64::from(img.width()), f64::from(img.height()));
+    let step = opts.stride.max(8);
+    let (lw, lh) = ((w / scale).floor() as usize, (h / scale).floor() as usize);
+    let windows = match geo {
+        Some(g) => accepted_windows(g, figure, scale, lw, lh, opts),
+        None => {
+            let mut all = Vec::new();
+            for y in (0..=lh.saturating_sub(WIN_H)).step_by(step) {
+                for x in (0..=lw.saturating_sub(WIN_W)).step_by(step) {
+                    all.push((x, y, 0));
+                }
+            }
+            all
+        }
+    };
+    let mut leaning: std::collections::BTreeMap<i32, Vec<(usize, usize)>> =
+        std::collections::BTreeMap::new();
+    let mut upright = Vec::with_capacity(windows.len());
+    for (x, y, k) in windows {
+        if k == 0 {
+            upright.push((x, y));
+        } else {
+            leaning.entry(k).or_default().push((x, y));
+        }
+    }
+    let mut passes = Vec::new();
+    for (lean, windows) in leaning {
+        for group in column_groups(windows) {
+            passes.push(Pass {
+                scale,
+                lean,
+                windows: group,
+            });
+        }
+    }
+    for group in column_groups(upright) {
+        for band in column_bands(group) {
+            passes.push(Pass {
+                scale,
+                lean: 0,
+                windows: band,
+            });
+        }
+    }
+    passes
+}
+
+/// Level pixels of window positions per column band of a wide group.
+const BAND_PX: usize = 384;
+
+/// A group of upright windows (sorted by x) cut into bands of window positions about
+/// [`BAND_PX`] wide (each band is resized with a window's width more, so bands cost little extra).
+fn column_bands(group: Vec<(usize, usize)>) -> Vec<Vec<(usize, usize)>> {
+    let (Some(first), Some(last)) = (group.first().copied(), group.last().copied()) else {
+        return Vec::new();
+    };
+    let n = ((last.0 - first.0) / BAND_PX + 1).min(8);
+    if n <= 1 {
+        return vec![group];
+    }
+    let width = (last.0 - first.0) / n + 1;
+    let mut bands: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
+    for wnd in group {
+        bands[((wnd.0 - first.0) / width).min(n - 1)].push(wnd);
+    }
+    bands.retain(|b| !b.is_empty());
+    bands
 }
 
 /// One group of upright windows at pyramid level `scale`: the part of the level they cover,

@@ -1,0 +1,57 @@
+//! Data parallelism for the pure core: a map over `0..n` spread over the machine's cores, the
+//! results in index order (so the outcome is the same on any number of cores). Scoped threads
+//! that end before the call returns: no worker outlives it, nothing is shared but `f`.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// `f(0), f(1), …, f(n−1)`, computed on up to as many threads as the machine has cores; each
+/// thread takes the next index when it is done with one, so uneven items balance out.
+pub fn map_ordered<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, std::num::NonZeroUsize::get)
+        .min(n);
+    if threads <= 1 {
+        return (0..n).map(f).collect();
+    }
+    let next = AtomicUsize::new(0);
+    let mut parts: Vec<(usize, T)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut out = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        if i >= n {
+                            break out;
+                        }
+                        out.push((i, f(i)));
+                    }
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            // A panic in `f` is a panic of the caller's.
+            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    parts.sort_by_key(|p| p.0);
+    parts.into_iter().map(|p| p.1).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// In order, every index once, whatever the cost of each.
+    #[test]
+    fn ordered_and_complete() {
+        let v = map_ordered(37, |i| {
+            std::thread::sleep(std::time::Duration::from_micros(((37 - i) * 50) as u64));
+            i * i
+        });
+        assert_eq!(v, (0..37).map(|i| i * i).collect::<Vec<_>>());
+        assert!(map_ordered(0, |i| i).is_empty());
+        assert_eq!(map_ordered(1, |i| i + 5), vec![5]);
+    }
+}
