@@ -56,6 +56,16 @@ pub const PERSON: Color32 = Color32::from_rgb(120, 200, 255);
 /// Colour of their keep-out discs.
 pub const KEEP_OUT: Color32 = Color32::from_rgb(255, 120, 60);
 
+/// A circle of radius `radius_m` round `c` on the ground, as a closed polyline (48 sides).
+pub fn ground_circle(c: CourtPoint, radius_m: f64) -> Vec<CourtPoint> {
+    (0..=48)
+        .map(|k| {
+            let a = f64::from(k) / 48.0 * std::f64::consts::TAU;
+            CourtPoint::new(c.x + radius_m * a.cos(), c.y + radius_m * a.sin())
+        })
+        .collect()
+}
+
 /// Every tracked person: the keep-out disc (`keep_out_m` grown by `sigmas` σ), the trail, the
 /// feet and the id, drawn through `point` / `polyline` from court metres to the screen.
 pub fn draw_people(
@@ -69,12 +79,7 @@ pub fn draw_people(
     for p in &track.people {
         let c = CourtPoint::new(p.feet_court_m[0], p.feet_court_m[1]);
         let r = PeopleTrack::keep_out_m(p, keep_out_m, sigmas);
-        let disc: Vec<CourtPoint> = (0..=48)
-            .map(|k| {
-                let a = f64::from(k) / 48.0 * std::f64::consts::TAU;
-                CourtPoint::new(c.x + r * a.cos(), c.y + r * a.sin())
-            })
-            .collect();
+        let disc = ground_circle(c, r);
         painter.line(polyline(&disc), Stroke::new(1.5, KEEP_OUT));
         if let Some(trail) = track.trails.get(&p.id) {
             if trail.len() >= 2 {

@@ -487,15 +487,7 @@ fn draw_players(
             continue;
         };
         let c = CourtPoint::new(g[0], g[1]);
-        let disc: Vec<CourtPoint> = (0..=48)
-            .map(|k| {
-                let a = f64::from(k) / 48.0 * std::f64::consts::TAU;
-                CourtPoint::new(
-                    c.x + settings.radius_m * a.cos(),
-                    c.y + settings.radius_m * a.sin(),
-                )
-            })
-            .collect();
+        let disc = super::people::ground_circle(c, settings.radius_m);
         painter.line(
             project_polyline(cam, &disc, screen),
             Stroke::new(1.5, Color32::from_rgb(255, 120, 60)),
