@@ -125,8 +125,14 @@ fn fifty_retrievals(faults: Faults) {
     );
 }
 
-/// 50 seeded scenes (random viewpoint, surface, standing players).
+/// 50 seeded scenes (random viewpoint, surface, standing players). The core is the same with
+/// and without the GUI, so the README's test command runs these 50 retrievals (about five
+/// minutes on two cores) once, in its default-feature half.
 #[test]
+#[cfg_attr(
+    not(feature = "gui"),
+    ignore = "run once, in the default-feature half of scripts/test.sh"
+)]
 fn fifty_seeded_retrievals() {
     fifty_retrievals(Faults::default());
 }

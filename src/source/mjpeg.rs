@@ -1,58 +1,27 @@
-//! MJPEG over HTTP: `multipart/x-mixed-replace` streams as phone IP-camera apps and many network
-//! cameras serve them (and single-JPEG snapshot URLs, fetched once per frame). Plain HTTP/1.1
-//! over a `TcpStream`; a dropped stream is reported and reconnected with back-off.
+//! MJPEG over HTTP(S): `multipart/x-mixed-replace` streams as phone IP-camera apps, network
+//! cameras and ffmpeg's `-f mpjpeg` server send them (and single-JPEG snapshot URLs, fetched
+//! once per frame). The HTTP is ureq's (chunked bodies, redirects, `user:pass@` basic auth,
+//! HTTPS through rustls on ring); this module parses the multipart body, sniffing it when the
+//! server calls it something generic. A dropped stream is reported and reconnected with
+//! back-off.
 
 use super::{FrameSource, SourceError};
 use crate::backoff::Backoff;
 use image::RgbImage;
-use std::io::{BufRead, BufReader, Read, Write};
-use std::net::{TcpStream, ToSocketAddrs};
+use std::io::{BufRead, BufReader, Read};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Largest frame accepted, bytes.
 const MAX_FRAME_BYTES: usize = 32 << 20;
 
-/// A parsed `http://host[:port]/path`.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct HttpUrl {
-    /// Host name or address.
-    pub host: String,
-    /// Port (80 by default).
-    pub port: u16,
-    /// Path with query, starting with `/`.
-    pub path: String,
-}
-
-impl HttpUrl {
-    /// Parse.
-    ///
-    /// # Errors
-    /// Not an `http://` URL.
-    pub fn parse(url: &str) -> Result<Self, SourceError> {
-        let bad = || SourceError::BadSpec(url.to_string());
-        let rest = url.strip_prefix("http://").ok_or_else(bad)?;
-        let (hostport, path) = match rest.find('/') {
-            Some(i) => (&rest[..i], &rest[i..]),
-            None => (rest, "/"),
-        };
-        let (host, port) = match hostport.rsplit_once(':') {
-            Some((h, p)) => (h, p.parse::<u16>().map_err(|_| bad())?),
-            None => (hostport, 80),
-        };
-        if host.is_empty() {
-            return Err(bad());
-        }
-        Ok(Self {
-            host: host.to_string(),
-            port,
-            path: path.to_string(),
-        })
-    }
-}
+/// The response body, as a buffered reader.
+type BodyRead = BufReader<ureq::BodyReader<'static>>;
 
 enum Body {
-    /// Parts separated by `--boundary`.
-    Multipart(String),
+    /// Parts separated by `--boundary`; `true` while the first boundary line has already been
+    /// read (by the sniffing of a body with a generic content type).
+    Multipart(String, bool),
     /// One image per request.
     Single,
 }
@@ -60,8 +29,8 @@ enum Body {
 /// An MJPEG (or snapshot) HTTP source.
 pub struct MjpegSource {
     url: String,
-    parsed: HttpUrl,
-    reader: Option<BufReader<TcpStream>>,
+    agent: ureq::Agent,
+    reader: Option<BodyRead>,
     body: Body,
     backoff: Backoff,
     /// Reconnections after a dropped stream.
@@ -70,17 +39,68 @@ pub struct MjpegSource {
     pub last_error: Option<String>,
     /// Give up after this many failed reconnects in a row.
     pub max_retries: u32,
-    timeout: Duration,
     frames: u64,
 }
 
 impl std::fmt::Debug for MjpegSource {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("MjpegSource")
-            .field("url", &self.url)
+            .field("url", &redacted(&self.url))
             .field("reconnects", &self.reconnects)
             .field("frames", &self.frames)
             .finish_non_exhaustive()
+    }
+}
+
+/// The URL with any password replaced by `***` (for messages).
+#[must_use]
+pub fn redacted(url: &str) -> String {
+    let Some((scheme, rest)) = url.split_once("://") else {
+        return url.to_string();
+    };
+    let host_end = rest.find('/').unwrap_or(rest.len());
+    match rest[..host_end].rsplit_once('@') {
+        Some((user, host)) => {
+            let name = user.split_once(':').map_or(user, |(n, _)| n);
+            format!("{scheme}://{name}:***@{host}{}", &rest[host_end..])
+        }
+        None => url.to_string(),
+    }
+}
+
+/// An HTTP agent with timeouts for a camera on the local network (5 s to connect, to answer
+/// and between reads) and rustls on ring for HTTPS; redirects followed (up to 5).
+// rustls deprecates ring's provider for its lack of post-quantum key exchange; a camera on the
+// local network does not need it, and aws-lc-rs (which has it) needs cmake to build.
+#[allow(deprecated)]
+fn agent() -> ureq::Agent {
+    let tls = ureq::tls::TlsConfig::builder()
+        .provider(ureq::tls::TlsProvider::Rustls)
+        .unversioned_rustls_crypto_provider(Arc::new(rustls::crypto::ring::default_provider()))
+        .build();
+    let t = Some(Duration::from_secs(5));
+    ureq::Agent::config_builder()
+        .tls_config(tls)
+        .timeout_connect(t)
+        .timeout_recv_response(t)
+        .timeout_per_read(t)
+        .max_redirects(5)
+        .user_agent("ballboy")
+        .build()
+        .into()
+}
+
+/// What an HTTP failure means, in words.
+fn http_why(e: &ureq::Error) -> String {
+    match e {
+        ureq::Error::StatusCode(401) => {
+            "answered 401 Unauthorized (give the user and password in the URL: \
+             http://user:pass@host/…)"
+                .into()
+        }
+        ureq::Error::StatusCode(c) => format!("answered HTTP {c}"),
+        ureq::Error::TooManyRedirects => "too many redirects".into(),
+        other => other.to_string(),
     }
 }
 
@@ -88,19 +108,22 @@ impl MjpegSource {
     /// Connect and read the response headers.
     ///
     /// # Errors
-    /// A bad URL, no connection, a non-200 answer or a content type that is not an image stream.
+    /// A bad URL, no connection, a non-200 answer or a body that is not an image stream.
     pub fn connect(url: &str) -> Result<Self, SourceError> {
-        let parsed = HttpUrl::parse(url)?;
+        if !(url.starts_with("http://") || url.starts_with("https://"))
+            || url.parse::<ureq::http::Uri>().is_err()
+        {
+            return Err(SourceError::BadSpec(redacted(url)));
+        }
         let mut s = Self {
             url: url.to_string(),
-            parsed,
+            agent: agent(),
             reader: None,
             body: Body::Single,
             backoff: Backoff::new(0.2, 3.0),
             reconnects: 0,
             last_error: None,
             max_retries: 5,
-            timeout: Duration::from_secs(5),
             frames: 0,
         };
         s.open_stream()?;
@@ -109,50 +132,26 @@ impl MjpegSource {
 
     fn net(&self, why: impl std::fmt::Display) -> SourceError {
         SourceError::Network {
-            url: self.url.clone(),
+            url: redacted(&self.url),
             why: why.to_string(),
         }
     }
 
     fn open_stream(&mut self) -> Result<(), SourceError> {
-        let addr = (self.parsed.host.as_str(), self.parsed.port)
-            .to_socket_addrs()
-            .map_err(|e| self.net(format!("cannot resolve {}: {e}", self.parsed.host)))?
-            .next()
-            .ok_or_else(|| self.net("no address"))?;
-        let stream = TcpStream::connect_timeout(&addr, self.timeout).map_err(|e| self.net(e))?;
-        stream
-            .set_read_timeout(Some(self.timeout))
-            .map_err(|e| self.net(e))?;
-        let mut w = stream.try_clone().map_err(|e| self.net(e))?;
-        write!(
-            w,
-            "GET {} HTTP/1.1\r\nHost: {}\r\nUser-Agent: ballboy\r\nAccept: multipart/x-mixed-replace, image/jpeg\r\nConnection: close\r\n\r\n",
-            self.parsed.path, self.parsed.host
-        )
-        .map_err(|e| self.net(e))?;
-        let mut r = BufReader::new(stream);
-        let mut status = String::new();
-        r.read_line(&mut status).map_err(|e| self.net(e))?;
-        let code = status.split_whitespace().nth(1).unwrap_or("");
-        if code != "200" {
-            return Err(self.net(format!("answered `{}`", status.trim())));
-        }
-        let headers = read_headers(&mut r).map_err(|e| self.net(e))?;
-        let ctype = header(&headers, "content-type").unwrap_or_default();
-        let lower = ctype.to_ascii_lowercase();
-        self.body = if lower.starts_with("multipart/") {
-            let b = ctype
-                .split(';')
-                .filter_map(|p| p.trim().strip_prefix("boundary="))
-                .next()
-                .ok_or_else(|| self.net("multipart stream without a boundary"))?;
-            Body::Multipart(b.trim_matches('"').trim_start_matches("--").to_string())
-        } else if lower.starts_with("image/") {
-            Body::Single
-        } else {
-            return Err(self.net(format!("content type `{ctype}` is not an image stream")));
-        };
+        let resp = self
+            .agent
+            .get(&self.url)
+            .header("Accept", "multipart/x-mixed-replace, image/jpeg, */*")
+            .call()
+            .map_err(|e| self.net(http_why(&e)))?;
+        let ctype = resp
+            .headers()
+            .get("content-type")
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or_default()
+            .to_string();
+        let mut r = BufReader::new(resp.into_body().into_reader());
+        self.body = body_kind(&ctype, &mut r).map_err(|why| self.net(why))?;
         self.reader = Some(r);
         Ok(())
     }
@@ -160,7 +159,7 @@ impl MjpegSource {
     /// Read one part's JPEG bytes from the open stream.
     fn read_part(&mut self) -> Result<Vec<u8>, String> {
         let r = self.reader.as_mut().ok_or("not connected")?;
-        match &self.body {
+        match &mut self.body {
             Body::Single => {
                 let mut bytes = Vec::new();
                 r.take(MAX_FRAME_BYTES as u64)
@@ -172,11 +171,11 @@ impl MjpegSource {
                 }
                 Ok(bytes)
             }
-            Body::Multipart(boundary) => {
+            Body::Multipart(boundary, at_part) => {
                 let marker = format!("--{boundary}");
-                // Skip to the boundary line.
+                // Skip to the boundary line (unless the sniffing has just read it).
                 let mut line = String::new();
-                loop {
+                while !std::mem::take(at_part) {
                     line.clear();
                     let n = r.read_line(&mut line).map_err(|e| e.to_string())?;
                     if n == 0 {
@@ -222,6 +221,51 @@ impl MjpegSource {
             }
         }
     }
+}
+
+/// How the body is framed: from its content type, or, when the server calls it something
+/// generic (ffmpeg's `application/octet-stream` without `-content_type`), from its first bytes:
+/// a JPEG's start marker, or a multipart boundary line (which is then read).
+fn body_kind(ctype: &str, r: &mut impl BufRead) -> Result<Body, String> {
+    let lower = ctype.to_ascii_lowercase();
+    if lower.starts_with("multipart/") {
+        let b = ctype
+            .split(';')
+            .find_map(|p| p.trim().strip_prefix("boundary="))
+            .ok_or("multipart stream without a boundary")?;
+        let b = b.trim_matches('"').trim_start_matches("--");
+        return Ok(Body::Multipart(b.to_string(), false));
+    }
+    if lower.starts_with("image/") {
+        return Ok(Body::Single);
+    }
+    let generic = lower.is_empty()
+        || ["application/octet-stream", "binary/", "text/plain"]
+            .iter()
+            .any(|g| lower.starts_with(g));
+    if !generic {
+        return Err(format!("content type `{ctype}` is not an image stream"));
+    }
+    let head = r.fill_buf().map_err(|e| e.to_string())?;
+    if head.starts_with(&[0xFF, 0xD8]) {
+        return Ok(Body::Single);
+    }
+    if head.starts_with(b"--") || head.starts_with(b"\r\n--") {
+        let mut line = String::new();
+        while line.trim().is_empty() {
+            line.clear();
+            if r.read_line(&mut line).map_err(|e| e.to_string())? == 0 || line.len() > 200 {
+                return Err("the stream ended before its first part".into());
+            }
+        }
+        let b = line.trim().trim_start_matches("--");
+        if !b.is_empty() {
+            return Ok(Body::Multipart(b.to_string(), true));
+        }
+    }
+    Err(format!(
+        "content type `{ctype}` and a body that is neither a JPEG nor a multipart stream"
+    ))
 }
 
 fn read_headers<R: BufRead>(r: &mut R) -> std::io::Result<Vec<(String, String)>> {
@@ -280,13 +324,13 @@ impl FrameSource for MjpegSource {
                     return image::load_from_memory_with_format(&bytes, image::ImageFormat::Jpeg)
                         .map(|i| i.to_rgb8())
                         .map_err(|e| SourceError::Decode {
-                            what: format!("frame {} of {}", self.frames, self.url),
+                            what: format!("frame {} of {}", self.frames, redacted(&self.url)),
                             why: e.to_string(),
                         });
                 }
                 Err(why) => {
                     // Dropped: say so, reconnect (with back-off) on the next turn of the loop.
-                    if matches!(self.body, Body::Multipart(_)) || self.reader.is_some() {
+                    if matches!(self.body, Body::Multipart(..)) || self.reader.is_some() {
                         self.reconnects += 1;
                     }
                     self.last_error = Some(format!("stream dropped ({why}); reconnecting"));
@@ -302,7 +346,9 @@ impl FrameSource for MjpegSource {
     fn describe(&self) -> String {
         format!(
             "{} ({} frames, {} reconnects)",
-            self.url, self.frames, self.reconnects
+            redacted(&self.url),
+            self.frames,
+            self.reconnects
         )
     }
 }
@@ -312,18 +358,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn parses_urls() {
+    fn passwords_are_not_repeated() {
         assert_eq!(
-            HttpUrl::parse("http://192.168.1.5:8080/video?x=1").unwrap(),
-            HttpUrl {
-                host: "192.168.1.5".into(),
-                port: 8080,
-                path: "/video?x=1".into()
-            }
+            redacted("http://me:secret@cam:8080/video"),
+            "http://me:***@cam:8080/video"
         );
-        assert_eq!(HttpUrl::parse("http://cam").unwrap().port, 80);
-        assert!(HttpUrl::parse("http://:80/").is_err());
-        assert!(HttpUrl::parse("http://h:notaport/").is_err());
+        assert_eq!(redacted("https://cam/a@b"), "https://cam/a@b");
+        assert_eq!(redacted("http://cam/feed"), "http://cam/feed");
     }
 
     #[test]

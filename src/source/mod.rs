@@ -22,7 +22,7 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq, Eq)]
 pub enum SourceError {
     /// The spec does not parse.
-    #[error("bad source `{0}`: expected a file, a folder, an http:// URL or webcam:N")]
+    #[error("bad source `{0}`: expected a file, a folder, an http(s):// URL or webcam:N")]
     BadSpec(String),
     /// No such file or folder.
     #[error("no such file or folder: {0}")]
@@ -102,13 +102,8 @@ impl SourceSpec {
     /// A malformed name, or a path that does not exist.
     pub fn parse(s: &str) -> Result<Self, SourceError> {
         let bad = || SourceError::BadSpec(s.to_string());
-        if s.starts_with("http://") {
+        if s.starts_with("http://") || s.starts_with("https://") {
             return Ok(Self::Http(s.to_string()));
-        }
-        if s.starts_with("https://") {
-            return Err(SourceError::BadSpec(format!(
-                "{s} (https is not supported; phone camera apps serve http)"
-            )));
         }
         if let Some(rest) = s.strip_prefix("webcam:") {
             let (rest, format) = match rest.split_once('/') {
@@ -346,6 +341,10 @@ mod tests {
             SourceSpec::Http("http://10.0.0.2:8080/video".into())
         );
         assert_eq!(
+            SourceSpec::parse("https://me:pw@cam.local/feed").unwrap(),
+            SourceSpec::Http("https://me:pw@cam.local/feed".into())
+        );
+        assert_eq!(
             SourceSpec::parse("webcam:0").unwrap(),
             SourceSpec::Webcam {
                 index: 0,
@@ -361,13 +360,7 @@ mod tests {
                 format: Some(WebcamFormat::Yuyv)
             }
         );
-        for bad in [
-            "webcam:x",
-            "webcam:0@12",
-            "webcam:0@1x1",
-            "webcam:0/h264",
-            "https://a",
-        ] {
+        for bad in ["webcam:x", "webcam:0@12", "webcam:0@1x1", "webcam:0/h264"] {
             assert!(
                 matches!(SourceSpec::parse(bad), Err(SourceError::BadSpec(_))),
                 "{bad}"
