@@ -13,6 +13,25 @@ fn harness() -> Harness<'static, BallboyApp> {
         .build_eframe(|cc| BallboyApp::new(cc, None))
 }
 
+/// Some label on screen contains `text` (the status bar's message may also be a worker's line
+/// in the status area).
+fn shown(h: &Harness<'static, BallboyApp>, text: &str) {
+    assert!(
+        h.query_all_by_label_contains(text).next().is_some(),
+        "no label shows {text:?}; status: {}",
+        h.state().status
+    );
+}
+
+/// Open the EV3 connection section.
+fn open_ev3_section(h: &mut Harness<'static, BallboyApp>) {
+    if h.query_by_label("Connect EV3").is_none() {
+        h.get_by_label("EV3 connection").click();
+        h.step();
+        h.step();
+    }
+}
+
 /// Step the app until `done` holds or the time runs out.
 fn step_until(
     h: &mut Harness<'static, BallboyApp>,
@@ -47,7 +66,7 @@ fn opens_on_demo_with_ball_and_player() {
     let mut h = harness();
     h.step();
     assert!(h.state().frame.is_some(), "demo loaded");
-    h.get_by_label_contains("demo court: 1600×900");
+    shown(&h, "demo court: 1600×900");
     h.get_by_label("Plan path");
     h.get_by_label("STOP");
     assert_eq!(
@@ -71,7 +90,7 @@ fn demo_is_calibrated_in_the_background() {
         "calibrated"
     );
     h.step();
-    h.get_by_label_contains("calibrated in");
+    shown(&h, "calibrated in");
     let app = h.state();
     let frame = app.frame.as_ref().unwrap();
     let truth = frame.truth.as_ref().unwrap().camera;
@@ -94,7 +113,9 @@ fn demo_is_calibrated_in_the_background() {
         got[0]
     );
     assert!(frame.detected_players.is_some());
-    h.get_by_label_contains("1 player(s)");
+    shown(&h, "1 player(s)");
+    h.get_by_label("Overlays").click();
+    h.step();
     h.get_by_label("White-line mask").click();
     h.step();
     assert!(h.state().settings.show_mask, "mask overlay toggles");
@@ -122,7 +143,7 @@ fn plan_advances_generations() {
         "plan finished"
     );
     h.step();
-    h.get_by_label_contains("Generation 200 / 200");
+    shown(&h, "generation 200 / 200");
     let p = h.state().plan.plan.clone().unwrap();
     assert!(p.ratio < 1.05, "ratio {}", p.ratio);
 }
@@ -277,7 +298,7 @@ fn click_to_calibrate_undo_save_and_load() {
     assert!(h.state().manual.is_some(), "manual mode on");
     // A command is applied after the frame that asked for it; the next frame shows it.
     h.step();
-    h.get_by_label_contains("Click: near baseline, left doubles corner");
+    shown(&h, "near baseline, left doubles corner");
     let truth = h
         .state()
         .frame
@@ -307,7 +328,7 @@ fn click_to_calibrate_undo_save_and_load() {
         }
     }
     h.step();
-    h.get_by_label_contains("fitted to 6 clicks");
+    shown(&h, "fitted to 6 clicks");
     let cam = h.state().frame.as_ref().unwrap().camera.unwrap();
     let d: f64 = (0..3)
         .map(|k| (cam.position_m[k] - truth.position_m[k]).powi(2))
@@ -328,7 +349,10 @@ fn click_to_calibrate_undo_save_and_load() {
         });
         h.step();
     }
-    h.step();
+    // It counts once the double-click time has passed with no second click.
+    for _ in 0..3 {
+        h.step();
+    }
     assert_eq!(
         h.state().manual.as_ref().unwrap().points.len(),
         7,
@@ -348,7 +372,7 @@ fn click_to_calibrate_undo_save_and_load() {
     assert!(h.state().manual.is_none());
     h.state_mut().load_calibration(&path).unwrap();
     h.step();
-    h.get_by_label_contains("calibration loaded from");
+    shown(&h, "calibration loaded from");
     let wrong =
         std::env::temp_dir().join(format!("ballboy-ui-cal-bad-{}.json", std::process::id()));
     std::fs::write(&wrong, "{\"calibration\": 3}").unwrap();
@@ -383,7 +407,7 @@ fn vision_parameters_reanalyse_at_once() {
     );
     h.step();
     assert!(h.state().settings.show_mask, "mask preview shown");
-    h.get_by_label_contains("re-analysing with the new parameters");
+    shown(&h, "re-analysing with the new parameters");
     assert!(
         step_until(&mut h, 120, |a| a.status.starts_with("calibrated in")),
         "re-analysed: {}",
@@ -391,7 +415,7 @@ fn vision_parameters_reanalyse_at_once() {
     );
     h.get_by_label("PID follower").click_accesskit();
     h.step();
-    h.get_by_label_contains("Used by the next retrieval");
+    shown(&h, "Used by the next retrieval");
 }
 
 /// The simulated brick's wheel powers (B, C), read under one lock.
@@ -409,6 +433,7 @@ fn connect_a_brick_check_motors_stop_and_disconnect() {
     let mut h = harness();
     h.step();
     h.state_mut().settings.brick_port = "/dev/ballboy-no-such-ev3".into();
+    open_ev3_section(&mut h);
     h.get_by_label("Connect EV3").click();
     assert!(
         step_until(&mut h, 10, |a| a
@@ -420,6 +445,7 @@ fn connect_a_brick_check_motors_stop_and_disconnect() {
     );
     assert!(h.state().brick_link.is_none());
     h.state_mut().settings.brick_port = sim.path().to_string();
+    open_ev3_section(&mut h);
     h.get_by_label("Connect EV3").click();
     assert!(
         step_until(&mut h, 10, |a| a
@@ -430,7 +456,7 @@ fn connect_a_brick_check_motors_stop_and_disconnect() {
         h.state().status
     );
     h.step();
-    h.get_by_label_contains(" · battery ");
+    shown(&h, " · battery ");
     h.get_by_label("Test motors").click();
     let t0 = Instant::now();
     while sim.brick().output_power(1) == 0 && t0.elapsed() < Duration::from_secs(10) {
@@ -448,7 +474,7 @@ fn connect_a_brick_check_motors_stop_and_disconnect() {
     h.get_by_label("Disconnect").click();
     assert!(step_until(&mut h, 10, |a| a.brick_link.is_none()));
     h.step();
-    h.get_by_label_contains("EV3: not connected");
+    shown(&h, "EV3: not connected");
 }
 
 /// The real-brick retrieval: the EV3 (the simulated one on a pty, opened like `/dev/rfcomm0`)
@@ -481,6 +507,7 @@ fn retrieval_with_the_connected_ev3_on_live_frames_then_stop() {
     );
     h.state_mut().drive_ev3 = false;
     h.state_mut().settings.brick_port = sim.path().to_string();
+    open_ev3_section(&mut h);
     h.get_by_label("Connect EV3").click();
     wait_for(&mut h, 10, "connected", |a| a.brick_link.is_some());
     h.step();
@@ -610,7 +637,7 @@ fn people_followed_live_and_the_plan_follows_them() {
     wait_for(&mut h, 120, "a person followed over several frames", |a| {
         a.people.trails.values().any(|t| t.len() >= 4)
     });
-    h.get_by_label_contains("people followed in");
+    shown(&h, "people followed in");
     let walking = h
         .state()
         .people

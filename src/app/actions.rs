@@ -33,6 +33,10 @@ pub enum Command {
     ToggleManual,
     /// *Skip* the keypoint asked for.
     ManualSkip,
+    /// *Redo* the last undone step (Ctrl+Shift+Z).
+    ManualRedo,
+    /// *Fit* the image to the view (or a double-click outside calibration).
+    FitView,
     /// *Undo* the last click.
     ManualUndo,
     /// A click on the image at this pixel: the next keypoint.
@@ -47,11 +51,14 @@ pub enum Command {
     Reanalyze,
 }
 
+/// The simulated retrieval's pace: simulated seconds per wall-clock second.
+pub const SIM_SPEED: f64 = 2.0;
+
 impl BallboyApp {
     /// Carry out one command.
     pub fn apply(&mut self, cmd: Command, ctx: &egui::Context) {
         match cmd {
-            Command::OpenImage => self.open_image_dialog(),
+            Command::OpenImage => self.ask_file(files::FilePurpose::OpenImage),
             Command::DemoCourt => match Frame::demo() {
                 Ok(f) => self.set_frame(f),
                 Err(e) => self.status = e,
@@ -84,20 +91,36 @@ impl BallboyApp {
             }
             Command::GrabStill => self.grab_still(),
             Command::ToggleManual => self.toggle_manual(),
-            Command::ManualSkip | Command::ManualUndo => {
-                if let Some(m) = &mut self.manual {
-                    if cmd == Command::ManualSkip {
+            Command::ManualSkip | Command::ManualUndo | Command::ManualRedo => {
+                let Some(m) = &mut self.manual else {
+                    self.status = "not calibrating by clicking: press Click to calibrate".into();
+                    return;
+                };
+                let did = match cmd {
+                    Command::ManualSkip => {
                         m.skip();
-                    } else {
-                        m.undo();
+                        true
                     }
-                }
+                    Command::ManualUndo => m.undo(),
+                    _ => m.redo(),
+                };
                 self.manual_refit();
+                if !did {
+                    self.status = if cmd == Command::ManualUndo {
+                        "nothing to undo".into()
+                    } else {
+                        "nothing to redo".into()
+                    };
+                }
             }
             Command::ManualClick(px) => self.manual_click(px),
             Command::ManualMoved => self.manual_refit(),
-            Command::SaveCalibration => self.save_calibration_dialog(),
-            Command::LoadCalibration => self.load_calibration_dialog(),
+            Command::SaveCalibration => self.ask_file(files::FilePurpose::SaveCalibration),
+            Command::LoadCalibration => self.ask_file(files::FilePurpose::LoadCalibration),
+            Command::FitView => {
+                self.view = view::ViewState::default();
+                self.status = "image fitted to the view".into();
+            }
             Command::Reanalyze => {
                 let cam = if self.camera_by_hand {
                     self.frame.as_ref().and_then(|f| f.camera)
@@ -110,50 +133,12 @@ impl BallboyApp {
         }
     }
 
-    fn open_image_dialog(&mut self) {
-        if let Some(p) = rfd::FileDialog::new()
-            .add_filter("images", &["png", "jpg", "jpeg"])
-            .pick_file()
-        {
-            match Frame::open(&p) {
-                Ok(f) => self.set_frame(f),
-                Err(e) => self.status = e,
-            }
-        } else {
-            self.status = "no file chosen (or no file dialog on this desktop: pass a path on the command line or drop a file)".into();
-        }
-    }
-
-    fn save_calibration_dialog(&mut self) {
-        if let Some(p) = rfd::FileDialog::new()
-            .add_filter("json", &["json"])
-            .set_file_name("calibration.json")
-            .save_file()
-        {
-            self.status = match self.save_calibration(&p) {
-                Ok(()) => format!("calibration saved to {}", p.display()),
-                Err(e) => e,
-            };
-        }
-    }
-
-    fn load_calibration_dialog(&mut self) {
-        if let Some(p) = rfd::FileDialog::new()
-            .add_filter("json", &["json"])
-            .pick_file()
-        {
-            if let Err(e) = self.load_calibration(&p) {
-                self.status = e;
-            }
-        }
-    }
-
     /// The planning problem for the current frame.
     pub fn problem(&self) -> Option<Problem> {
         let f = self.frame.as_ref()?;
         let goal = *f.balls().first()?;
         Some(Problem {
-            start: CourtPoint::new(self.settings.start_m[0], self.settings.start_m[1]),
+            start: self.plan_start().0,
             goal,
             players: self.players_now(),
             radius_m: self.settings.radius_m,
@@ -203,25 +188,43 @@ impl BallboyApp {
         self.status = "planning…".into();
     }
 
-    /// STOP: cancel everything in progress, at once.
+    /// STOP: cancel everything in progress, at once, and say what was stopped (or that
+    /// nothing ran).
     pub fn stop(&mut self) {
+        let mut stopped = Vec::new();
         // The robot first: its flag is read on the robot thread's next frame.
         if let Some(r) = &self.robot {
             if r.running() {
                 r.stop();
-                self.status = "STOP: stopping the wheels…".into();
+                stopped.push("the retrieval (stopping the wheels…)");
             }
             if self.brick_link.is_some() {
                 r.send(workers::robot::RobotCmd::StopMotors);
-                self.status = "STOP: stopping the EV3's motors…".into();
+                stopped.push("the EV3's motors");
             }
         }
         if let Some(w) = &self.planner {
             w.cancel();
         }
         if self.plan.running {
-            self.status = "stopped".into();
+            stopped.push("the planner");
         }
+        self.status = if stopped.is_empty() {
+            "STOP: nothing was running".into()
+        } else {
+            format!("STOP: stopped {}", stopped.join(", "))
+        };
+    }
+
+    /// A retrieval plans its own path from where the robot is: the GA's old paths go, and the
+    /// measured time factor starts again.
+    fn clear_for_retrieval(&mut self) {
+        if let Some(w) = &self.planner {
+            w.cancel();
+        }
+        self.plan = PlanView::default();
+        self.sim_clock = None;
+        self.time_factor = None;
     }
 
     /// Start a retrieval: with the connected EV3 on live frames when that is chosen, else with
@@ -249,11 +252,14 @@ impl BallboyApp {
                 r.send(workers::robot::RobotCmd::Start {
                     scene: Box::new(scene),
                     seed: self.settings.ga.seed,
-                    speed: 2.0,
+                    speed: SIM_SPEED,
                     follower: self.settings.follower,
                 });
                 self.motors_after_stop = None;
-                self.status = "retrieval started (simulated EV3 over a pty, 2× real time)".into();
+                self.clear_for_retrieval();
+                self.status = format!(
+                    "retrieval started (simulated EV3 over a pty, paced at {SIM_SPEED}× real time)"
+                );
             }
             None => {
                 self.status = "a retrieval needs a scene with the robot in it (the demo court, or an image rendered with --robot --truth)".into();
@@ -278,7 +284,7 @@ impl BallboyApp {
             self.status = w.into();
             return;
         }
-        let (Some(r), Some(g), Some(f)) = (&self.robot, &self.grabber, &self.frame) else {
+        let Some(f) = &self.frame else {
             return;
         };
         let Some(camera) = f.camera else {
@@ -291,6 +297,10 @@ impl BallboyApp {
         };
         self.robot_track = RobotTrack::default();
         self.people.clear();
+        self.clear_for_retrieval();
+        let (Some(r), Some(g)) = (&self.robot, &self.grabber) else {
+            return;
+        };
         r.send(workers::robot::RobotCmd::StartLive {
             frames: Box::new(g.follow(
                 self.settings.source_spec.trim(),
@@ -420,6 +430,10 @@ impl BallboyApp {
             Ok(fit) => {
                 f.camera = Some(fit.camera);
                 self.camera_by_hand = true;
+                // A new camera moves every court point: a plan drawn for the old one is stale.
+                if !self.plan.running {
+                    self.plan = PlanView::default();
+                }
                 self.hand_rms_px = Some(fit.rms_px);
                 let p = fit.camera.position_m;
                 self.status = format!(

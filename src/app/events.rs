@@ -177,8 +177,18 @@ impl BallboyApp {
                 } => {
                     self.robot_track.update(tracked, path);
                     self.people.update(people);
+                    // The pace the simulation really runs at, measured since its first frame.
+                    let (wall0, t0) = *self
+                        .sim_clock
+                        .get_or_insert((std::time::Instant::now(), t_s));
+                    let wall = wall0.elapsed().as_secs_f64();
+                    if wall > 0.5 {
+                        self.time_factor = Some((t_s - t0) / wall);
+                    }
                     self.robot_status = format!(
-                        "t {t_s:.1} s · {phase}{}{}",
+                        "t {t_s:.1} s{} · {phase}{}{}",
+                        self.time_factor
+                            .map_or(String::new(), |f| format!(" ({f:.1}× real time)")),
                         pose.map_or(String::new(), |p| format!(
                             " · robot ({:.2}, {:.2}) m",
                             p.x_m, p.y_m
@@ -206,6 +216,7 @@ impl BallboyApp {
                             rep.commands_sent
                         ),
                     };
+                    self.status.clone_from(&self.robot_status);
                 }
                 workers::robot::RobotEvent::LiveFinished(rep) => {
                     self.robot_status = match &rep.failure {
@@ -215,6 +226,7 @@ impl BallboyApp {
                             rep.duration_s, rep.frames, rep.commands_sent
                         ),
                     };
+                    self.status.clone_from(&self.robot_status);
                 }
                 workers::robot::RobotEvent::Error(e) => {
                     self.robot_status = format!("robot: {e}");
@@ -250,13 +262,25 @@ impl BallboyApp {
     /// Source events into the status bar; the newest live frame into the live texture.
     pub(crate) fn drain_source(&mut self, ctx: &egui::Context) {
         let Some(g) = &self.grabber else { return };
+        let mut ended = false;
         for e in g.events() {
             self.status = match e {
                 crate::source::SourceEvent::Opened(d) => format!("live: {d}"),
                 crate::source::SourceEvent::Error(w) => format!("live source: {w}"),
-                crate::source::SourceEvent::Finished(w) => format!("live source stopped: {w}"),
+                crate::source::SourceEvent::Finished(w) => {
+                    ended = true;
+                    format!("live source stopped: {w}")
+                }
             };
         }
+        if ended && g.latest().is_none() {
+            // No frame came and none will: the panel offers Open source again, no Grab still.
+            self.grabber = None;
+            self.live_texture = None;
+            self.people.clear();
+            return;
+        }
+        let Some(g) = &self.grabber else { return };
         if let Some(l) = g.latest() {
             if l.number != self.live_number {
                 self.live_number = l.number;

@@ -7,7 +7,10 @@
 
 mod actions;
 mod events;
+mod files;
 mod frame;
+mod help;
+mod map;
 mod panels;
 mod people;
 mod settings;
@@ -31,6 +34,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use workers::planner::{PlanCmd, PlanEvent, PlannerWorker};
 use workers::vision::{VisionCmd, VisionEvent, VisionWorker};
+
+/// Width of the side panel, points.
+const SIDE_PANEL_PX: f32 = 340.0;
+/// Height of the cost plot's strip under the image, points.
+const PLOT_STRIP_PX: f32 = 170.0;
 
 /// The app.
 pub struct BallboyApp {
@@ -89,6 +97,20 @@ pub struct BallboyApp {
     /// Reprojection rms of the camera set by hand (the last fit to the clicks, or the loaded
     /// file's), pixels.
     hand_rms_px: Option<f64>,
+    /// A system file dialog can open on this desktop (else the path field is used at once).
+    pub dialogs: bool,
+    /// The in-app path field, while a path is asked for.
+    pub path_prompt: Option<files::PathPrompt>,
+    /// The command line's image did not open (shown above the image until dismissed).
+    pub startup_error: Option<String>,
+    /// The shortcuts window (F1 or ?) is open.
+    pub show_help: bool,
+    /// Each worker's latest state and when it came.
+    pub workers_seen: state::WorkerLog,
+    /// The first frame of the running simulation: wall clock and simulated time.
+    sim_clock: Option<(std::time::Instant, f64)>,
+    /// Simulated seconds per wall-clock second, measured during a simulated retrieval.
+    pub time_factor: Option<f64>,
 }
 
 impl BallboyApp {
@@ -132,6 +154,13 @@ impl BallboyApp {
             live_still: false,
             drive_ev3: false,
             hand_rms_px: None,
+            dialogs: files::system_dialogs_available(),
+            path_prompt: None,
+            show_help: false,
+            startup_error: None,
+            workers_seen: state::WorkerLog::default(),
+            sim_clock: None,
+            time_factor: None,
             robot_track: RobotTrack::default(),
             frame_times: FrameTimes::default(),
             brick_link: None,
@@ -158,6 +187,12 @@ impl BallboyApp {
             Err(e) => app.status = e,
         }
         app
+    }
+
+    /// The image asked for on the command line did not open: say so over the demo court.
+    pub fn show_startup_error(&mut self, error: &str) {
+        self.status = format!("{error} — showing the demo court instead");
+        self.startup_error = Some(error.to_string());
     }
 
     fn set_frame(&mut self, f: Frame) {
@@ -225,47 +260,29 @@ impl BallboyApp {
                 ));
             }
         }
+        let screen = ui.ctx().content_rect();
         // STOP lives in the bottom bar, always in view whatever the side panel scrolls to.
-        egui::Panel::bottom("status").show(ui, |ui| {
-            ui.horizontal(|ui| {
-                let stop = egui::Button::new(
-                    egui::RichText::new("STOP")
-                        .size(28.0)
-                        .strong()
-                        .color(egui::Color32::WHITE),
-                )
-                .fill(egui::Color32::from_rgb(190, 30, 30))
-                .min_size(egui::vec2(240.0, 48.0));
-                if ui.add(stop).clicked() || ui.input(|i| i.key_pressed(egui::Key::Space)) {
-                    // STOP acts at once, not through the command queue.
-                    self.stop();
-                }
-                ui.label(&self.status);
-                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                    let (median, worst) = self.frame_times.stats();
-                    ui.label(format!("UI {median:.1} ms/frame (worst {worst:.1})"));
-                });
-            });
-        });
+        egui::Panel::bottom("status").show(ui, |ui| self.bottom_bar_ui(ui));
+        // Fixed widths: opening a section never widens a panel; the image takes the rest.
         egui::Panel::left("controls")
-            .default_size(300.0)
+            .resizable(false)
+            .exact_size(SIDE_PANEL_PX)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
             });
         egui::Panel::right("map")
-            .default_size(360.0)
+            .resizable(false)
+            .exact_size((screen.width() * 0.2).clamp(230.0, 380.0))
             .show(ui, |ui| {
-                ui.label("Court map (metres, top-down)");
-                view::court_map_ui(
-                    ui,
-                    self.frame.as_ref(),
-                    &self.plan,
-                    &self.robot_track,
-                    &self.people,
-                    &self.settings,
-                );
+                egui::ScrollArea::vertical().show(ui, |ui| self.map_panel_ui(ui));
             });
         egui::CentralPanel::default().show(ui, |ui| {
+            // The cost plot is a strip under the image, always in view.
+            egui::Panel::bottom("cost-plot")
+                .resizable(false)
+                .exact_size(PLOT_STRIP_PX)
+                .show(ui, |ui| map::fitness_plot_ui(ui, &self.plan));
+            self.image_toolbar_ui(ui);
             let action = view::image_view_ui(
                 ui,
                 &mut self.view,
@@ -295,9 +312,17 @@ impl BallboyApp {
             match action {
                 view::ImageAction::Click(px) => self.commands.push(Command::ManualClick(px)),
                 view::ImageAction::Moved => self.commands.push(Command::ManualMoved),
+                view::ImageAction::Outside => {
+                    self.status =
+                        "that click is outside the image: click on the keypoint itself".into();
+                }
+                view::ImageAction::Fit => self.commands.push(Command::FitView),
                 view::ImageAction::None => {}
             }
         });
+        if self.show_help {
+            help::shortcuts_window(ui.ctx(), &mut self.show_help);
+        }
         // What the panels asked for, in the order they asked; the next frame shows the result.
         let commands = std::mem::take(&mut self.commands);
         if !commands.is_empty() {
@@ -311,10 +336,21 @@ impl BallboyApp {
 
 impl eframe::App for BallboyApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        // Each worker's news goes to the status bar and, with its time, to that worker's line.
+        let before = self.status.clone();
         self.drain_events();
+        self.workers_seen.note_if_changed(state::Worker::Planner, &before, &self.status);
+        let before = self.status.clone();
         self.drain_vision();
+        self.workers_seen.note_if_changed(state::Worker::Vision, &before, &self.status);
+        let before = self.status.clone();
         self.drain_source(ctx);
+        self.workers_seen.note_if_changed(state::Worker::Source, &before, &self.status);
+        let before = self.robot_status.clone();
         self.drain_robot(ctx);
+        self.workers_seen.note_if_changed(state::Worker::Robot, &before, &self.robot_status);
+        self.workers_seen.note_if_changed(state::Worker::People, "", &self.people_status);
+        self.shortcuts(ctx);
         // Enter starts a retrieval (unless a text field is being typed in).
         if ctx.input(|i| i.key_pressed(egui::Key::Enter))
             && !ctx.egui_wants_keyboard_input()
@@ -354,8 +390,15 @@ impl eframe::App for BallboyApp {
 /// # Errors
 /// No display or no GL, in one line.
 pub fn run_app(path: Option<PathBuf>) -> Result<(), String> {
-    // A bad path is reported before any window opens; the decoded frame is handed to the app.
-    let frame = path.as_deref().map(Frame::open).transpose()?;
+    // A bad path opens the app on the demo court with the error in view (a person who
+    // double-clicked a file sees why), and is said on stderr too.
+    let (frame, error) = match path.as_deref().map(Frame::open).transpose() {
+        Ok(f) => (f, None),
+        Err(e) => {
+            eprintln!("ballboy: {e}");
+            (None, Some(e))
+        }
+    };
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Glow,
         viewport: egui::ViewportBuilder::default()
@@ -367,7 +410,13 @@ pub fn run_app(path: Option<PathBuf>) -> Result<(), String> {
     eframe::run_native(
         "ballboy",
         options,
-        Box::new(move |cc| Ok(Box::new(BallboyApp::new(cc, frame)))),
+        Box::new(move |cc| {
+            let mut app = BallboyApp::new(cc, frame);
+            if let Some(e) = error {
+                app.show_startup_error(&e);
+            }
+            Ok(Box::new(app))
+        }),
     )
     .map_err(|e| format!("cannot open the window: {e}"))
 }

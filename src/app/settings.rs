@@ -42,6 +42,21 @@ pub struct Settings {
     pub follower: crate::robot::drive::FollowerConfig,
     /// Serial port of the real EV3 (`/dev/rfcomm0` for Bluetooth).
     pub brick_port: String,
+    /// Files opened, saved or loaded, newest first (at most [`Settings::MAX_RECENT`]).
+    pub recent_files: Vec<String>,
+}
+
+impl Settings {
+    /// Recent files kept.
+    pub const MAX_RECENT: usize = 8;
+
+    /// Put `path` first among the recent files.
+    pub fn remember(&mut self, path: &Path) {
+        let p = path.display().to_string();
+        self.recent_files.retain(|r| *r != p);
+        self.recent_files.insert(0, p);
+        self.recent_files.truncate(Self::MAX_RECENT);
+    }
 }
 
 impl Default for Settings {
@@ -64,6 +79,7 @@ impl Default for Settings {
             ball: crate::vision::ball::BallOptions::default(),
             follower: crate::robot::drive::FollowerConfig::default(),
             brick_port: "/dev/rfcomm0".into(),
+            recent_files: Vec::new(),
         }
     }
 }

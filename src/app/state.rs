@@ -83,3 +83,73 @@ pub struct PlanView {
     /// A run is in progress.
     pub running: bool,
 }
+
+/// A worker whose latest state the status area shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Worker {
+    /// Calibration and detection.
+    Vision,
+    /// The GA.
+    Planner,
+    /// The live source.
+    Source,
+    /// The retrieval and the EV3.
+    Robot,
+    /// The people tracker.
+    People,
+}
+
+impl Worker {
+    /// Every worker, in the order shown.
+    pub const ALL: [Self; 5] = [
+        Self::Vision,
+        Self::Planner,
+        Self::Source,
+        Self::Robot,
+        Self::People,
+    ];
+
+    /// Its name in the status area.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Vision => "vision",
+            Self::Planner => "planner",
+            Self::Source => "source",
+            Self::Robot => "robot",
+            Self::People => "people",
+        }
+    }
+}
+
+/// Each worker's latest state and when it came.
+#[derive(Debug, Clone, Default)]
+pub struct WorkerLog {
+    latest: [Option<(String, std::time::Instant)>; 5],
+}
+
+impl WorkerLog {
+    /// Record `now` for `w` when it differs from `before` (and is not empty).
+    pub fn note_if_changed(&mut self, w: Worker, before: &str, now: &str) {
+        let slot = &mut self.latest[w as usize];
+        if now != before && !now.is_empty() && slot.as_ref().is_none_or(|(t, _)| t != now) {
+            *slot = Some((now.to_string(), std::time::Instant::now()));
+        }
+    }
+
+    /// The latest state of `w` and its age.
+    pub fn get(&self, w: Worker) -> Option<(&str, std::time::Duration)> {
+        self.latest[w as usize]
+            .as_ref()
+            .map(|(t, at)| (t.as_str(), at.elapsed()))
+    }
+}
+
+/// An age in words: "now", "12 s ago", "3 min ago".
+pub fn age_words(d: std::time::Duration) -> String {
+    let s = d.as_secs();
+    match s {
+        0 => "now".into(),
+        1..=119 => format!("{s} s ago"),
+        _ => format!("{} min ago", s / 60),
+    }
+}

@@ -6,41 +6,51 @@ use crate::calibration::manual::{ClickedPoint, ManualCalibration};
 use crate::calibration::Analysis;
 use crate::camera::Camera;
 use crate::court::{self, Court, CourtPoint};
-use crate::planning::post_discs;
 use crate::robot::mission::KEEP_OUT_SIGMAS;
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 
-/// Zoom and pan of the image view, and the clicked point being dragged.
+/// Zoom and pan of the image view, the clicked point being dragged, and a click waiting for
+/// the double-click time to pass.
+#[derive(Debug, Clone)]
 pub struct ViewState {
     zoom: f32,
     pan: Vec2,
     dragging: Option<usize>,
+    drag_moved: bool,
+    pending_click: Option<(Pos2, f64)>,
 }
 
 impl Default for ViewState {
+    /// The whole image in view.
     fn default() -> Self {
         Self {
             zoom: 1.0,
             pan: Vec2::ZERO,
             dragging: None,
+            drag_moved: false,
+            pending_click: None,
         }
     }
 }
 
-/// What the pointer did in the image view while calibrating by clicking.
+/// What the pointer did in the image view.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ImageAction {
-    /// Nothing for the calibration.
+    /// Nothing for the app.
     None,
-    /// A click at this image pixel (the next keypoint).
+    /// While calibrating: a click at this image pixel (the next keypoint).
     Click([f64; 2]),
-    /// A clicked point was dragged.
+    /// While calibrating: a click outside the image (no point added).
+    Outside,
+    /// While calibrating: a clicked point was dragged.
     Moved,
+    /// A double-click: fit the image to the view.
+    Fit,
 }
 
-const BEST: Color32 = Color32::from_rgb(255, 40, 40);
-const POP: Color32 = Color32::from_rgba_premultiplied(160, 60, 200, 120);
-const OPT: Color32 = Color32::from_rgb(40, 220, 90);
+pub(super) const BEST: Color32 = Color32::from_rgb(255, 40, 40);
+pub(super) const POP: Color32 = Color32::from_rgba_premultiplied(160, 60, 200, 120);
+pub(super) const OPT: Color32 = Color32::from_rgb(40, 220, 90);
 const LINES: Color32 = Color32::from_rgb(255, 200, 0);
 
 /// Points of a court-frame polyline in the image (dense enough to follow lens distortion).
@@ -88,12 +98,12 @@ pub struct Layers<'a> {
     pub people: &'a PeopleTrack,
 }
 
-const ROBOT: Color32 = Color32::from_rgb(255, 150, 0);
+pub(super) const ROBOT: Color32 = Color32::from_rgb(255, 150, 0);
 const TRAIL: Color32 = Color32::from_rgb(255, 230, 120);
 
 /// The robot's trail (thin), the path it follows (dashed look: thin orange) and its tracked pose
 /// (a disc with a heading tick), drawn through `map` from court metres to the screen.
-fn draw_robot(
+pub(super) fn draw_robot(
     painter: &egui::Painter,
     robot: &RobotTrack,
     metres_px: f32,
@@ -141,7 +151,14 @@ pub fn image_view_ui(
     let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
     let (w, h) = (frame.rgb.width() as f32, frame.rgb.height() as f32);
     let fit = (rect.width() / w).min(rect.height() / h);
-    let action = view_input(ui, &resp, rect, fit, view, manual.as_deref_mut());
+    let action = view_input(
+        ui,
+        &resp,
+        rect,
+        (fit, Vec2::new(w, h)),
+        view,
+        manual.as_deref_mut(),
+    );
     let s = fit * view.zoom;
     let origin = rect.min + view.pan;
     let screen = |u: f64, v: f64| {
@@ -191,8 +208,8 @@ pub fn image_view_ui(
     draw_court_model(&painter, cam, settings, &screen);
     draw_balls(&painter, frame, s, &screen);
     draw_players(&painter, frame, cam, settings, &screen);
-    draw_plan(plan, settings, |pts, stroke| {
-        painter.line(project_polyline(cam, pts, &screen), stroke);
+    draw_plan(plan, settings, |pts, stroke, dashed| {
+        polyline(&painter, project_polyline(cam, pts, &screen), stroke, dashed);
     });
     draw_robot(
         &painter,
@@ -212,19 +229,22 @@ pub fn image_view_ui(
     action
 }
 
-/// A small court diagram for calibrating by clicking: the keypoint to click next (red ring),
-/// the ones clicked (green), the rest (grey).
+/// A small court diagram for calibrating by clicking, upright like the court map: the far
+/// baseline at the top, the camera's side at the bottom, left and right as seen from the
+/// camera. The keypoint to click next is a large red ring, the clicked ones green, the rest grey.
 pub fn keypoint_diagram_ui(ui: &mut egui::Ui, next: Option<CourtPoint>, clicked: &[ClickedPoint]) {
-    let (rect, _) = ui.allocate_exact_size(Vec2::new(220.0, 110.0), Sense::hover());
+    let (rect, _) = ui.allocate_exact_size(Vec2::new(130.0, 236.0), Sense::hover());
     let painter = ui.painter_at(rect);
-    painter.rect_filled(rect, 2.0, Color32::from_rgb(30, 70, 120));
-    // Court x (length) across, y down; the near half (x > 0, the camera's side) on the right.
+    let court_rect = Rect::from_min_max(rect.min + Vec2::new(14.0, 0.0), rect.max - Vec2::new(14.0, 18.0));
+    painter.rect_filled(court_rect, 2.0, Color32::from_rgb(30, 70, 120));
+    // Court x (length) down, y (across) to the right: the map's orientation.
     let (hx, hy) = (
-        court::HALF_LENGTH_M + 1.0,
-        court::HALF_WIDTH_DOUBLES_M + 1.0,
+        court::HALF_LENGTH_M + 0.8,
+        court::HALF_WIDTH_DOUBLES_M + 0.6,
     );
-    let sc = (rect.width() / (2.0 * hx as f32)).min(rect.height() / (2.0 * hy as f32));
-    let map = |p: CourtPoint| rect.center() + Vec2::new(p.x as f32 * sc, p.y as f32 * sc);
+    let sc = (court_rect.width() / (2.0 * hy as f32)).min(court_rect.height() / (2.0 * hx as f32));
+    let c = court_rect.center();
+    let map = |p: CourtPoint| Pos2::new(c.x + p.y as f32 * sc, c.y + p.x as f32 * sc);
     for l in Court::default().lines() {
         let (a, b) = l.centre_segment();
         painter.line_segment([map(a), map(b)], Stroke::new(1.0, Color32::WHITE));
@@ -239,29 +259,28 @@ pub fn keypoint_diagram_ui(ui: &mut egui::Ui, next: Option<CourtPoint>, clicked:
         painter.circle_filled(map(k.court_m), 2.5, col);
     }
     if let Some(n) = next {
-        painter.circle_stroke(
-            map(n),
-            6.0,
-            Stroke::new(2.0, Color32::from_rgb(255, 60, 60)),
-        );
+        let red = Color32::from_rgb(255, 60, 60);
+        painter.circle_filled(map(n), 3.5, red);
+        painter.circle_stroke(map(n), 8.0, Stroke::new(2.5, red));
     }
-    painter.text(
-        rect.right_center() - Vec2::new(2.0, 0.0),
-        egui::Align2::RIGHT_CENTER,
-        "camera side >",
-        egui::FontId::proportional(11.0),
-        Color32::LIGHT_GRAY,
-    );
+    let small = egui::FontId::proportional(11.0);
+    let grey = Color32::LIGHT_GRAY;
+    painter.text(rect.left_center(), egui::Align2::LEFT_CENTER, "L", small.clone(), grey);
+    painter.text(rect.right_center(), egui::Align2::RIGHT_CENTER, "R", small.clone(), grey);
+    painter.text(rect.center_bottom(), egui::Align2::CENTER_BOTTOM, "camera", small, grey);
 }
 
-/// The image view's input: in calibration mode a click is the next keypoint and dragging a
-/// clicked point moves it; otherwise a drag pans; the wheel zooms about the pointer; a
-/// double-click resets the view.
+/// The image view's input. The wheel zooms about the pointer (the image never leaves the
+/// view); a double-click fits it. Outside calibration a drag pans. While calibrating by
+/// clicking: a press on a clicked point drags that point (never pans, never adds one); a
+/// click elsewhere adds the next keypoint once the double-click time has passed without a
+/// second click, and only inside the image; the right or middle button, or Shift + drag,
+/// pans.
 fn view_input(
     ui: &egui::Ui,
     resp: &egui::Response,
     rect: Rect,
-    fit: f32,
+    (fit, image_px): (f32, Vec2),
     view: &mut ViewState,
     manual: Option<&mut ManualCalibration>,
 ) -> ImageAction {
@@ -274,39 +293,88 @@ fn view_input(
             f64::from((p.y - origin.y) / s - 0.5),
         ]
     };
+    let inside = |q: [f64; 2]| {
+        (-0.5..=f64::from(image_px.x) - 0.5).contains(&q[0])
+            && (-0.5..=f64::from(image_px.y) - 0.5).contains(&q[1])
+    };
+    let (now, pressed, down, origin_px, latest, mods) = ui.input(|i| {
+        (
+            i.time,
+            i.pointer.primary_pressed(),
+            i.pointer.primary_down(),
+            i.pointer.press_origin(),
+            i.pointer.latest_pos(),
+            i.modifiers,
+        )
+    });
+    let pan_key = mods.shift || mods.command;
+    let calibrating = manual.is_some();
     if let Some(m) = manual {
-        if resp.drag_started() {
-            if let Some(p) = resp.interact_pointer_pos() {
-                view.dragging = m.nearest(to_image(p), f64::from(10.0 / s));
-                if let Some(i) = view.dragging {
-                    m.begin_drag(i);
+        if pressed && resp.hovered() && !pan_key {
+            if let Some(p) = origin_px.or(latest) {
+                view.dragging = m.nearest(to_image(p), f64::from(12.0 / s));
+                view.drag_moved = false;
+            }
+        }
+        let mut released_point = false;
+        if let Some(i) = view.dragging {
+            if down {
+                if let (Some(p), Some(o)) = (latest, origin_px) {
+                    if !view.drag_moved && o.distance(p) > 0.5 {
+                        m.begin_drag(i);
+                        view.drag_moved = true;
+                    }
+                    if view.drag_moved {
+                        let q = to_image(p);
+                        let clamp = |v: f64, n: f32| v.clamp(-0.5, f64::from(n) - 0.5);
+                        m.drag_to(i, [clamp(q[0], image_px.x), clamp(q[1], image_px.y)]);
+                        action = ImageAction::Moved;
+                    }
                 }
+            } else {
+                released_point = true;
+                if view.drag_moved {
+                    action = ImageAction::Moved;
+                }
+                view.dragging = None;
             }
         }
-        if let (Some(i), Some(p)) = (view.dragging, resp.interact_pointer_pos()) {
-            if resp.dragged() {
-                m.drag_to(i, to_image(p));
-                action = ImageAction::Moved;
-            }
+        if resp.double_clicked() {
+            view.pending_click = None;
+        } else if resp.clicked() && !released_point && !pan_key {
+            view.pending_click = resp.interact_pointer_pos().map(|p| (p, now));
         }
-        if resp.drag_stopped() && view.dragging.take().is_some() {
-            action = ImageAction::Moved;
-        }
-        if resp.clicked() {
-            if let Some(p) = resp.interact_pointer_pos() {
-                action = ImageAction::Click(to_image(p));
+        if let Some((p, t)) = view.pending_click {
+            let wait = f64::from(ui.ctx().options(|o| o.input_options.max_double_click_delay));
+            if now - t > wait {
+                view.pending_click = None;
+                let q = to_image(p);
+                action = if inside(q) {
+                    ImageAction::Click(q)
+                } else {
+                    ImageAction::Outside
+                };
+            } else {
+                ui.ctx()
+                    .request_repaint_after(std::time::Duration::from_secs_f64(wait - (now - t) + 0.01));
             }
         }
     }
-
-    if resp.dragged() && view.dragging.is_none() {
+    let pan = if calibrating {
+        resp.dragged_by(egui::PointerButton::Secondary)
+            || resp.dragged_by(egui::PointerButton::Middle)
+            || (resp.dragged_by(egui::PointerButton::Primary) && pan_key)
+    } else {
+        resp.dragged()
+    };
+    if pan && view.dragging.is_none() {
         view.pan += resp.drag_delta();
     }
     if resp.hovered() {
         let scroll = ui.input(|i| i.smooth_scroll_delta.y);
         if scroll != 0.0 {
             let old = view.zoom;
-            view.zoom = (view.zoom * (scroll * 0.003).exp()).clamp(0.2, 20.0);
+            view.zoom = (view.zoom * (scroll * 0.003).exp()).clamp(0.5, 20.0);
             if let Some(p) = resp.hover_pos() {
                 // Keep the point under the pointer fixed.
                 let rel = p - rect.min - view.pan;
@@ -314,8 +382,13 @@ fn view_input(
             }
         }
     }
+    // At least 60 points of the image stay in view, whatever the pan and zoom.
+    let shown = image_px * fit * view.zoom;
+    let keep = Vec2::new(60.0_f32.min(shown.x), 60.0_f32.min(shown.y));
+    view.pan.x = view.pan.x.clamp(keep.x - shown.x, rect.width() - keep.x);
+    view.pan.y = view.pan.y.clamp(keep.y - shown.y, rect.height() - keep.y);
     if resp.double_clicked() {
-        *view = ViewState::default();
+        action = ImageAction::Fit;
     }
     action
 }
@@ -521,132 +594,37 @@ fn vanishing_ui(
     }
 }
 
-fn draw_plan(plan: &PlanView, settings: &Settings, mut line: impl FnMut(&[CourtPoint], Stroke)) {
-    if settings.show_optimum {
-        if let Some(p) = &plan.plan {
-            line(&p.optimal_path_m, Stroke::new(2.0, OPT));
-        }
-    }
+/// The plan: the GA's population (thin), its best (thick red), then the exact optimum dashed
+/// on top, so that it shows even where it coincides with the plan. `line` draws a court-metre
+/// polyline, dashed when asked.
+pub(super) fn draw_plan(
+    plan: &PlanView,
+    settings: &Settings,
+    mut line: impl FnMut(&[CourtPoint], Stroke, bool),
+) {
     if let Some(r) = &plan.latest {
         if settings.show_population {
             for ind in r.population.iter().skip(1) {
-                line(ind, Stroke::new(1.0, POP));
+                line(ind, Stroke::new(1.0, POP), false);
             }
         }
         if plan.plan.is_none() {
-            line(&r.best_path, Stroke::new(3.0, BEST));
+            line(&r.best_path, Stroke::new(3.0, BEST), false);
         }
     }
     if let Some(p) = &plan.plan {
-        line(&p.path_m, Stroke::new(3.0, BEST));
+        line(&p.path_m, Stroke::new(3.0, BEST), false);
+        if settings.show_optimum {
+            line(&p.optimal_path_m, Stroke::new(2.0, OPT), true);
+        }
     }
 }
 
-/// Top-down map of the court in metres with the same objects.
-pub fn court_map_ui(
-    ui: &mut egui::Ui,
-    frame: Option<&Frame>,
-    plan: &PlanView,
-    robot: &RobotTrack,
-    people: &PeopleTrack,
-    settings: &Settings,
-) {
-    let size = Vec2::new(ui.available_width(), ui.available_width() * 1.9);
-    let (rect, _) = ui.allocate_exact_size(size, Sense::hover());
-    let painter = ui.painter_at(rect);
-    painter.rect_filled(rect, 4.0, Color32::from_rgb(46, 112, 78));
-    // x runs down the map (near baseline at the bottom), y to the right.
-    let xm = court::HALF_LENGTH_M + court::RUNOFF_BEHIND_M;
-    let ym = court::HALF_WIDTH_DOUBLES_M + court::RUNOFF_SIDE_M;
-    let s = (rect.width() / (2.0 * ym as f32)).min(rect.height() / (2.0 * xm as f32));
-    let c = rect.center();
-    let map = |p: CourtPoint| Pos2::new(c.x + p.y as f32 * s, c.y + p.x as f32 * s);
-    painter.rect_filled(
-        Rect::from_two_pos(
-            map(CourtPoint::new(
-                -court::HALF_LENGTH_M,
-                -court::HALF_WIDTH_DOUBLES_M,
-            )),
-            map(CourtPoint::new(
-                court::HALF_LENGTH_M,
-                court::HALF_WIDTH_DOUBLES_M,
-            )),
-        ),
-        0.0,
-        Color32::from_rgb(38, 88, 150),
-    );
-    for l in Court::default().lines() {
-        let (a, b) = l.centre_segment();
-        painter.line_segment([map(a), map(b)], Stroke::new(1.5, Color32::WHITE));
+/// A polyline on `painter`, dashed or solid.
+pub(super) fn polyline(painter: &egui::Painter, pts: Vec<Pos2>, stroke: Stroke, dashed: bool) {
+    if dashed {
+        painter.extend(egui::Shape::dashed_line(&pts, stroke, 9.0, 6.0));
+    } else {
+        painter.line(pts, stroke);
     }
-    let [p0, p1] = post_discs();
-    painter.line_segment(
-        [map(p0.centre), map(p1.centre)],
-        Stroke::new(2.0, Color32::from_gray(30)),
-    );
-    if let Some(f) = frame {
-        for p in f.players() {
-            painter.circle_stroke(
-                map(p),
-                settings.radius_m as f32 * s,
-                Stroke::new(1.5, Color32::from_rgb(255, 120, 60)),
-            );
-            painter.circle_filled(map(p), 5.0, Color32::from_rgb(80, 160, 255));
-        }
-        for b in f.balls() {
-            painter.circle_filled(map(b), 4.0, Color32::YELLOW);
-        }
-        if let Some(cam) = &f.camera {
-            let cp = CourtPoint::new(cam.position_m[0], cam.position_m[1]);
-            if rect.contains(map(cp)) {
-                painter.circle_filled(map(cp), 5.0, Color32::from_rgb(255, 0, 255));
-            }
-        }
-    }
-    let start = CourtPoint::new(settings.start_m[0], settings.start_m[1]);
-    painter.rect_filled(
-        Rect::from_center_size(map(start), Vec2::splat(8.0)),
-        0.0,
-        Color32::WHITE,
-    );
-    draw_plan(plan, settings, |pts, stroke| {
-        painter.line(pts.iter().map(|p| map(*p)).collect(), stroke);
-    });
-    draw_robot(
-        &painter,
-        robot,
-        s,
-        |p| Some(map(p)),
-        |pts| pts.iter().map(|p| map(*p)).collect(),
-    );
-    draw_people(
-        &painter,
-        people,
-        settings.radius_m,
-        KEEP_OUT_SIGMAS,
-        |p| Some(map(p)),
-        |pts| pts.iter().map(|p| map(*p)).collect(),
-    );
-}
-
-/// Best and mean cost per generation.
-pub fn fitness_plot_ui(ui: &mut egui::Ui, history: &[[f64; 2]]) {
-    use egui_plot::{Legend, Line, Plot, PlotPoints};
-    let best: PlotPoints = history
-        .iter()
-        .enumerate()
-        .map(|(i, c)| [i as f64 + 1.0, c[0]])
-        .collect();
-    let mean: PlotPoints = history
-        .iter()
-        .enumerate()
-        .map(|(i, c)| [i as f64 + 1.0, c[1]])
-        .collect();
-    Plot::new("fitness")
-        .height(180.0)
-        .legend(Legend::default())
-        .show(ui, |p| {
-            p.line(Line::new("best cost", best));
-            p.line(Line::new("mean cost", mean));
-        });
 }

@@ -72,6 +72,15 @@ enum Step {
     Moved(usize, [f64; 2]),
 }
 
+/// An undone step, with what it takes to do it again.
+#[derive(Debug, Clone, PartialEq)]
+enum Undone {
+    Clicked(ClickedPoint),
+    Skipped(&'static str),
+    /// Point `i` back to `to`, from `from`.
+    Moved(usize, [f64; 2], [f64; 2]),
+}
+
 /// The clicks so far.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ManualCalibration {
@@ -79,6 +88,7 @@ pub struct ManualCalibration {
     pub points: Vec<ClickedPoint>,
     skipped: Vec<&'static str>,
     history: Vec<Step>,
+    undone: Vec<Undone>,
 }
 
 /// The camera fitted to the clicks.
@@ -113,6 +123,7 @@ impl ManualCalibration {
             pixel,
         });
         self.history.push(Step::Clicked);
+        self.undone.clear();
         Some(k.name)
     }
 
@@ -121,20 +132,52 @@ impl ManualCalibration {
         if let Some(k) = self.next() {
             self.skipped.push(k.name);
             self.history.push(Step::Skipped(k.name));
+            self.undone.clear();
         }
     }
 
     /// Undo the last click, skip or drag. Returns false when there is nothing to undo.
     pub fn undo(&mut self) -> bool {
-        match self.history.pop() {
-            Some(Step::Clicked) => {
-                self.points.pop();
+        let undone = match self.history.pop() {
+            Some(Step::Clicked) => match self.points.pop() {
+                Some(p) => Undone::Clicked(p),
+                None => return false,
+            },
+            Some(Step::Skipped(n)) => {
+                self.skipped.retain(|s| *s != n);
+                Undone::Skipped(n)
             }
-            Some(Step::Skipped(n)) => self.skipped.retain(|s| *s != n),
-            Some(Step::Moved(i, from)) => {
-                if let Some(p) = self.points.get_mut(i) {
+            Some(Step::Moved(i, from)) => match self.points.get_mut(i) {
+                Some(p) => {
+                    let to = p.pixel;
                     p.pixel = from;
+                    Undone::Moved(i, from, to)
                 }
+                None => return false,
+            },
+            None => return false,
+        };
+        self.undone.push(undone);
+        true
+    }
+
+    /// Do the last undone step again. Returns false when there is nothing to redo (nothing was
+    /// undone, or a click, skip or drag came after the undo).
+    pub fn redo(&mut self) -> bool {
+        match self.undone.pop() {
+            Some(Undone::Clicked(p)) => {
+                self.points.push(p);
+                self.history.push(Step::Clicked);
+            }
+            Some(Undone::Skipped(n)) => {
+                self.skipped.push(n);
+                self.history.push(Step::Skipped(n));
+            }
+            Some(Undone::Moved(i, from, to)) => {
+                if let Some(p) = self.points.get_mut(i) {
+                    p.pixel = to;
+                }
+                self.history.push(Step::Moved(i, from));
             }
             None => return false,
         }
@@ -156,6 +199,7 @@ impl ManualCalibration {
     pub fn begin_drag(&mut self, i: usize) {
         if let Some(p) = self.points.get(i) {
             self.history.push(Step::Moved(i, p.pixel));
+            self.undone.clear();
         }
     }
 
@@ -281,6 +325,15 @@ mod tests {
         assert!(m.undo());
         assert_eq!(m.points.len(), 4);
         assert_eq!(m.progress(), (4, 21));
+        // Redo gives back the click and the drag, in order.
+        assert!(m.redo());
+        assert_eq!(m.points.len(), 5);
+        assert!(m.redo());
+        assert_eq!(m.points[2].pixel, [at[0] + 40.0, at[1] - 25.0]);
+        assert!(!m.redo(), "nothing more to redo");
+        assert!(m.undo());
+        m.skip();
+        assert!(!m.redo(), "a new step ends the redo");
         while m.undo() {}
         assert!(m.points.is_empty());
     }

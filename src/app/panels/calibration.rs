@@ -4,43 +4,86 @@ use super::*;
 
 impl BallboyApp {
     pub(crate) fn calibration_ui(&mut self, ui: &mut egui::Ui) {
-        ui.label("Calibration");
+        ui.label(egui::RichText::new("Calibration").strong());
         ui.horizontal(|ui| {
-            let label = if self.manual.is_some() {
-                "Done clicking"
+            let (label, tip) = if self.manual.is_some() {
+                ("Done clicking", "keep the camera fitted to the clicks and leave this mode")
             } else {
-                "Click to calibrate"
+                (
+                    "Click to calibrate",
+                    "click the court's keypoints in the image, one by one, when the automatic fit fails",
+                )
             };
-            if ui.button(label).clicked() {
+            if ui.button(label).on_hover_text(tip).clicked() {
                 self.commands.push(Command::ToggleManual);
             }
-            if ui.button("Save…").clicked() {
+            let has_camera = self.frame.as_ref().is_some_and(|f| f.camera.is_some());
+            if ui
+                .add_enabled(has_camera, egui::Button::new("Save…"))
+                .on_hover_text("write the camera as JSON (the shape ballboy analyze --json writes)")
+                .on_disabled_hover_text("no calibration to save yet")
+                .clicked()
+            {
                 self.commands.push(Command::SaveCalibration);
             }
-            if ui.button("Load…").clicked() {
+            if ui
+                .add_enabled(self.frame.is_some(), egui::Button::new("Load…"))
+                .on_hover_text("read a saved calibration for an image of this size")
+                .clicked()
+            {
                 self.commands.push(Command::LoadCalibration);
             }
         });
         let Some(m) = &self.manual else { return };
         let next = m.next();
         let (done, all) = m.progress();
-        ui.label(match next {
-            Some(k) => format!(
-                "Click: {} ({}/{all})",
-                crate::calibration::manual::describe(k.name),
-                done + 1
-            ),
-            None => "All keypoints done".into(),
-        });
-        view::keypoint_diagram_ui(ui, next.map(|k| k.court_m), &m.points);
         ui.horizontal(|ui| {
-            if ui.button("Skip").clicked() {
-                self.commands.push(Command::ManualSkip);
-            }
-            if ui.button("Undo").clicked() {
-                self.commands.push(Command::ManualUndo);
-            }
+            view::keypoint_diagram_ui(ui, next.map(|k| k.court_m), &m.points);
+            ui.vertical(|ui| {
+                match next {
+                    Some(k) => {
+                        ui.label(format!("Click {} of {all}:", done + 1));
+                        ui.label(
+                            egui::RichText::new(crate::calibration::manual::describe(k.name))
+                                .strong()
+                                .color(egui::Color32::from_rgb(255, 90, 90)),
+                        );
+                    }
+                    None => {
+                        ui.label("Every keypoint is clicked or skipped.");
+                    }
+                }
+                ui.label(
+                    egui::RichText::new(
+                        "Left and right as seen from the camera; near is the camera's half.",
+                    )
+                    .small(),
+                );
+                ui.horizontal(|ui| {
+                    if ui
+                        .button("Skip")
+                        .on_hover_text("this keypoint is not in view (or hidden)")
+                        .clicked()
+                    {
+                        self.commands.push(Command::ManualSkip);
+                    }
+                    if ui
+                        .button("Undo")
+                        .on_hover_text("take back the last click, skip or drag (Ctrl+Z)")
+                        .clicked()
+                    {
+                        self.commands.push(Command::ManualUndo);
+                    }
+                    if ui
+                        .button("Redo")
+                        .on_hover_text("do the undone step again (Ctrl+Shift+Z)")
+                        .clicked()
+                    {
+                        self.commands.push(Command::ManualRedo);
+                    }
+                });
+                ui.label(egui::RichText::new("Drag a clicked point to move it.").small());
+            });
         });
-        ui.label("Drag a clicked point to move it.");
     }
 }

@@ -1,0 +1,257 @@
+//! The right panel's court map (metres, top-down) with its legend and the workers' status,
+//! and the GA's cost plot.
+
+use super::people::{draw_people, PeopleTrack};
+use super::state::{age_words, Worker};
+use super::view::{draw_plan, draw_robot, polyline, BEST, OPT, POP, ROBOT};
+use super::{BallboyApp, Frame, PlanView, RobotTrack, Settings};
+use crate::court::{self, Court, CourtPoint};
+use crate::planning::post_discs;
+use crate::robot::mission::KEEP_OUT_SIGMAS;
+use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
+
+const KEEP_OUT: Color32 = Color32::from_rgb(255, 120, 60);
+const PLAYER: Color32 = Color32::from_rgb(80, 160, 255);
+const CAMERA: Color32 = Color32::from_rgb(255, 0, 255);
+
+/// Top-down map of the court in metres with the same objects.
+pub fn court_map_ui(
+    ui: &mut egui::Ui,
+    frame: Option<&Frame>,
+    plan: &PlanView,
+    robot: &RobotTrack,
+    people: &PeopleTrack,
+    settings: &Settings,
+    start: CourtPoint,
+    max_height: f32,
+) {
+    let w = ui.available_width().min(max_height / 1.9);
+    let size = Vec2::new(w, w * 1.9);
+    let (rect, _) = ui.allocate_exact_size(size, Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 4.0, Color32::from_rgb(46, 112, 78));
+    // x runs down the map (near baseline at the bottom), y to the right.
+    let xm = court::HALF_LENGTH_M + court::RUNOFF_BEHIND_M;
+    let ym = court::HALF_WIDTH_DOUBLES_M + court::RUNOFF_SIDE_M;
+    let s = (rect.width() / (2.0 * ym as f32)).min(rect.height() / (2.0 * xm as f32));
+    let c = rect.center();
+    let map = |p: CourtPoint| Pos2::new(c.x + p.y as f32 * s, c.y + p.x as f32 * s);
+    painter.rect_filled(
+        Rect::from_two_pos(
+            map(CourtPoint::new(
+                -court::HALF_LENGTH_M,
+                -court::HALF_WIDTH_DOUBLES_M,
+            )),
+            map(CourtPoint::new(
+                court::HALF_LENGTH_M,
+                court::HALF_WIDTH_DOUBLES_M,
+            )),
+        ),
+        0.0,
+        Color32::from_rgb(38, 88, 150),
+    );
+    for l in Court::default().lines() {
+        let (a, b) = l.centre_segment();
+        painter.line_segment([map(a), map(b)], Stroke::new(1.5, Color32::WHITE));
+    }
+    let [p0, p1] = post_discs();
+    painter.line_segment(
+        [map(p0.centre), map(p1.centre)],
+        Stroke::new(2.0, Color32::from_gray(30)),
+    );
+    if let Some(f) = frame {
+        for p in f.players() {
+            painter.circle_stroke(
+                map(p),
+                settings.radius_m as f32 * s,
+                Stroke::new(1.5, Color32::from_rgb(255, 120, 60)),
+            );
+            painter.circle_filled(map(p), 5.0, Color32::from_rgb(80, 160, 255));
+        }
+        for b in f.balls() {
+            painter.circle_filled(map(b), 4.0, Color32::YELLOW);
+        }
+        if let Some(cam) = &f.camera {
+            let cp = CourtPoint::new(cam.position_m[0], cam.position_m[1]);
+            if rect.contains(map(cp)) {
+                painter.circle_filled(map(cp), 5.0, Color32::from_rgb(255, 0, 255));
+            }
+        }
+    }
+    painter.rect_filled(
+        Rect::from_center_size(map(start), Vec2::splat(8.0)),
+        0.0,
+        Color32::WHITE,
+    );
+    draw_plan(plan, settings, |pts, stroke, dashed| {
+        polyline(&painter, pts.iter().map(|p| map(*p)).collect(), stroke, dashed);
+    });
+    draw_robot(
+        &painter,
+        robot,
+        s,
+        |p| Some(map(p)),
+        |pts| pts.iter().map(|p| map(*p)).collect(),
+    );
+    draw_people(
+        &painter,
+        people,
+        settings.radius_m,
+        KEEP_OUT_SIGMAS,
+        |p| Some(map(p)),
+        |pts| pts.iter().map(|p| map(*p)).collect(),
+    );
+}
+
+
+/// What each mark on the map means.
+const LEGEND: [(&str, Color32, Mark); 9] = [
+    ("camera", CAMERA, Mark::Dot),
+    ("robot start", Color32::WHITE, Mark::Square),
+    ("ball", Color32::YELLOW, Mark::Dot),
+    ("player", PLAYER, Mark::Dot),
+    ("keep-out disc", KEEP_OUT, Mark::Ring),
+    ("planned path (GA best)", BEST, Mark::Line),
+    ("exact optimum (dashed)", OPT, Mark::Dashed),
+    ("GA population", POP, Mark::Line),
+    ("robot: path / trail", ROBOT, Mark::Line),
+];
+
+#[derive(Clone, Copy)]
+enum Mark {
+    Dot,
+    Square,
+    Ring,
+    Line,
+    Dashed,
+}
+
+/// The map's legend, two marks to a row.
+pub fn legend_ui(ui: &mut egui::Ui) {
+    egui::Grid::new("map-legend")
+        .num_columns(2)
+        .spacing([6.0, 2.0])
+        .show(ui, |ui| {
+            for (k, (name, col, mark)) in LEGEND.iter().enumerate() {
+                ui.horizontal(|ui| {
+                    let (r, _) = ui.allocate_exact_size(Vec2::new(18.0, 12.0), Sense::hover());
+                    let p = ui.painter();
+                    let c = r.center();
+                    match mark {
+                        Mark::Dot => {
+                            p.circle_filled(c, 4.0, *col);
+                        }
+                        Mark::Square => {
+                            p.rect_filled(Rect::from_center_size(c, Vec2::splat(7.0)), 0.0, *col);
+                        }
+                        Mark::Ring => {
+                            p.circle_stroke(c, 5.0, Stroke::new(1.5, *col));
+                        }
+                        Mark::Line => {
+                            p.line_segment([r.left_center(), r.right_center()], Stroke::new(2.5, *col));
+                        }
+                        Mark::Dashed => {
+                            p.extend(egui::Shape::dashed_line(
+                                &[r.left_center(), r.right_center()],
+                                Stroke::new(2.0, *col),
+                                4.0,
+                                3.0,
+                            ));
+                        }
+                    }
+                    ui.label(egui::RichText::new(*name).small());
+                });
+                if k % 2 == 1 {
+                    ui.end_row();
+                }
+            }
+        });
+}
+
+/// Best and mean cost per generation, with its axes named; the wheel and drags do not move it
+/// (it always shows the whole run).
+pub fn fitness_plot_ui(ui: &mut egui::Ui, plan: &PlanView) {
+    use egui_plot::{Legend, Line, Plot, PlotPoints};
+    let series = |k: usize| -> PlotPoints {
+        plan.history
+            .iter()
+            .enumerate()
+            .map(|(i, c)| [i as f64 + 1.0, c[k]])
+            .collect()
+    };
+    ui.label(egui::RichText::new("GA cost per generation (cost = L + 20N + 30M)").small())
+        .on_hover_text("the paper's cost of the best and of the mean individual: length L in metres plus 20 per point inside a keep-out disc (N) and 30 per segment crossing one (M)");
+    Plot::new("fitness")
+        .height(ui.available_height().max(60.0))
+        .legend(Legend::default())
+        .x_axis_label("generation")
+        .y_axis_label("cost")
+        .allow_scroll(false)
+        .allow_zoom(false)
+        .allow_drag(false)
+        .allow_boxed_zoom(false)
+        .allow_double_click_reset(false)
+        .show(ui, |p| {
+            p.line(Line::new("best cost", series(0)));
+            p.line(Line::new("mean cost", series(1)));
+        });
+}
+
+impl BallboyApp {
+    /// Where the plan starts: the robot when it is known (tracked during a retrieval, or in the
+    /// scene's truth), else the start field.
+    pub fn plan_start(&self) -> (CourtPoint, &'static str) {
+        if let Some(p) = self.robot_track.tracked {
+            return (CourtPoint::new(p.x_m, p.y_m), "the tracked robot");
+        }
+        if let Some(r) = self
+            .frame
+            .as_ref()
+            .and_then(|f| f.truth.as_ref())
+            .and_then(|t| t.robot.as_ref())
+        {
+            return (
+                CourtPoint::new(r.position_m[0], r.position_m[1]),
+                "the robot in the scene",
+            );
+        }
+        (
+            CourtPoint::new(self.settings.start_m[0], self.settings.start_m[1]),
+            "the start field",
+        )
+    }
+
+    /// The right panel: the map, its legend and each worker's latest state with its age.
+    pub(crate) fn map_panel_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label("Court map (metres, top-down; camera side at the bottom)");
+        let room = (ui.available_height() - 250.0).max(200.0);
+        court_map_ui(
+            ui,
+            self.frame.as_ref(),
+            &self.plan,
+            &self.robot_track,
+            &self.people,
+            &self.settings,
+            self.plan_start().0,
+            room,
+        );
+        legend_ui(ui);
+        ui.separator();
+        egui::Grid::new("workers")
+            .num_columns(2)
+            .striped(true)
+            .show(ui, |ui| {
+                for w in Worker::ALL {
+                    ui.label(egui::RichText::new(w.name()).strong());
+                    let text = match self.workers_seen.get(w) {
+                        Some((t, age)) => format!("{} · {t}", age_words(age)),
+                        None => "—".into(),
+                    };
+                    ui.add(egui::Label::new(egui::RichText::new(text).small()).truncate());
+                    ui.end_row();
+                }
+            });
+        // Ages tick: look again in a second.
+        ui.ctx().request_repaint_after(std::time::Duration::from_secs(1));
+    }
+}
