@@ -6,59 +6,8 @@ use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use std::time::{Duration, Instant};
 
-fn harness() -> Harness<'static, BallboyApp> {
-    Harness::builder()
-        .with_size(egui::vec2(1560.0, 900.0))
-        .with_max_steps(10_000)
-        .build_eframe(|cc| BallboyApp::new(cc, None))
-}
-
-/// Some label on screen contains `text` (the status bar's message may also be a worker's line
-/// in the status area).
-fn shown(h: &Harness<'static, BallboyApp>, text: &str) {
-    assert!(
-        h.query_all_by_label_contains(text).next().is_some(),
-        "no label shows {text:?}; status: {}",
-        h.state().status
-    );
-}
-
-/// Open the EV3 connection section.
-fn open_ev3_section(h: &mut Harness<'static, BallboyApp>) {
-    if h.query_by_label("Connect EV3").is_none() {
-        h.get_by_label("EV3 connection").click();
-        h.step();
-        h.step();
-    }
-}
-
-/// Step the app until `done` holds or the time runs out.
-fn step_until(
-    h: &mut Harness<'static, BallboyApp>,
-    secs: u64,
-    done: impl Fn(&BallboyApp) -> bool,
-) -> bool {
-    let t0 = Instant::now();
-    while t0.elapsed() < Duration::from_secs(secs) {
-        h.step();
-        if done(h.state()) {
-            return true;
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    false
-}
-
-/// Step until `done` holds, failing with `what` and the status bar when it never does.
-fn wait_for(
-    h: &mut Harness<'static, BallboyApp>,
-    secs: u64,
-    what: &str,
-    done: impl Fn(&BallboyApp) -> bool,
-) {
-    let ok = step_until(h, secs, done);
-    assert!(ok, "{what}: {}", h.state().status);
-}
+mod ui_common;
+use ui_common::{harness, open_ev3_section, shown, step_until, wait_for};
 
 /// The app opens on the demo court with its ball and player labelled.
 #[test]

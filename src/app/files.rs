@@ -66,9 +66,7 @@ impl BallboyApp {
                 _ => rfd::FileDialog::new().add_filter("json", &["json"]),
             };
             let picked = match purpose {
-                FilePurpose::SaveCalibration => {
-                    d.set_file_name("calibration.json").save_file()
-                }
+                FilePurpose::SaveCalibration => d.set_file_name("calibration.json").save_file(),
                 _ => d.pick_file(),
             };
             if let Some(p) = picked {
@@ -77,13 +75,19 @@ impl BallboyApp {
             self.status = "no file chosen in the dialog: type the path in the field instead".into();
         } else {
             self.status =
-                "no file dialog on this desktop (no D-Bus session): type the path in the field".into();
+                "no file dialog on this desktop (no D-Bus session): type the path in the field"
+                    .into();
         }
         let text = match purpose {
             FilePurpose::SaveCalibration => std::env::current_dir()
                 .map(|d| d.join("calibration.json").display().to_string())
                 .unwrap_or_default(),
-            _ => self.settings.recent_files.first().cloned().unwrap_or_default(),
+            _ => self
+                .settings
+                .recent_files
+                .first()
+                .cloned()
+                .unwrap_or_default(),
         };
         self.path_prompt = Some(PathPrompt { purpose, text });
     }
@@ -121,7 +125,8 @@ impl BallboyApp {
                     .desired_width(f32::INFINITY)
                     .hint_text("/path/to/file"),
             );
-            r.clone().on_hover_text("a path on this computer; ~ is not expanded");
+            r.clone()
+                .on_hover_text("a path on this computer; ~ is not expanded");
             if r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
                 go = true;
             }
@@ -144,7 +149,10 @@ impl BallboyApp {
                     .add_enabled(!p.text.trim().is_empty(), egui::Button::new(purpose.verb()))
                     .on_hover_text("use this path (Enter)")
                     .clicked();
-                cancel = ui.button("Cancel").on_hover_text("close the field").clicked();
+                cancel = ui
+                    .button("Cancel")
+                    .on_hover_text("close the field")
+                    .clicked();
             });
         });
         if go {

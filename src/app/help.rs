@@ -4,14 +4,29 @@ use super::*;
 
 /// Every shortcut, as the window lists it.
 pub const SHORTCUTS: [(&str, &str); 9] = [
-    ("Space", "STOP: the wheels, the EV3's motors and the planner, at once"),
+    (
+        "Space",
+        "STOP: the wheels, the EV3's motors and the planner, at once",
+    ),
     ("Enter", "start a retrieval"),
-    ("Volume up", "a Bluetooth camera shutter: Grab still (or start a retrieval with no live source)"),
-    ("Ctrl+Z", "undo the last click, skip or drag (calibrating by clicking)"),
+    (
+        "Volume up",
+        "a Bluetooth camera shutter: Grab still (or start a retrieval with no live source)",
+    ),
+    (
+        "Ctrl+Z",
+        "undo the last click, skip or drag (calibrating by clicking)",
+    ),
     ("Ctrl+Shift+Z", "redo it"),
-    ("Double-click", "fit the image to the view (outside calibration)"),
+    (
+        "Double-click",
+        "fit the image to the view (outside calibration)",
+    ),
     ("Wheel", "zoom the image about the pointer"),
-    ("Drag", "pan the image; while calibrating: right button, or Shift + drag"),
+    (
+        "Drag",
+        "pan the image; while calibrating: right button, or Shift + drag",
+    ),
     ("F1 or ?", "this list"),
 ];
 

@@ -14,17 +14,26 @@ const KEEP_OUT: Color32 = Color32::from_rgb(255, 120, 60);
 const PLAYER: Color32 = Color32::from_rgb(80, 160, 255);
 const CAMERA: Color32 = Color32::from_rgb(255, 0, 255);
 
-/// Top-down map of the court in metres with the same objects.
-pub fn court_map_ui(
-    ui: &mut egui::Ui,
-    frame: Option<&Frame>,
-    plan: &PlanView,
-    robot: &RobotTrack,
-    people: &PeopleTrack,
-    settings: &Settings,
+/// What the court map draws.
+struct MapLayers<'a> {
+    frame: Option<&'a Frame>,
+    plan: &'a PlanView,
+    robot: &'a RobotTrack,
+    people: &'a PeopleTrack,
+    settings: &'a Settings,
     start: CourtPoint,
-    max_height: f32,
-) {
+}
+
+/// Top-down map of the court in metres with the same objects, at most `max_height` tall.
+fn court_map_ui(ui: &mut egui::Ui, layers: &MapLayers<'_>, max_height: f32) {
+    let MapLayers {
+        frame,
+        plan,
+        robot,
+        people,
+        settings,
+        start,
+    } = *layers;
     let w = ui.available_width().min(max_height / 1.9);
     let size = Vec2::new(w, w * 1.9);
     let (rect, _) = ui.allocate_exact_size(size, Sense::hover());
@@ -84,7 +93,12 @@ pub fn court_map_ui(
         Color32::WHITE,
     );
     draw_plan(plan, settings, |pts, stroke, dashed| {
-        polyline(&painter, pts.iter().map(|p| map(*p)).collect(), stroke, dashed);
+        polyline(
+            &painter,
+            pts.iter().map(|p| map(*p)).collect(),
+            stroke,
+            dashed,
+        );
     });
     draw_robot(
         &painter,
@@ -103,7 +117,6 @@ pub fn court_map_ui(
     );
 }
 
-
 /// What each mark on the map means.
 const LEGEND: [(&str, Color32, Mark); 9] = [
     ("camera", CAMERA, Mark::Dot),
@@ -111,10 +124,10 @@ const LEGEND: [(&str, Color32, Mark); 9] = [
     ("ball", Color32::YELLOW, Mark::Dot),
     ("player", PLAYER, Mark::Dot),
     ("keep-out disc", KEEP_OUT, Mark::Ring),
-    ("planned path (GA best)", BEST, Mark::Line),
-    ("exact optimum (dashed)", OPT, Mark::Dashed),
+    ("GA plan", BEST, Mark::Line),
+    ("optimum (dashed)", OPT, Mark::Dashed),
     ("GA population", POP, Mark::Line),
-    ("robot: path / trail", ROBOT, Mark::Line),
+    ("robot path", ROBOT, Mark::Line),
 ];
 
 #[derive(Clone, Copy)]
@@ -148,7 +161,10 @@ pub fn legend_ui(ui: &mut egui::Ui) {
                             p.circle_stroke(c, 5.0, Stroke::new(1.5, *col));
                         }
                         Mark::Line => {
-                            p.line_segment([r.left_center(), r.right_center()], Stroke::new(2.5, *col));
+                            p.line_segment(
+                                [r.left_center(), r.right_center()],
+                                Stroke::new(2.5, *col),
+                            );
                         }
                         Mark::Dashed => {
                             p.extend(egui::Shape::dashed_line(
@@ -225,16 +241,15 @@ impl BallboyApp {
     pub(crate) fn map_panel_ui(&mut self, ui: &mut egui::Ui) {
         ui.label("Court map (metres, top-down; camera side at the bottom)");
         let room = (ui.available_height() - 250.0).max(200.0);
-        court_map_ui(
-            ui,
-            self.frame.as_ref(),
-            &self.plan,
-            &self.robot_track,
-            &self.people,
-            &self.settings,
-            self.plan_start().0,
-            room,
-        );
+        let layers = MapLayers {
+            frame: self.frame.as_ref(),
+            plan: &self.plan,
+            robot: &self.robot_track,
+            people: &self.people,
+            settings: &self.settings,
+            start: self.plan_start().0,
+        };
+        court_map_ui(ui, &layers, room);
         legend_ui(ui);
         ui.separator();
         egui::Grid::new("workers")
@@ -247,11 +262,13 @@ impl BallboyApp {
                         Some((t, age)) => format!("{} · {t}", age_words(age)),
                         None => "—".into(),
                     };
-                    ui.add(egui::Label::new(egui::RichText::new(text).small()).truncate());
+                    ui.add(egui::Label::new(egui::RichText::new(&text).small()).truncate())
+                        .on_hover_text(text);
                     ui.end_row();
                 }
             });
         // Ages tick: look again in a second.
-        ui.ctx().request_repaint_after(std::time::Duration::from_secs(1));
+        ui.ctx()
+            .request_repaint_after(std::time::Duration::from_secs(1));
     }
 }

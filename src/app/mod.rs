@@ -18,7 +18,7 @@ mod state;
 mod view;
 pub mod workers;
 
-pub use actions::Command;
+pub use actions::{Command, SIM_SPEED};
 pub use frame::Frame;
 pub use settings::Settings;
 use settings::SETTINGS_KEY;
@@ -189,6 +189,20 @@ impl BallboyApp {
         app
     }
 
+    /// Where image pixel `px` was drawn on screen in the last frame (None before the first).
+    pub fn image_point_on_screen(&self, px: [f64; 2]) -> Option<egui::Pos2> {
+        let (o, s) = self.view.drawn?;
+        Some(egui::pos2(
+            o.x + (px[0] as f32 + 0.5) * s,
+            o.y + (px[1] as f32 + 0.5) * s,
+        ))
+    }
+
+    /// The area of the image view in the last frame.
+    pub fn image_area(&self) -> egui::Rect {
+        self.view.area
+    }
+
     /// The image asked for on the command line did not open: say so over the demo court.
     pub fn show_startup_error(&mut self, error: &str) {
         self.status = format!("{error} — showing the demo court instead");
@@ -339,17 +353,22 @@ impl eframe::App for BallboyApp {
         // Each worker's news goes to the status bar and, with its time, to that worker's line.
         let before = self.status.clone();
         self.drain_events();
-        self.workers_seen.note_if_changed(state::Worker::Planner, &before, &self.status);
+        self.workers_seen
+            .note_if_changed(state::Worker::Planner, &before, &self.status);
         let before = self.status.clone();
         self.drain_vision();
-        self.workers_seen.note_if_changed(state::Worker::Vision, &before, &self.status);
+        self.workers_seen
+            .note_if_changed(state::Worker::Vision, &before, &self.status);
         let before = self.status.clone();
         self.drain_source(ctx);
-        self.workers_seen.note_if_changed(state::Worker::Source, &before, &self.status);
+        self.workers_seen
+            .note_if_changed(state::Worker::Source, &before, &self.status);
         let before = self.robot_status.clone();
         self.drain_robot(ctx);
-        self.workers_seen.note_if_changed(state::Worker::Robot, &before, &self.robot_status);
-        self.workers_seen.note_if_changed(state::Worker::People, "", &self.people_status);
+        self.workers_seen
+            .note_if_changed(state::Worker::Robot, &before, &self.robot_status);
+        self.workers_seen
+            .note_if_changed(state::Worker::People, "", &self.people_status);
         self.shortcuts(ctx);
         // Enter starts a retrieval (unless a text field is being typed in).
         if ctx.input(|i| i.key_pressed(egui::Key::Enter))
@@ -385,20 +404,24 @@ impl eframe::App for BallboyApp {
     }
 }
 
+/// The frame to open with, from the command line's path: a bad path opens the app on the demo
+/// court with the error in view (a person who double-clicked a file sees why).
+pub fn startup(path: Option<&Path>) -> (Option<Frame>, Option<String>) {
+    match path.map(Frame::open).transpose() {
+        Ok(f) => (f, None),
+        Err(e) => (None, Some(e)),
+    }
+}
+
 /// Open the app window (glow renderer).
 ///
 /// # Errors
 /// No display or no GL, in one line.
 pub fn run_app(path: Option<PathBuf>) -> Result<(), String> {
-    // A bad path opens the app on the demo court with the error in view (a person who
-    // double-clicked a file sees why), and is said on stderr too.
-    let (frame, error) = match path.as_deref().map(Frame::open).transpose() {
-        Ok(f) => (f, None),
-        Err(e) => {
-            eprintln!("ballboy: {e}");
-            (None, Some(e))
-        }
-    };
+    let (frame, error) = startup(path.as_deref());
+    if let Some(e) = &error {
+        eprintln!("ballboy: {e}");
+    }
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Glow,
         viewport: egui::ViewportBuilder::default()

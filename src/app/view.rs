@@ -18,6 +18,10 @@ pub struct ViewState {
     dragging: Option<usize>,
     drag_moved: bool,
     pending_click: Option<(Pos2, f64)>,
+    /// Where the image's pixel (-0.5, -0.5) was drawn last, and its scale (points per pixel).
+    pub(crate) drawn: Option<(Pos2, f32)>,
+    /// The area the image view had, last drawn.
+    pub(crate) area: Rect,
 }
 
 impl Default for ViewState {
@@ -29,6 +33,8 @@ impl Default for ViewState {
             dragging: None,
             drag_moved: false,
             pending_click: None,
+            drawn: None,
+            area: Rect::NOTHING,
         }
     }
 }
@@ -161,6 +167,8 @@ pub fn image_view_ui(
     );
     let s = fit * view.zoom;
     let origin = rect.min + view.pan;
+    view.drawn = Some((origin, s));
+    view.area = rect;
     let screen = |u: f64, v: f64| {
         Pos2::new(
             origin.x + (u as f32 + 0.5) * s,
@@ -209,7 +217,12 @@ pub fn image_view_ui(
     draw_balls(&painter, frame, s, &screen);
     draw_players(&painter, frame, cam, settings, &screen);
     draw_plan(plan, settings, |pts, stroke, dashed| {
-        polyline(&painter, project_polyline(cam, pts, &screen), stroke, dashed);
+        polyline(
+            &painter,
+            project_polyline(cam, pts, &screen),
+            stroke,
+            dashed,
+        );
     });
     draw_robot(
         &painter,
@@ -235,7 +248,10 @@ pub fn image_view_ui(
 pub fn keypoint_diagram_ui(ui: &mut egui::Ui, next: Option<CourtPoint>, clicked: &[ClickedPoint]) {
     let (rect, _) = ui.allocate_exact_size(Vec2::new(130.0, 236.0), Sense::hover());
     let painter = ui.painter_at(rect);
-    let court_rect = Rect::from_min_max(rect.min + Vec2::new(14.0, 0.0), rect.max - Vec2::new(14.0, 18.0));
+    let court_rect = Rect::from_min_max(
+        rect.min + Vec2::new(14.0, 0.0),
+        rect.max - Vec2::new(14.0, 18.0),
+    );
     painter.rect_filled(court_rect, 2.0, Color32::from_rgb(30, 70, 120));
     // Court x (length) down, y (across) to the right: the map's orientation.
     let (hx, hy) = (
@@ -265,9 +281,27 @@ pub fn keypoint_diagram_ui(ui: &mut egui::Ui, next: Option<CourtPoint>, clicked:
     }
     let small = egui::FontId::proportional(11.0);
     let grey = Color32::LIGHT_GRAY;
-    painter.text(rect.left_center(), egui::Align2::LEFT_CENTER, "L", small.clone(), grey);
-    painter.text(rect.right_center(), egui::Align2::RIGHT_CENTER, "R", small.clone(), grey);
-    painter.text(rect.center_bottom(), egui::Align2::CENTER_BOTTOM, "camera", small, grey);
+    painter.text(
+        rect.left_center(),
+        egui::Align2::LEFT_CENTER,
+        "L",
+        small.clone(),
+        grey,
+    );
+    painter.text(
+        rect.right_center(),
+        egui::Align2::RIGHT_CENTER,
+        "R",
+        small.clone(),
+        grey,
+    );
+    painter.text(
+        rect.center_bottom(),
+        egui::Align2::CENTER_BOTTOM,
+        "camera",
+        small,
+        grey,
+    );
 }
 
 /// The image view's input. The wheel zooms about the pointer (the image never leaves the
@@ -339,13 +373,13 @@ fn view_input(
                 view.dragging = None;
             }
         }
-        if resp.double_clicked() {
+        if resp.double_clicked() || resp.triple_clicked() {
             view.pending_click = None;
         } else if resp.clicked() && !released_point && !pan_key {
             view.pending_click = resp.interact_pointer_pos().map(|p| (p, now));
         }
         if let Some((p, t)) = view.pending_click {
-            let wait = f64::from(ui.ctx().options(|o| o.input_options.max_double_click_delay));
+            let wait = ui.ctx().options(|o| o.input_options.max_double_click_delay);
             if now - t > wait {
                 view.pending_click = None;
                 let q = to_image(p);
@@ -356,7 +390,9 @@ fn view_input(
                 };
             } else {
                 ui.ctx()
-                    .request_repaint_after(std::time::Duration::from_secs_f64(wait - (now - t) + 0.01));
+                    .request_repaint_after(std::time::Duration::from_secs_f64(
+                        wait - (now - t) + 0.01,
+                    ));
             }
         }
     }
@@ -387,7 +423,7 @@ fn view_input(
     let keep = Vec2::new(60.0_f32.min(shown.x), 60.0_f32.min(shown.y));
     view.pan.x = view.pan.x.clamp(keep.x - shown.x, rect.width() - keep.x);
     view.pan.y = view.pan.y.clamp(keep.y - shown.y, rect.height() - keep.y);
-    if resp.double_clicked() {
+    if resp.double_clicked() || resp.triple_clicked() {
         action = ImageAction::Fit;
     }
     action

@@ -118,9 +118,13 @@ impl BallboyApp {
                 .step_by(0.05)
                 .text("keep-out m"),
         )
-        .on_hover_text("radius of the disc round each player the robot must not enter, metres (paper: 2 m)");
+        .on_hover_text(
+            "radius of the disc round each player the robot must not enter, metres (paper: 2 m)",
+        );
         ui.add(egui::Slider::new(&mut self.settings.pace_ms, 0..=100).text("ms / generation"))
-            .on_hover_text("a pause after each generation so the GA can be watched (0: full speed)");
+            .on_hover_text(
+                "a pause after each generation so the GA can be watched (0: full speed)",
+            );
         ui.horizontal(|ui| {
             ui.label("start without a robot:");
             for (k, name) in [(0, "x "), (1, "y ")] {
@@ -131,7 +135,9 @@ impl BallboyApp {
                         .prefix(name)
                         .suffix(" m"),
                 )
-                .on_hover_text("where the plan starts when no robot is in view or in the scene, court metres");
+                .on_hover_text(
+                    "where the plan starts when no robot is in view or in the scene, court metres",
+                );
             }
         });
     }
@@ -140,13 +146,41 @@ impl BallboyApp {
     fn overlays_ui(&mut self, ui: &mut egui::Ui) {
         let s = &mut self.settings;
         for (v, name, tip) in [
-            (&mut s.show_mask, "White-line mask", "the pixels the paper's HSV test calls line paint (magenta)"),
-            (&mut s.show_lines, "Detected lines", "the Hough lines, red and blue by vanishing point"),
-            (&mut s.show_vanishing, "Vanishing points, horizon", "rings (arrows when off the image) and the horizon line"),
-            (&mut s.show_court_model, "Court model", "the ITF court drawn through the fitted camera"),
-            (&mut s.show_keypoints, "Keypoints", "the court's line crossings through the fitted camera"),
-            (&mut s.show_population, "GA population", "every individual of the current generation (thin purple)"),
-            (&mut s.show_optimum, "Exact optimum", "the shortest path round the discs (dashed green)"),
+            (
+                &mut s.show_mask,
+                "White-line mask",
+                "the pixels the paper's HSV test calls line paint (magenta)",
+            ),
+            (
+                &mut s.show_lines,
+                "Detected lines",
+                "the Hough lines, red and blue by vanishing point",
+            ),
+            (
+                &mut s.show_vanishing,
+                "Vanishing points, horizon",
+                "rings (arrows when off the image) and the horizon line",
+            ),
+            (
+                &mut s.show_court_model,
+                "Court model",
+                "the ITF court drawn through the fitted camera",
+            ),
+            (
+                &mut s.show_keypoints,
+                "Keypoints",
+                "the court's line crossings through the fitted camera",
+            ),
+            (
+                &mut s.show_population,
+                "GA population",
+                "every individual of the current generation (thin purple)",
+            ),
+            (
+                &mut s.show_optimum,
+                "Exact optimum",
+                "the shortest path round the discs (dashed green)",
+            ),
         ] {
             ui.checkbox(v, name).on_hover_text(tip);
         }
@@ -168,7 +202,8 @@ impl BallboyApp {
                 .add(stop)
                 .on_hover_text("stop the wheels, the EV3's motors and the planner at once (Space)")
                 .clicked()
-                || ui.input(|i| i.key_pressed(egui::Key::Space)) && !ui.ctx().egui_wants_keyboard_input()
+                || ui.input(|i| i.key_pressed(egui::Key::Space))
+                    && !ui.ctx().egui_wants_keyboard_input()
             {
                 // STOP acts at once, not through the command queue.
                 self.stop();
@@ -205,13 +240,18 @@ impl BallboyApp {
         });
         if let Some(e) = self.startup_error.clone() {
             ui.horizontal(|ui| {
-                ui.colored_label(
-                    egui::Color32::from_rgb(255, 110, 90),
-                    format!("Could not open the image: {e}. This is the demo court."),
-                );
                 if ui.small_button("dismiss").clicked() {
                     self.startup_error = None;
                 }
+                ui.add(
+                    egui::Label::new(
+                        egui::RichText::new(format!(
+                            "Could not open the image: {e}. This is the demo court."
+                        ))
+                        .color(egui::Color32::from_rgb(255, 110, 90)),
+                    )
+                    .wrap(),
+                );
             });
         }
     }

@@ -53,14 +53,30 @@ impl BallboyApp {
         }
         egui::CollapsingHeader::new("PID follower").show(ui, |ui| {
             let f = &mut self.settings.follower;
-            ui.add(egui::Slider::new(&mut f.kp, 0.0..=200.0).step_by(0.5).text("Kp"))
-                .on_hover_text("proportional gain: motor power per radian of heading error");
-            ui.add(egui::Slider::new(&mut f.ki, 0.0..=20.0).step_by(0.1).text("Ki"))
-                .on_hover_text("integral gain: power per radian-second");
-            ui.add(egui::Slider::new(&mut f.kd, 0.0..=40.0).step_by(0.1).text("Kd"))
-                .on_hover_text("derivative gain: power per radian per second");
-            ui.add(egui::Slider::new(&mut f.cruise_power, 10.0..=100.0).step_by(1.0).text("cruise"))
-                .on_hover_text("wheel power on straight going, percent of the EV3's full power");
+            ui.add(
+                egui::Slider::new(&mut f.kp, 0.0..=200.0)
+                    .step_by(0.5)
+                    .text("Kp"),
+            )
+            .on_hover_text("proportional gain: motor power per radian of heading error");
+            ui.add(
+                egui::Slider::new(&mut f.ki, 0.0..=20.0)
+                    .step_by(0.1)
+                    .text("Ki"),
+            )
+            .on_hover_text("integral gain: power per radian-second");
+            ui.add(
+                egui::Slider::new(&mut f.kd, 0.0..=40.0)
+                    .step_by(0.1)
+                    .text("Kd"),
+            )
+            .on_hover_text("derivative gain: power per radian per second");
+            ui.add(
+                egui::Slider::new(&mut f.cruise_power, 10.0..=100.0)
+                    .step_by(1.0)
+                    .text("cruise"),
+            )
+            .on_hover_text("wheel power on straight going, percent of the EV3's full power");
             ui.label("Used by the next retrieval.");
             if ui
                 .button("Defaults")

@@ -20,7 +20,9 @@ impl BallboyApp {
             ui.input(|i| i.key_pressed(egui::Key::AudioVolumeUp)) && self.grabber.is_none();
         if ui
             .add_enabled(!running, egui::Button::new("Start retrieval"))
-            .on_hover_text("plan from the robot to the ball, drive there, grab it and bring it back (Enter)")
+            .on_hover_text(
+                "plan from the robot to the ball, drive there, grab it and bring it back (Enter)",
+            )
             .on_disabled_hover_text("a retrieval is running: STOP ends it")
             .clicked()
             || (shutter && !running)

@@ -45,7 +45,9 @@ impl BallboyApp {
         });
         if self.grabber.is_some() {
             ui.checkbox(&mut self.settings.live_view, "Show live frames")
-                .on_hover_text("show each frame as it comes (the overlays stay those of the grabbed still)");
+                .on_hover_text(
+                    "show each frame as it comes (the overlays stay those of the grabbed still)",
+                );
             ui.label(format!(
                 "frame {} · {:.1} fps",
                 self.live_number, self.live_count.2

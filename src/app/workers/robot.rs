@@ -392,15 +392,18 @@ fn retrieve(
         ..SimOptions::default()
     };
     opts.mission.follower = follower;
-    let t0 = Instant::now();
+    // The clock starts at the first frame (the setup before it — the first render and the
+    // plan — would otherwise be caught up by running faster than `speed`).
+    let mut t0: Option<(Instant, f64)> = None;
     let mut last_sent = f64::NEG_INFINITY;
     let mut observer = |f: &FrameInfo<'_>| -> bool {
         if out.stopped() {
             return false;
         }
         // Real time (or faster): wait for the frame's moment.
-        let due = Duration::from_secs_f64(f.t_s / speed.max(0.01));
-        let el = t0.elapsed();
+        let (wall0, sim0) = *t0.get_or_insert((Instant::now(), f.t_s));
+        let due = Duration::from_secs_f64((f.t_s - sim0).max(0.0) / speed.max(0.01));
+        let el = wall0.elapsed();
         if due > el {
             std::thread::sleep((due - el).min(Duration::from_millis(100)));
         }
