@@ -186,7 +186,7 @@ pub fn legend_ui(ui: &mut egui::Ui) {
 
 /// Best and mean cost per generation, with its axes named; the wheel and drags do not move it
 /// (it always shows the whole run).
-pub fn fitness_plot_ui(ui: &mut egui::Ui, plan: &PlanView) {
+pub fn fitness_plot_ui(ui: &mut egui::Ui, plan: &PlanView, generations: usize) {
     use egui_plot::{Legend, Line, Plot, PlotPoints};
     let series = |k: usize| -> PlotPoints {
         plan.history
@@ -201,6 +201,9 @@ pub fn fitness_plot_ui(ui: &mut egui::Ui, plan: &PlanView) {
         .height(ui.available_height().max(60.0))
         .legend(Legend::default())
         .x_axis_label("generation")
+        .include_x(0.0)
+        .include_x(generations as f64)
+        .include_y(0.0)
         .y_axis_label("cost")
         .allow_scroll(false)
         .allow_zoom(false)

@@ -120,6 +120,12 @@ impl BallboyApp {
             .storage
             .and_then(|s| eframe::get_value(s, SETTINGS_KEY))
             .unwrap_or_default();
+        // A focus cue that shows: the widget that has the keyboard (Tab moves it, Space or
+        // Enter presses it) gets a bright outline.
+        cc.egui_ctx.all_styles_mut(|s| {
+            s.visuals.widgets.active.bg_stroke =
+                egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 200, 40));
+        });
         let ctx = cc.egui_ctx.clone();
         let planner = PlannerWorker::spawn(Arc::new(move || ctx.request_repaint()));
         let ctx = cc.egui_ctx.clone();
@@ -291,11 +297,19 @@ impl BallboyApp {
                 egui::ScrollArea::vertical().show(ui, |ui| self.map_panel_ui(ui));
             });
         egui::CentralPanel::default().show(ui, |ui| {
-            // The cost plot is a strip under the image, always in view.
+            // The cost plot is a strip under the image, always in view; it takes whatever
+            // height the image, fitted to the width, leaves (at least PLOT_STRIP_PX).
+            let avail = ui.available_size();
+            let aspect = self.frame.as_ref().map_or(0.5625, |f| {
+                f.rgb.height() as f32 / f.rgb.width().max(1) as f32
+            });
+            let strip = (avail.y - 34.0 - avail.x * aspect)
+                .clamp(PLOT_STRIP_PX, (avail.y * 0.5).max(PLOT_STRIP_PX));
+            let generations = self.settings.ga.generations;
             egui::Panel::bottom("cost-plot")
                 .resizable(false)
-                .exact_size(PLOT_STRIP_PX)
-                .show(ui, |ui| map::fitness_plot_ui(ui, &self.plan));
+                .exact_size(strip)
+                .show(ui, |ui| map::fitness_plot_ui(ui, &self.plan, generations));
             self.image_toolbar_ui(ui);
             let action = view::image_view_ui(
                 ui,
@@ -426,7 +440,8 @@ pub fn run_app(path: Option<PathBuf>) -> Result<(), String> {
         renderer: eframe::Renderer::Glow,
         viewport: egui::ViewportBuilder::default()
             .with_title("ballboy")
-            .with_inner_size([1560.0, 900.0])
+            .with_inner_size([1280.0, 720.0])
+            .with_min_inner_size([1024.0, 640.0])
             .with_drag_and_drop(true),
         ..Default::default()
     };

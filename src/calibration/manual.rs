@@ -54,6 +54,24 @@ pub fn describe(name: &str) -> String {
     format!("{part}, {what}")
 }
 
+/// Whether court points all lie on one straight line (the camera is then not fixed by them).
+fn on_one_line(pts: &[[f64; 2]]) -> bool {
+    let Some(a) = pts.first() else { return true };
+    let Some(b) = pts.iter().max_by(|p, q| {
+        (p[0] - a[0])
+            .hypot(p[1] - a[1])
+            .total_cmp(&(q[0] - a[0]).hypot(q[1] - a[1]))
+    }) else {
+        return true;
+    };
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len = dx.hypot(dy);
+    len < 1e-9
+        || pts
+            .iter()
+            .all(|p| ((p[0] - a[0]) * dy - (p[1] - a[1]) * dx).abs() / len < 1e-6)
+}
+
 /// One clicked keypoint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ClickedPoint {
@@ -217,23 +235,33 @@ impl ManualCalibration {
     /// line, a click far off).
     pub fn fit(&self, width: u32, height: u32) -> Result<ManualFit, String> {
         if self.points.len() < 4 {
-            return Err(format!("{} point(s) clicked, need 4", self.points.len()));
+            let n = self.points.len();
+            return Err(format!(
+                "{n} of the 4 points a camera needs are clicked: click {} more",
+                4 - n
+            ));
         }
         let src: Vec<[f64; 2]> = self
             .points
             .iter()
             .map(|p| [p.court_m.x, p.court_m.y])
             .collect();
+        if on_one_line(&src) {
+            return Err(format!(
+                "the {} clicks so far all lie on one court line: keep clicking, the camera needs a keypoint off it",
+                src.len()
+            ));
+        }
         let dst: Vec<[f64; 2]> = self.points.iter().map(|p| p.pixel).collect();
         let h = Homography::from_points(&src, &dst)
-            .ok_or("the clicked points are degenerate (three on one line?)")?;
+            .ok_or("these clicks do not fix the camera: three of them lie on one court line; click a keypoint off that line (Skip the ones on it)")?;
         let camera = camera_from_homography(&h.matrix(), width, height)
-            .ok_or("no camera fits these points: check the clicks")?;
+            .ok_or("no camera sees the court like this: a click is probably on the wrong keypoint; drag it onto the one the diagram rings, or Undo (Ctrl+Z)")?;
         let mut sum = 0.0;
         for p in &self.points {
             let q = camera
                 .project_ground(p.court_m)
-                .ok_or("a clicked point lies behind the fitted camera")?;
+                .ok_or("with these clicks a keypoint would lie behind the camera: one is on the wrong corner (left and right are as seen from the camera); drag it, or Undo (Ctrl+Z)")?;
             sum += q.distance(ImagePoint::new(p.pixel[0], p.pixel[1])).powi(2);
         }
         Ok(ManualFit {
@@ -325,6 +353,9 @@ mod tests {
         assert!(m.undo());
         assert_eq!(m.points.len(), 4);
         assert_eq!(m.progress(), (4, 21));
+        // Clicks along one court line fix no camera.
+        assert!(on_one_line(&[[11.885, -5.0], [11.885, 1.0], [11.885, 4.1]]));
+        assert!(!on_one_line(&[[11.885, -5.0], [11.885, 1.0], [6.4, 4.1]]));
         // Redo gives back the click and the drag, in order.
         assert!(m.redo());
         assert_eq!(m.points.len(), 5);
