@@ -7,7 +7,7 @@ use egui_kittest::Harness;
 use std::time::{Duration, Instant};
 
 mod ui_common;
-use ui_common::{harness, open_ev3_section, shown, step_until, wait_for};
+use ui_common::{frame_truth, harness, open_ev3_section, shown, step_until, wait_for};
 
 /// The app opens on the demo court with its ball and player labelled.
 #[test]
@@ -248,15 +248,7 @@ fn click_to_calibrate_undo_save_and_load() {
     // A command is applied after the frame that asked for it; the next frame shows it.
     h.step();
     shown(&h, "near baseline, left doubles corner");
-    let truth = h
-        .state()
-        .frame
-        .as_ref()
-        .unwrap()
-        .truth
-        .as_ref()
-        .unwrap()
-        .camera;
+    let truth = frame_truth(&h).camera;
     let mut clicked = 0;
     while clicked < 6 {
         let Some(k) = h.state().manual.as_ref().unwrap().next() else {

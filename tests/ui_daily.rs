@@ -9,7 +9,7 @@ use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::Harness;
 
 mod ui_common;
-use ui_common::{harness_at, shown, step_until, wait_for};
+use ui_common::{frame_truth, harness_at, shown, step_until, wait_for};
 
 type H = Harness<'static, BallboyApp>;
 
@@ -443,18 +443,7 @@ fn one_start_and_no_stale_paths() {
     let mut h = harness_at(egui::vec2(1560.0, 900.0), 0.05);
     h.state_mut().settings.pace_ms = 0;
     calibrated(&mut h);
-    let robot = h
-        .state()
-        .frame
-        .as_ref()
-        .unwrap()
-        .truth
-        .as_ref()
-        .unwrap()
-        .robot
-        .as_ref()
-        .unwrap()
-        .position_m;
+    let robot = frame_truth(&h).robot.expect("the demo's robot").position_m;
     let (start, _) = h.state().plan_start();
     assert!((start.x - robot[0]).abs() < 1e-9 && (start.y - robot[1]).abs() < 1e-9);
     shown(&h, &format!("from ({:.1}, {:.1}) m", robot[0], robot[1]));

@@ -69,3 +69,12 @@ pub fn wait_for(
     let ok = step_until(h, secs, done);
     assert!(ok, "{what}: {}", h.state().status);
 }
+
+/// The ground truth of the frame on show (the demo court's).
+pub fn frame_truth(h: &Harness<'static, BallboyApp>) -> ballboy::sim::Truth {
+    h.state()
+        .frame
+        .as_ref()
+        .and_then(|f| f.truth.clone())
+        .expect("a frame with its truth")
+}

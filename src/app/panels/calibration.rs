@@ -37,8 +37,9 @@ impl BallboyApp {
         let Some(m) = &self.manual else { return };
         let next = m.next();
         let (done, all) = m.progress();
+        let clicked = m.points.clone();
         ui.horizontal(|ui| {
-            view::keypoint_diagram_ui(ui, next.map(|k| k.court_m), &m.points);
+            view::keypoint_diagram_ui(ui, next.map(|k| k.court_m), &clicked);
             ui.vertical(|ui| {
                 match next {
                     Some(k) => {
@@ -60,27 +61,24 @@ impl BallboyApp {
                     .small(),
                 );
                 ui.horizontal(|ui| {
-                    if ui
-                        .button("Skip")
-                        .on_hover_text("this keypoint is not in view (or hidden)")
-                        .clicked()
-                    {
-                        self.commands.push(Command::ManualSkip);
-                    }
-                    if ui
-                        .button("Undo")
-                        .on_hover_text("take back the last click, skip or drag (Ctrl+Z)")
-                        .clicked()
-                    {
-                        self.commands.push(Command::ManualUndo);
-                    }
-                    if ui
-                        .button("Redo")
-                        .on_hover_text("do the undone step again (Ctrl+Shift+Z)")
-                        .clicked()
-                    {
-                        self.commands.push(Command::ManualRedo);
-                    }
+                    self.command_button(
+                        ui,
+                        "Skip",
+                        "this keypoint is not in view (or hidden)",
+                        Command::ManualSkip,
+                    );
+                    self.command_button(
+                        ui,
+                        "Undo",
+                        "take back the last click, skip or drag (Ctrl+Z)",
+                        Command::ManualUndo,
+                    );
+                    self.command_button(
+                        ui,
+                        "Redo",
+                        "do the undone step again (Ctrl+Shift+Z)",
+                        Command::ManualRedo,
+                    );
                 });
                 ui.label(egui::RichText::new("Drag a clicked point to move it.").small());
             });

@@ -19,20 +19,18 @@ impl BallboyApp {
             }
         });
         ui.horizontal(|ui| {
-            if ui
-                .button("Open image…")
-                .on_hover_text("a PNG or JPEG of a court (also: drop a file on the window)")
-                .clicked()
-            {
-                self.commands.push(Command::OpenImage);
-            }
-            if ui
-                .button("Demo court")
-                .on_hover_text("the bundled rendered court, with its ground truth and the robot")
-                .clicked()
-            {
-                self.commands.push(Command::DemoCourt);
-            }
+            self.command_button(
+                ui,
+                "Open image…",
+                "a PNG or JPEG of a court (also: drop a file on the window)",
+                Command::OpenImage,
+            );
+            self.command_button(
+                ui,
+                "Demo court",
+                "the bundled rendered court, with its ground truth and the robot",
+                Command::DemoCourt,
+            );
         });
         self.path_prompt_ui(ui);
         ui.separator();
@@ -224,13 +222,7 @@ impl BallboyApp {
     /// Above the image: Fit, and the command line's error while it stands.
     pub(crate) fn image_toolbar_ui(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            if ui
-                .button("Fit")
-                .on_hover_text("the whole image in view (or double-click the image)")
-                .clicked()
-            {
-                self.commands.push(Command::FitView);
-            }
+            self.command_button(ui, "Fit", "the whole image in view (or double-click the image)", Command::FitView);
             let hint = if self.manual.is_some() {
                 "click: next keypoint · drag a point: move it · right-drag or Shift+drag: pan · wheel: zoom · Ctrl+Z / Ctrl+Shift+Z: undo / redo"
             } else {

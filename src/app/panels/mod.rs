@@ -7,3 +7,18 @@ mod controls;
 mod parameters;
 mod robot;
 mod source;
+
+impl BallboyApp {
+    /// A button with its tooltip that queues `cmd` when clicked.
+    pub(crate) fn command_button(
+        &mut self,
+        ui: &mut egui::Ui,
+        label: &str,
+        tip: &str,
+        cmd: Command,
+    ) {
+        if ui.button(label).on_hover_text(tip).clicked() {
+            self.commands.push(cmd);
+        }
+    }
+}
