@@ -158,14 +158,28 @@ fn plan_tour_json() {
     assert!(v["ratio"].as_f64().unwrap() < 1.05);
 }
 
-/// An unreadable image for the app: one line, exit 2, before any window opens.
+/// An unreadable image for the app where no window can open (no display here): one line that
+/// names both, exit 2. (With a display the app opens on the demo court with the error shown:
+/// tests/ui_daily.rs.)
 #[test]
-fn app_bad_image_exits_2() {
+fn app_bad_image_without_a_display_exits_2() {
     let bad = tmp("corrupt.png");
     std::fs::write(&bad, b"not a png").unwrap();
-    let (code, _, err) = ballboy(&[bad.to_str().unwrap()]);
-    assert_eq!(code, 2, "{err}");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ballboy"))
+        .arg(&bad)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err:?}");
+    #[cfg(feature = "gui")]
+    assert!(
+        err.contains("cannot open the window") && err.contains("corrupt.png"),
+        "{err}"
+    );
 }
 
 /// Render scene `seed` at 1280×720 with its truth file.

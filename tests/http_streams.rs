@@ -201,3 +201,60 @@ fn https_is_tls_and_bad_urls_are_refused() {
     let e = MjpegSource::connect("http://exa mple/").unwrap_err();
     assert!(matches!(e, SourceError::BadSpec(_)), "{e}");
 }
+
+/// `ballboy analyze --source` against ffmpeg's framing (chunked, no content type) behind a
+/// password: the still is calibrated with the password in the URL; without it the command
+/// exits 2 with one line that says 401 and how to give it.
+#[test]
+fn analyze_from_a_passworded_ffmpeg_stream() {
+    let mut s = Scene::random(5, 1280, 720, RandomSceneOptions::default());
+    s.jpeg_quality = None;
+    let img = render(&s);
+    let mut jpeg = Vec::new();
+    img.write_with_encoder(image::codecs::jpeg::JpegEncoder::new_with_quality(
+        &mut jpeg, 92,
+    ))
+    .unwrap();
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap();
+    let server = spawn("ffmpeg-like-with-password", move || {
+        for _ in 0..2 {
+            let Ok((mut s, _)) = listener.accept() else {
+                return;
+            };
+            let (_, headers) = read_request(&s);
+            let authorised = headers
+                .iter()
+                .any(|(k, v)| k == "authorization" && v == "Basic dXNlcjpwYXNz");
+            if authorised {
+                serve_like_ffmpeg(s, None, &jpeg, 20);
+            } else {
+                let _ = write!(
+                    s,
+                    "HTTP/1.1 401 Unauthorized\r\nWWW-Authenticate: Basic realm=\"cam\"\r\nContent-Length: 0\r\n\r\n"
+                );
+            }
+        }
+    });
+    let run = |url: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_ballboy"))
+            .args(["analyze", "--source", url, "--json"])
+            .output()
+            .unwrap()
+    };
+    let out = run(&format!("http://{addr}/feed.mjpg"));
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("401") && err.contains("user:pass@"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    let out = run(&format!("http://user:pass@{addr}/feed.mjpg"));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["image"]["width"], 1280);
+    assert!(v["calibration"].is_object(), "calibrated from the stream");
+    server.join().unwrap();
+}

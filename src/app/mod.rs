@@ -433,9 +433,9 @@ pub fn startup(path: Option<&Path>) -> (Option<Frame>, Option<String>) {
 /// No display or no GL, in one line.
 pub fn run_app(path: Option<PathBuf>) -> Result<(), String> {
     let (frame, error) = startup(path.as_deref());
-    if let Some(e) = &error {
-        eprintln!("ballboy: {e}");
-    }
+    let also = error
+        .as_ref()
+        .map_or(String::new(), |e| format!(" (and {e})"));
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Glow,
         viewport: egui::ViewportBuilder::default()
@@ -451,12 +451,14 @@ pub fn run_app(path: Option<PathBuf>) -> Result<(), String> {
         Box::new(move |cc| {
             let mut app = BallboyApp::new(cc, frame);
             if let Some(e) = error {
+                // In the window for whoever double-clicked the file, and on stderr for a shell.
+                eprintln!("ballboy: {e}; showing the demo court");
                 app.show_startup_error(&e);
             }
             Ok(Box::new(app))
         }),
     )
-    .map_err(|e| format!("cannot open the window: {e}"))
+    .map_err(|e| format!("cannot open the window: {e}{also}"))
 }
 
 /// Serial ports the system lists (sysfs; no libudev needed).
