@@ -297,6 +297,7 @@ impl Retrieval {
             lost_for_s: self.tracker.lost_for_s(),
             players: &players,
             link_ok: self.link_ok,
+            people_search_age_s: self.people.since_full_search_s() + self.people_dt_s,
         });
         for a in &actions {
             if hooks.before_send(a, self.cfg.dead_man_ms).is_err() {

@@ -167,6 +167,9 @@ pub struct Observation<'a> {
     pub players: &'a [Person],
     /// Whether the brick answers.
     pub link_ok: bool,
+    /// Seconds since the people tracker last searched the whole frame (`players` holds
+    /// everyone in view only as of then).
+    pub people_search_age_s: f64,
 }
 
 /// One retrieval.
@@ -507,6 +510,11 @@ impl Mission {
             if t - since < self.cfg.resume_after_s || !players_still {
                 return Vec::new();
             }
+            // After the camera lost the robot it may have been blind to everyone: wait for a
+            // whole-frame search for people made since the robot was seen again.
+            if self.halt == Some(HaltReason::TrackingLost) && obs.people_search_age_s > t - since {
+                return Vec::new();
+            }
             if t - self.last_replan_try_s < 0.5 {
                 return Vec::new();
             }
@@ -587,6 +595,7 @@ mod tests {
             lost_for_s: 0.0,
             players,
             link_ok: true,
+            people_search_age_s: 0.0,
         }
     }
 
@@ -771,5 +780,30 @@ mod tests {
         };
         assert_eq!(m.step(&lost), vec![Action::Stop]);
         assert_eq!(m.halted(), Some(HaltReason::TrackingLost));
+        // Seen again, but nobody has been looked for since: it waits, however long.
+        let mut t = 0.1;
+        while t < 3.0 {
+            t += 1.0 / 30.0;
+            let stale = Observation {
+                people_search_age_s: t,
+                ..obs(t, start, &[])
+            };
+            assert!(m.step(&stale).is_empty(), "no move at {t:.2} s");
+        }
+        assert_eq!(m.halted(), Some(HaltReason::TrackingLost));
+        // A whole-frame search after the robot came back: it goes on.
+        let mut resumed = false;
+        for k in 0..30 {
+            t += 1.0 / 30.0;
+            let fresh = Observation {
+                people_search_age_s: 0.1 + f64::from(k) / 30.0,
+                ..obs(t, start, &[])
+            };
+            resumed |= m
+                .step(&fresh)
+                .iter()
+                .any(|a| matches!(a, Action::Drive { .. }));
+        }
+        assert!(resumed && m.halted().is_none());
     }
 }

@@ -27,6 +27,10 @@ pub struct TrackerConfig {
     pub detector: PlayerOptions,
     /// Run the whole-frame search every this many frames (the first frame always).
     pub full_search_every: u64,
+    /// While nobody is followed, search the whole frame at least this often, seconds; and at
+    /// once after a followed person was lost (a camera that was blind — covered, dark — must
+    /// look for everyone again before anything relies on its keep-outs).
+    pub search_when_empty_s: f64,
     /// Random acceleration of a person, m/s² (1 σ): players sprint and stop.
     pub accel_mps2: f64,
     /// Pixel error of a foot point (1 σ), turned into metres at each person's feet.
@@ -57,6 +61,7 @@ impl Default for TrackerConfig {
         Self {
             detector: PlayerOptions::default(),
             full_search_every: 15,
+            search_when_empty_s: 0.3,
             accel_mps2: 4.0,
             feet_sigma_px: 3.0,
             min_sigma_m: 0.05,
@@ -171,6 +176,10 @@ pub struct PlayerTracker {
     next_id: u32,
     frames: u64,
     background: Option<Background>,
+    /// Seconds since the last whole-frame search (infinite before the first).
+    since_full_s: f64,
+    /// A followed person was lost since the last whole-frame search.
+    lost_someone: bool,
 }
 
 impl PlayerTracker {
@@ -183,7 +192,15 @@ impl PlayerTracker {
             next_id: 1,
             frames: 0,
             background: None,
+            since_full_s: f64::INFINITY,
+            lost_someone: false,
         }
+    }
+
+    /// Seconds since the last whole-frame search (infinite before the first): everyone in view
+    /// was looked for at most this long ago.
+    pub fn since_full_search_s(&self) -> f64 {
+        self.since_full_s
     }
 
     /// The next frame, `dt_s` after the previous one: the people followed in it (those confirmed
@@ -193,9 +210,17 @@ impl PlayerTracker {
         for t in &mut self.tracks {
             t.predict(dt, self.cfg.accel_mps2);
         }
+        self.since_full_s += dt;
+        let nobody = !self.tracks.iter().any(|t| t.hits >= self.cfg.min_hits);
         let full = self
             .frames
-            .is_multiple_of(self.cfg.full_search_every.max(1));
+            .is_multiple_of(self.cfg.full_search_every.max(1))
+            || self.lost_someone
+            || (nobody && self.since_full_s >= self.cfg.search_when_empty_s);
+        if full {
+            self.since_full_s = 0.0;
+            self.lost_someone = false;
+        }
         self.frames += 1;
         let detections: Vec<Player> = if full {
             detect_players(img, Some(&self.camera), svm, &self.cfg.detector)
@@ -447,9 +472,14 @@ impl PlayerTracker {
     /// person, and the younger of two that merged.
     fn prune(&mut self) {
         let (max_unseen, cfg) = (self.cfg.max_unseen_s, self.cfg);
+        let mut lost = false;
         self.tracks.retain(|t| {
-            t.unseen_s <= max_unseen && (t.proven(&cfg) || t.age_s <= cfg.motion_proof_s)
+            let keep =
+                t.unseen_s <= max_unseen && (t.proven(&cfg) || t.age_s <= cfg.motion_proof_s);
+            lost |= !keep && t.hits >= cfg.min_hits && t.proven(&cfg);
+            keep
         });
+        self.lost_someone |= lost;
         let mut keep = vec![true; self.tracks.len()];
         for i in 0..self.tracks.len() {
             for j in i + 1..self.tracks.len() {
@@ -507,4 +537,36 @@ fn grown(b: [f64; 4]) -> [f64; 4] {
         1.5 * b[2],
         1.5 * b[3],
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// While nobody is followed the whole frame is searched at least every
+    /// `search_when_empty_s` (a camera that was covered finds everyone again at once), not
+    /// only every `full_search_every` frames.
+    #[test]
+    fn an_empty_view_is_searched_often() {
+        let cam = Camera::looking_at(320, 180, [17.0, 6.5, 4.0], [2.0, 0.0, 0.0], 220.0);
+        let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+        let svm = LinearSvm::default_people();
+        let black = RgbImage::new(320, 180);
+        assert!(tr.since_full_search_s().is_infinite());
+        let dt = 0.1;
+        let mut worst: f64 = 0.0;
+        for _ in 0..20 {
+            assert!(tr.step(&black, dt, &svm).is_empty());
+            worst = worst.max(tr.since_full_search_s());
+        }
+        let every = TrackerConfig::default().search_when_empty_s;
+        assert!(
+            worst < every + 1e-9,
+            "searched {worst} s ago, want under {every}"
+        );
+        assert!(
+            (TrackerConfig::default().full_search_every as f64) * dt > 3.0 * every,
+            "the empty-view rule is what keeps it short"
+        );
+    }
 }
