@@ -780,6 +780,28 @@ mod tests {
         };
         assert_eq!(m.step(&lost), vec![Action::Stop]);
         assert_eq!(m.halted(), Some(HaltReason::TrackingLost));
+    }
+
+    /// After the camera lost the robot it may have been blind to people too: seen again, the
+    /// robot waits until a whole-frame search for people has run since.
+    #[test]
+    fn no_resume_before_people_were_looked_for() {
+        let start = Pose {
+            x_m: 1.0,
+            y_m: 1.0,
+            heading_rad: 0.0,
+        };
+        let mut m = Mission::new(
+            CourtPoint::new(9.0, 1.5),
+            start.point(),
+            MissionConfig::default(),
+        );
+        m.step(&obs(0.0, start, &[]));
+        let lost = Observation {
+            lost_for_s: 0.1,
+            ..obs(0.1, start, &[])
+        };
+        assert_eq!(m.step(&lost), vec![Action::Stop]);
         // Seen again, but nobody has been looked for since: it waits, however long.
         let mut t = 0.1;
         while t < 3.0 {
