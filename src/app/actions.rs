@@ -65,16 +65,24 @@ impl BallboyApp {
             },
             Command::Plan => self.start_plan(),
             Command::StartRetrieval => self.start_retrieval(),
-            Command::RescanPorts => self.ports = list_ports(),
+            Command::RescanPorts => {
+                self.ports = list_ports();
+                self.status = match self.ports.len() {
+                    0 => "no serial ports listed (pair and bind the EV3: rfcomm bind …)".into(),
+                    n => format!("{n} serial port(s): {}", self.ports.join(", ")),
+                };
+            }
             Command::ConnectBrick => self.connect_brick(),
             Command::DisconnectBrick => {
                 if let Some(r) = &self.robot {
                     r.send(workers::robot::RobotCmd::Disconnect);
+                    self.status = "disconnecting the EV3 (motors stopped first)…".into();
                 }
             }
             Command::TestMotors => {
                 if let Some(r) = &self.robot {
                     r.send(workers::robot::RobotCmd::TestDrive { power: 30, ms: 500 });
+                    self.status = "motor test: both wheels at power 30 for 0.5 s".into();
                 }
             }
             Command::OpenSource => self.open_source(ctx),
@@ -401,6 +409,10 @@ impl BallboyApp {
         } else if self.camera_by_hand {
             let cam = self.frame.as_ref().and_then(|f| f.camera);
             self.reanalyze_with(cam);
+            self.status =
+                "calibration by clicking done: the camera fitted to the clicks is kept".into();
+        } else {
+            self.status = "calibration by clicking left: too few clicks for a camera, the automatic one stays".into();
         }
     }
 
