@@ -12,8 +12,8 @@ use image::RgbImage;
 use std::io::{BufRead, BufReader, Write};
 use std::net::{TcpListener, TcpStream};
 
-fn frame(seed: u64) -> (RgbImage, Vec<u8>) {
-    let mut s = Scene::random(seed, 640, 360, RandomSceneOptions::default());
+fn frame(seed: u64, width: u32, height: u32) -> (RgbImage, Vec<u8>) {
+    let mut s = Scene::random(seed, width, height, RandomSceneOptions::default());
     s.jpeg_quality = None;
     let img = render(&s);
     let mut out = Vec::new();
@@ -85,6 +85,21 @@ fn serve_like_ffmpeg(mut s: TcpStream, content_type: Option<&str>, jpeg: &[u8], 
     let _ = s.write_all(b"0\r\n\r\n");
 }
 
+/// Whether the request carries `user:pass` as basic auth.
+fn authorised(headers: &[(String, String)]) -> bool {
+    headers
+        .iter()
+        .any(|(k, v)| k == "authorization" && v == "Basic dXNlcjpwYXNz")
+}
+
+/// What a camera that wants a password answers.
+fn refuse(s: &mut TcpStream) {
+    let _ = write!(
+        s,
+        "HTTP/1.1 401 Unauthorized\r\nWWW-Authenticate: Basic realm=\"cam\"\r\nContent-Length: 0\r\n\r\n"
+    );
+}
+
 fn spawn(name: &str, f: impl FnOnce() + Send + 'static) -> std::thread::JoinHandle<()> {
     std::thread::Builder::new()
         .name(name.into())
@@ -95,7 +110,7 @@ fn spawn(name: &str, f: impl FnOnce() + Send + 'static) -> std::thread::JoinHand
 /// ffmpeg's server with and without `-content_type`: chunked, and sniffed when generic.
 #[test]
 fn ffmpeg_mpjpeg_server_with_and_without_content_type() {
-    let (img, jpeg) = frame(3);
+    let (img, jpeg) = frame(3, 640, 360);
     assert!(jpeg.len() > 0x8000, "the JPEG spans several chunks");
     for ctype in [None, Some("multipart/x-mixed-replace;boundary=ffmpeg")] {
         let listener = TcpListener::bind("127.0.0.1:0").unwrap();
@@ -123,7 +138,7 @@ fn ffmpeg_mpjpeg_server_with_and_without_content_type() {
 /// it), the stream with `user:pass@` in the URL; a redirect to the stream is followed.
 #[test]
 fn password_and_redirect() {
-    let (img, jpeg) = frame(4);
+    let (img, jpeg) = frame(4, 640, 360);
     let listener = TcpListener::bind("127.0.0.1:0").unwrap();
     let addr = listener.local_addr().unwrap();
     let server = spawn("camera-with-password", move || {
@@ -132,10 +147,6 @@ fn password_and_redirect() {
                 return;
             };
             let (line, headers) = read_request(&s);
-            let auth = headers
-                .iter()
-                .find(|(k, _)| k == "authorization")
-                .map(|(_, v)| v.clone());
             if line.starts_with("GET /old ") {
                 let _ = write!(
                     s,
@@ -151,11 +162,8 @@ fn password_and_redirect() {
                 serve_like_ffmpeg(s, None, &jpeg, 1);
                 continue;
             }
-            if auth.as_deref() != Some("Basic dXNlcjpwYXNz") {
-                let _ = write!(
-                    s,
-                    "HTTP/1.1 401 Unauthorized\r\nWWW-Authenticate: Basic realm=\"cam\"\r\nContent-Length: 0\r\n\r\n"
-                );
+            if !authorised(&headers) {
+                refuse(&mut s);
                 continue;
             }
             serve_like_ffmpeg(
@@ -207,14 +215,7 @@ fn https_is_tls_and_bad_urls_are_refused() {
 /// exits 2 with one line that says 401 and how to give it.
 #[test]
 fn analyze_from_a_passworded_ffmpeg_stream() {
-    let mut s = Scene::random(5, 1280, 720, RandomSceneOptions::default());
-    s.jpeg_quality = None;
-    let img = render(&s);
-    let mut jpeg = Vec::new();
-    img.write_with_encoder(image::codecs::jpeg::JpegEncoder::new_with_quality(
-        &mut jpeg, 92,
-    ))
-    .unwrap();
+    let (_, jpeg) = frame(5, 1280, 720);
     let listener = TcpListener::bind("127.0.0.1:0").unwrap();
     let addr = listener.local_addr().unwrap();
     let server = spawn("ffmpeg-like-with-password", move || {
@@ -223,16 +224,10 @@ fn analyze_from_a_passworded_ffmpeg_stream() {
                 return;
             };
             let (_, headers) = read_request(&s);
-            let authorised = headers
-                .iter()
-                .any(|(k, v)| k == "authorization" && v == "Basic dXNlcjpwYXNz");
-            if authorised {
+            if authorised(&headers) {
                 serve_like_ffmpeg(s, None, &jpeg, 20);
             } else {
-                let _ = write!(
-                    s,
-                    "HTTP/1.1 401 Unauthorized\r\nWWW-Authenticate: Basic realm=\"cam\"\r\nContent-Length: 0\r\n\r\n"
-                );
+                refuse(&mut s);
             }
         }
     });

@@ -273,15 +273,15 @@ impl BallboyApp {
                 }
             };
         }
-        if ended && g.latest().is_none() {
+        let latest = g.latest();
+        if ended && latest.is_none() {
             // No frame came and none will: the panel offers Open source again, no Grab still.
             self.grabber = None;
             self.live_texture = None;
             self.people.clear();
             return;
         }
-        let Some(g) = &self.grabber else { return };
-        if let Some(l) = g.latest() {
+        if let Some(l) = latest {
             if l.number != self.live_number {
                 self.live_number = l.number;
                 let (t0, n0, _) = self.live_count;

@@ -768,6 +768,12 @@ mod tests {
         let path = m.path().to_vec();
         assert!(check_path(&path, &hidden).ok(), "the path stays in sight");
         // Lost tracking halts.
+        let m = halted_by_lost_tracking(start);
+        assert_eq!(m.halted(), Some(HaltReason::TrackingLost));
+    }
+
+    /// A mission from `start` whose second step lost the robot (and stopped the wheels).
+    fn halted_by_lost_tracking(start: Pose) -> Mission {
         let mut m = Mission::new(
             CourtPoint::new(9.0, 1.5),
             start.point(),
@@ -779,7 +785,7 @@ mod tests {
             ..obs(0.1, start, &[])
         };
         assert_eq!(m.step(&lost), vec![Action::Stop]);
-        assert_eq!(m.halted(), Some(HaltReason::TrackingLost));
+        m
     }
 
     /// After the camera lost the robot it may have been blind to people too: seen again, the
@@ -791,17 +797,7 @@ mod tests {
             y_m: 1.0,
             heading_rad: 0.0,
         };
-        let mut m = Mission::new(
-            CourtPoint::new(9.0, 1.5),
-            start.point(),
-            MissionConfig::default(),
-        );
-        m.step(&obs(0.0, start, &[]));
-        let lost = Observation {
-            lost_for_s: 0.1,
-            ..obs(0.1, start, &[])
-        };
-        assert_eq!(m.step(&lost), vec![Action::Stop]);
+        let mut m = halted_by_lost_tracking(start);
         // Seen again, but nobody has been looked for since: it waits, however long.
         let mut t = 0.1;
         while t < 3.0 {
