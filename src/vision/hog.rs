@@ -23,7 +23,8 @@ pub const BLOCK_LEN: usize = 4 * NBINS;
 pub const DESCRIPTOR_LEN: usize = BLOCKS.0 * BLOCKS.1 * BLOCK_LEN;
 
 /// OpenCV's `fastAtan2`-style polynomial arctangent (degrees, 0–360), which its `cartToPolar`
-/// uses; matching it keeps the bin weights identical.
+/// uses; matching it keeps the bin weights identical. Written with selects, not branches, so
+/// that the loop calling it vectorises.
 fn atan2_deg(y: f32, x: f32) -> f32 {
     const P1: f32 = 0.999_787_84 * (180.0 / std::f32::consts::PI);
     const P3: f32 = -0.325_808_4 * (180.0 / std::f32::consts::PI);
@@ -31,22 +32,18 @@ fn atan2_deg(y: f32, x: f32) -> f32 {
     const P7: f32 = -0.044_326_556 * (180.0 / std::f32::consts::PI);
     let (ax, ay) = (x.abs(), y.abs());
     let eps = f64::EPSILON as f32;
-    let mut a = if ax >= ay {
-        let c = ay / (ax + eps);
-        let c2 = c * c;
-        (((P7 * c2 + P5) * c2 + P3) * c2 + P1) * c
-    } else {
-        let c = ax / (ay + eps);
-        let c2 = c * c;
-        90.0 - (((P7 * c2 + P5) * c2 + P3) * c2 + P1) * c
-    };
-    if x < 0.0 {
-        a = 180.0 - a;
-    }
+    let steep = ax < ay;
+    let (num, den) = if steep { (ax, ay) } else { (ay, ax) };
+    let c = num / (den + eps);
+    let c2 = c * c;
+    let poly = (((P7 * c2 + P5) * c2 + P3) * c2 + P1) * c;
+    let a = if steep { 90.0 - poly } else { poly };
+    let a = if x < 0.0 { 180.0 - a } else { a };
     if y < 0.0 {
-        a = 360.0 - a;
+        360.0 - a
+    } else {
+        a
     }
-    a
 }
 
 /// Per-pixel gradient of an image: magnitude split between two orientation bins.
@@ -83,17 +80,30 @@ fn reflect101(i: isize, n: usize) -> usize {
 /// Gradients of the whole image (borders reflected as OpenCV's `BORDER_REFLECT_101`).
 pub fn gradients(img: &RgbImage) -> Gradients {
     let (w, h) = (img.width() as usize, img.height() as usize);
-    let mut lut = [0f32; 256];
-    for (i, v) in lut.iter_mut().enumerate() {
-        *v = (i as f32).sqrt();
-    }
-    // Gamma-corrected planes, blue first (OpenCV's order decides ties between channels).
+    // Gamma-corrected planes, blue first (OpenCV's order decides ties between channels), in one
+    // pass over the pixels, eight at a time (the square roots of eight values vectorise).
     let raw = img.as_raw();
-    let planes: [Vec<f32>; 3] = [2usize, 1, 0].map(|c| {
-        raw.chunks_exact(3)
-            .map(|p| lut[usize::from(p[c])])
-            .collect::<Vec<f32>>()
-    });
+    let mut planes: [Vec<f32>; 3] = std::array::from_fn(|_| vec![0f32; w * h]);
+    {
+        let [pb, pg, pr] = &mut planes;
+        let gamma = |px: &[u8], b: &mut [f32], g: &mut [f32], r: &mut [f32]| {
+            let mut v = [[0f32; 8]; 3];
+            for (k, p) in px.chunks_exact(3).enumerate() {
+                v[0][k] = f32::from(p[2]);
+                v[1][k] = f32::from(p[1]);
+                v[2][k] = f32::from(p[0]);
+            }
+            for (plane, out) in v.iter().zip([b, g, r]) {
+                for (o, x) in out.iter_mut().zip(plane) {
+                    *o = x.sqrt();
+                }
+            }
+        };
+        let mut px = raw.chunks(24);
+        for ((b, g), r) in pb.chunks_mut(8).zip(pg.chunks_mut(8)).zip(pr.chunks_mut(8)) {
+            gamma(px.next().unwrap_or_default(), b, g, r);
+        }
+    }
     let mut weights = vec![[0f32; 2]; w * h];
     let mut bins = vec![[0u8; 2]; w * h];
     let angle_scale = NBINS as f32 / 180.0;
@@ -123,18 +133,7 @@ pub fn gradients(img: &RgbImage) -> Gradients {
             for (d, (a, b)) in dys.iter_mut().zip(down.iter().zip(up)) {
                 *d = a - b;
             }
-            for ((bm, (bx, by)), (&dx, &dy)) in bmag
-                .iter_mut()
-                .zip(bdx.iter_mut().zip(bdy.iter_mut()))
-                .zip(dxs.iter().zip(&dys))
-            {
-                let m = dx * dx + dy * dy;
-                // Replace only on a strictly larger magnitude (ties keep the earlier channel).
-                let larger = *bm < m;
-                *bm = if larger { m } else { *bm };
-                *bx = if larger { dx } else { *bx };
-                *by = if larger { dy } else { *by };
-            }
+            keep_larger(&mut bmag, &mut bdx, &mut bdy, &dxs, &dys);
         }
         let (wrow, brow) = (
             &mut weights[y * w..(y + 1) * w],
@@ -166,6 +165,42 @@ pub fn gradients(img: &RgbImage) -> Gradients {
         weights,
         bins,
     }
+}
+
+/// Per pixel, replace the kept gradient `(bx, by)` and its squared magnitude `bm` by `(dx, dy)`
+/// where that is strictly larger (ties keep the earlier channel), eight pixels at a time (the
+/// selects vectorise on fixed-size arrays; on slices the compiler branches per pixel).
+fn keep_larger(bm: &mut [f32], bx: &mut [f32], by: &mut [f32], dx: &[f32], dy: &[f32]) {
+    fn run(bm: &mut [f32], bx: &mut [f32], by: &mut [f32], dx: &[f32], dy: &[f32]) {
+        for k in 0..bm.len() {
+            let m = dx[k] * dx[k] + dy[k] * dy[k];
+            let larger = bm[k] < m;
+            bm[k] = if larger { m } else { bm[k] };
+            bx[k] = if larger { dx[k] } else { bx[k] };
+            by[k] = if larger { dy[k] } else { by[k] };
+        }
+    }
+    let n = bm.len() / 8 * 8;
+    for ((((m8, x8), y8), dx8), dy8) in bm[..n]
+        .chunks_exact_mut(8)
+        .zip(bx[..n].chunks_exact_mut(8))
+        .zip(by[..n].chunks_exact_mut(8))
+        .zip(dx[..n].chunks_exact(8))
+        .zip(dy[..n].chunks_exact(8))
+    {
+        let (mut m, mut x, mut y) = ([0f32; 8], [0f32; 8], [0f32; 8]);
+        m.copy_from_slice(m8);
+        x.copy_from_slice(x8);
+        y.copy_from_slice(y8);
+        let (mut ddx, mut ddy) = ([0f32; 8], [0f32; 8]);
+        ddx.copy_from_slice(dx8);
+        ddy.copy_from_slice(dy8);
+        run(&mut m, &mut x, &mut y, &ddx, &ddy);
+        m8.copy_from_slice(&m);
+        x8.copy_from_slice(&x);
+        y8.copy_from_slice(&y);
+    }
+    run(&mut bm[n..], &mut bx[n..], &mut by[n..], &dx[n..], &dy[n..]);
 }
 
 /// Per-pixel weights of a 16×16 block: for each pixel up to four (cell, weight) pairs, the
@@ -220,18 +255,28 @@ fn dense_block_weights() -> &'static [[f32; 4]; 256] {
 /// The normalised histogram of the 16×16 block whose top-left pixel is `(bx, by)`.
 fn block(g: &Gradients, bx: usize, by: usize, out: &mut [f32]) {
     let weights = dense_block_weights();
-    let mut hist = [0f32; BLOCK_LEN];
+    // Bin-major while summing (each pixel adds one 4-wide row per bin it votes for, which
+    // vectorises); every value sums the same terms in the same order as cell-major would.
+    let mut acc = [[0f32; 4]; NBINS];
     for i in 0..16 {
         let p0 = (by + i) * g.width + bx;
         let (wrow, brow) = (&g.weights[p0..p0 + 16], &g.bins[p0..p0 + 16]);
         for j in 0..16 {
             let [a0, a1] = wrow[j];
-            let (h0, h1) = (usize::from(brow[j][0]), usize::from(brow[j][1]));
             let cw = &weights[i * 16 + j];
-            for (cell, &w) in cw.iter().enumerate() {
-                hist[cell * NBINS + h0] += a0 * w;
-                hist[cell * NBINS + h1] += a1 * w;
+            let (r0, r1) = (usize::from(brow[j][0]), usize::from(brow[j][1]));
+            for (h, &w) in acc[r0].iter_mut().zip(cw) {
+                *h += a0 * w;
             }
+            for (h, &w) in acc[r1].iter_mut().zip(cw) {
+                *h += a1 * w;
+            }
+        }
+    }
+    let mut hist = [0f32; BLOCK_LEN];
+    for (bin, row) in acc.iter().enumerate() {
+        for (cell, &v) in row.iter().enumerate() {
+            hist[cell * NBINS + bin] = v;
         }
     }
     out.copy_from_slice(&hist);

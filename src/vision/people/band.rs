@@ -140,21 +140,37 @@ pub(super) fn resize_region(
             (i, (i + 1).min(iw - 1), (fx - i as f64) as f32)
         })
         .collect();
+    // Each source row interpolated along x once (output rows share source rows), then the two
+    // rows round each output row blended: the same arithmetic as pixel by pixel.
+    let across = |j: usize, buf: &mut Vec<f32>| {
+        let r = &raw[j * iw * 3..(j + 1) * iw * 3];
+        buf.clear();
+        for &(i, i1, tx) in &xs {
+            for c in 0..3 {
+                buf.push(f32::from(r[i * 3 + c]) * (1.0 - tx) + f32::from(r[i1 * 3 + c]) * tx);
+            }
+        }
+    };
+    let (mut top, mut bottom) = ((usize::MAX, Vec::new()), (usize::MAX, Vec::new()));
     for y in 0..h {
         let fy = (y0 + (y as f64 + 0.5) * s - 0.5).clamp(0.0, (ih - 1) as f64);
         let j = (fy.floor() as usize).min(ih - 1);
         let (j1, ty) = ((j + 1).min(ih - 1), (fy - j as f64) as f32);
-        let (r0, r1) = (
-            &raw[j * iw * 3..(j + 1) * iw * 3],
-            &raw[j1 * iw * 3..(j1 + 1) * iw * 3],
-        );
-        let row = &mut out[y * w * 3..(y + 1) * w * 3];
-        for (x, &(i, i1, tx)) in xs.iter().enumerate() {
-            for c in 0..3 {
-                let a = f32::from(r0[i * 3 + c]) * (1.0 - tx) + f32::from(r0[i1 * 3 + c]) * tx;
-                let b = f32::from(r1[i * 3 + c]) * (1.0 - tx) + f32::from(r1[i1 * 3 + c]) * tx;
-                row[x * 3 + c] = (a * (1.0 - ty) + b * ty + 0.5) as u8;
+        if top.0 != j {
+            if bottom.0 == j {
+                std::mem::swap(&mut top, &mut bottom);
+            } else {
+                across(j, &mut top.1);
+                top.0 = j;
             }
+        }
+        if bottom.0 != j1 {
+            across(j1, &mut bottom.1);
+            bottom.0 = j1;
+        }
+        let row = &mut out[y * w * 3..(y + 1) * w * 3];
+        for (o, (&a, &b)) in row.iter_mut().zip(top.1.iter().zip(&bottom.1)) {
+            *o = (a * (1.0 - ty) + b * ty + 0.5) as u8;
         }
     }
     RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
