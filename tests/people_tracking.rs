@@ -128,3 +128,49 @@ fn players_followed_on_rendered_sequences() {
     assert!(q(0.5) <= 0.25, "feet median {}", q(0.5));
     assert!(switches <= 3, "{switches} id switches");
 }
+
+/// A person standing still (there since the first frame, so part of the background model) is
+/// looked at by the detector only on its turn, every `detector_every` frames, between the
+/// whole-frame searches; it keeps one id and stays where it stands.
+#[test]
+fn people_at_rest_are_looked_at_on_their_turn() {
+    let svm = LinearSvm::default_people();
+    let (mut scene, path) = sequence(3, 30);
+    let cfg = TrackerConfig::default();
+    let mut tracker = PlayerTracker::new(scene.camera, cfg);
+    // Both players stand where the sequence starts them.
+    for (i, p) in path[0].iter().enumerate() {
+        scene.players[i].feet_m = *p;
+    }
+    let img = render(&scene);
+    let (mut crops, mut crop_frames) = (0usize, 0usize);
+    let mut ids = std::collections::BTreeSet::new();
+    for k in 0..30u64 {
+        let people = tracker.step(&img, 1.0 / 15.0, &svm);
+        if k >= 2 {
+            assert_eq!(people.len(), 2, "frame {k}: {people:?}");
+            for truth in &path[0] {
+                let d = people
+                    .iter()
+                    .map(|p| CourtPoint::new(p.feet_court_m[0], p.feet_court_m[1]).distance(*truth))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    d < 0.3,
+                    "frame {k}: nobody within 0.3 m of {truth:?} ({d} m)"
+                );
+            }
+            ids.extend(people.iter().map(|p| p.id));
+        }
+        if k >= 3 && !k.is_multiple_of(cfg.full_search_every) {
+            crops += tracker.crops_searched();
+            crop_frames += 1;
+        }
+    }
+    assert_eq!(ids.len(), 2, "ids {ids:?}");
+    let per_track = crops as f64 / (2 * crop_frames) as f64;
+    println!("at rest: {crops} crops searched over {crop_frames} frames for 2 people ({per_track:.2} per person-frame)");
+    assert!(
+        per_track <= 1.0 / cfg.detector_every as f64 + 0.05,
+        "{per_track} crops per person-frame"
+    );
+}

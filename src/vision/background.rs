@@ -118,6 +118,22 @@ impl Background {
         }
     }
 
+    /// How many cells of `fg` lie inside `bbox` (`[x, y, w, h]`, pixels).
+    pub fn foreground_in(&self, fg: &[bool], bbox: [f64; 4]) -> usize {
+        let step = f64::from(STEP);
+        let cell = |v: f64, n: usize| ((v / step).floor().max(0.0) as usize).min(n);
+        let (c0, c1) = (cell(bbox[0], self.cols), cell(bbox[0] + bbox[2], self.cols));
+        let (r0, r1) = (cell(bbox[1], self.rows), cell(bbox[1] + bbox[3], self.rows));
+        (r0..r1)
+            .map(|r| {
+                fg[r * self.cols + c0..r * self.cols + c1]
+                    .iter()
+                    .filter(|f| **f)
+                    .count()
+            })
+            .sum()
+    }
+
     /// The connected regions of `fg` that a standing person 1.0–2.4 m tall, seen by `cam`, could
     /// be, with their feet on the court or its run-off.
     pub fn blobs(&self, fg: &[bool], cam: &Camera) -> Vec<Blob> {

@@ -11,9 +11,11 @@
 //! Detections are given to tracks nearest first within a gate that grows with the track's
 //! uncertainty; a track not confirmed for a while is dropped.
 
-use super::background::{Background, Blob};
+use super::background::{Background, Blob, STEP};
 use super::hog::{LinearSvm, WIN_H};
-use super::people::{detect_players, Player, PlayerOptions, FEET_FRAC, HEAD_FRAC};
+use super::people::{
+    detect_players, detect_players_around, Around, Player, PlayerOptions, FEET_FRAC, HEAD_FRAC,
+};
 use crate::camera::{Camera, ImagePoint};
 use crate::court::CourtPoint;
 use image::RgbImage;
@@ -47,6 +49,20 @@ pub struct TrackerConfig {
     pub min_hits: u32,
     /// The crop round a predicted person reaches this many body heights to each side.
     pub crop_widths: f64,
+    /// A crop is searched on the pyramid levels where the person's expected height (as tall as
+    /// they last stood, where the filter predicts them) is between these factors of the
+    /// detector's person size.
+    pub around_scale: [f64; 2],
+    /// A track the motion vouches for (see `motion_vouches`) is still looked at by the detector
+    /// every this many frames (1: every track every frame).
+    pub detector_every: u64,
+    /// Another track within this distance makes the detector look every frame, metres.
+    pub crowd_m: f64,
+    /// A track slower than this, m/s, with next to nothing moving in its box (at most
+    /// `rest_moving` of its cells; a camera's noise moves a few) is at rest.
+    pub rest_mps: f64,
+    /// See `rest_mps`.
+    pub rest_moving: f64,
     /// Two tracks closer than this merge into the older, metres.
     pub merge_m: f64,
     /// A track started from motion alone (no detector window) counts once it has moved this
@@ -70,6 +86,11 @@ impl Default for TrackerConfig {
             max_unseen_s: 1.0,
             min_hits: 2,
             crop_widths: 0.6,
+            around_scale: [0.8, 1.25],
+            detector_every: 3,
+            crowd_m: 1.5,
+            rest_mps: 1.0,
+            rest_moving: 0.03,
             merge_m: 0.4,
             motion_proof_m: 0.5,
             motion_proof_s: 1.5,
@@ -111,6 +132,8 @@ struct Track {
     born: CourtPoint,
     age_s: f64,
     detector_seen: bool,
+    /// Seconds since the detector (not the motion) last confirmed it.
+    since_detector_s: f64,
 }
 
 impl Track {
@@ -147,6 +170,7 @@ impl Track {
         self.p = f * self.p * f.transpose() + q;
         self.unseen_s += dt;
         self.age_s += dt;
+        self.since_detector_s += dt;
     }
 
     fn update(&mut self, z: CourtPoint, sigma_m: f64, det: Player) {
@@ -180,6 +204,8 @@ pub struct PlayerTracker {
     since_full_s: f64,
     /// A followed person was lost since the last whole-frame search.
     lost_someone: bool,
+    /// Crops the detector searched in the last step (0 on a whole-frame search).
+    crops_searched: usize,
 }
 
 impl PlayerTracker {
@@ -194,6 +220,7 @@ impl PlayerTracker {
             background: None,
             since_full_s: f64::INFINITY,
             lost_someone: false,
+            crops_searched: 0,
         }
     }
 
@@ -201,6 +228,12 @@ impl PlayerTracker {
     /// was looked for at most this long ago.
     pub fn since_full_search_s(&self) -> f64 {
         self.since_full_s
+    }
+
+    /// How many tracks the detector looked at on their own crop in the last step (0 when it
+    /// searched the whole frame): the others the motion vouched for.
+    pub fn crops_searched(&self) -> usize {
+        self.crops_searched
     }
 
     /// The next frame, `dt_s` after the previous one: the people followed in it (those confirmed
@@ -221,13 +254,32 @@ impl PlayerTracker {
             self.since_full_s = 0.0;
             self.lost_someone = false;
         }
-        self.frames += 1;
+        // Out of `self` while the tracks are looked at, back before it learns this frame.
+        let mut bg = self
+            .background
+            .take()
+            .unwrap_or_else(|| Background::new(img.width(), img.height()));
+        let fg = bg.foreground(img);
+        let blobs = bg.blobs(&fg, &self.camera);
+        self.crops_searched = 0;
         let detections: Vec<Player> = if full {
             detect_players(img, Some(&self.camera), svm, &self.cfg.detector)
         } else {
             // Each crop confirms its own track: the detection nearest the prediction. New
-            // people come from the whole-frame search only.
-            (0..self.tracks.len())
+            // people come from the whole-frame search only. A track whose motion alone vouches
+            // for it this frame is looked at by the detector only on its turn.
+            let frame = self.frames;
+            let motion = Motion {
+                background: &bg,
+                fg: &fg,
+                blobs: &blobs,
+            };
+            let looked: Vec<usize> = (0..self.tracks.len())
+                .filter(|&k| !self.motion_vouches(k, &motion, frame, dt))
+                .collect();
+            self.crops_searched = looked.len();
+            looked
+                .into_iter()
                 .filter_map(|k| {
                     let here = self.tracks[k].position();
                     self.search_near(img, k, svm)
@@ -241,18 +293,13 @@ impl PlayerTracker {
                 })
                 .collect()
         };
-        let bg = self
-            .background
-            .get_or_insert_with(|| Background::new(img.width(), img.height()));
-        let fg = bg.foreground(img);
-        let blobs = bg.blobs(&fg, &self.camera);
+        self.frames += 1;
         self.associate(detections, true);
         self.follow_motion(blobs);
         self.prune();
         let protect: Vec<[f64; 4]> = self.tracks.iter().map(|t| grown(t.last.bbox_px)).collect();
-        if let Some(bg) = self.background.as_mut() {
-            bg.learn(img, &fg, &protect);
-        }
+        bg.learn(img, &fg, &protect);
+        self.background = Some(bg);
         self.people()
     }
 
@@ -283,6 +330,54 @@ impl PlayerTracker {
         out
     }
 
+    /// Whether the motion alone vouches for track `k` in this frame (`frame`, `dt` seconds after
+    /// the last), so that its crop need not be searched. The detector confirmed it in the last
+    /// [`TrackerConfig::detector_every`] frames and it is not its turn (tracks take turns by
+    /// id), and either nothing moved where it stands (a person at rest who was there when the
+    /// background was first seen), or one blob and only one stands where it is predicted, with
+    /// the height and box it last had, and no other track is near (people crossing are told apart
+    /// by the detector).
+    fn motion_vouches(&self, k: usize, motion: &Motion, frame: u64, dt: f64) -> bool {
+        let (t, cfg) = (&self.tracks[k], &self.cfg);
+        let every = cfg.detector_every.max(1);
+        if every == 1
+            || !t.detector_seen
+            || t.since_detector_s >= (every as f64 - 0.5) * dt
+            || (frame + u64::from(t.id)).is_multiple_of(every)
+        {
+            return false;
+        }
+        let box_now = grown(t.last.bbox_px);
+        let speed = t.x[2].hypot(t.x[3]);
+        let cells = (box_now[2] * box_now[3] / f64::from(STEP * STEP)).max(1.0);
+        let moving = motion.background.foreground_in(motion.fg, box_now) as f64 / cells;
+        if speed < cfg.rest_mps && moving <= cfg.rest_moving {
+            return true;
+        }
+        let here = t.position();
+        let crowded = self.tracks.iter().enumerate().any(|(j, o)| {
+            j != k
+                && (o.position().distance(here) < cfg.crowd_m
+                    || overlap(&grown(o.last.bbox_px), &box_now) > 0.0)
+        });
+        if crowded {
+            return false;
+        }
+        let gate = (cfg.gate_sigmas * t.sigma_m()).max(cfg.gate_min_m);
+        let near: Vec<&Blob> = motion
+            .blobs
+            .iter()
+            .filter(|b| b.feet_court_m.distance(here) <= gate)
+            .collect();
+        let [_, _, w, h] = t.last.bbox_px;
+        matches!(near.as_slice(), [b] if {
+            let [_, _, bw, bh] = b.bbox_px;
+            (bh / h.max(1.0) - 1.0).abs() < 0.25
+                && (bw / w.max(1.0) - 1.0).abs() < 0.5
+                && overlap(&box_now, &b.bbox_px) > 0.5
+        })
+    }
+
     /// The detector on a crop round track `k`'s prediction: its people, in full-frame pixels.
     fn search_near(&self, img: &RgbImage, k: usize, svm: &LinearSvm) -> Vec<Player> {
         let t = &self.tracks[k];
@@ -299,17 +394,13 @@ impl PlayerTracker {
             cam.principal_px[1] - f64::from(y0),
         ];
         let (dx, dy) = (f64::from(x0), f64::from(y0));
-        // Only the pyramid levels where this person can be (from 0.75 of the height it last
-        // had), on the whole-frame search's grid of levels.
         let mut opts = self.cfg.detector;
-        let expected = t.last.bbox_px[3].max(1.0) / (WIN_H as f64 * (FEET_FRAC - HEAD_FRAC));
-        let k = ((0.75 * expected / opts.min_scale).ln() / opts.scale_step.ln()).floor();
-        if k > 0.0 {
-            opts.min_scale *= opts.scale_step.powf(k);
-        }
         // Where a person was a moment ago, fewer windows need to agree that one is there.
         opts.min_support = (opts.min_support / 2).max(2);
-        detect_players(&crop, Some(&cam), svm, &opts)
+        let Some(around) = self.around(t) else {
+            return Vec::new();
+        };
+        detect_players_around(&crop, &cam, svm, &opts, &around)
             .into_iter()
             .map(|mut p| {
                 p.window_px[0] += dx;
@@ -321,6 +412,33 @@ impl PlayerTracker {
                 p
             })
             .collect()
+    }
+
+    /// Where track `t`'s person can be in the detector's pyramid: the levels on which a person as
+    /// tall as they last stood (1.4–2.2 m), standing where the filter predicts, is
+    /// `around_scale` of the detector's person size (96 px at scale 1), and the lean of a
+    /// person standing there.
+    fn around(&self, t: &Track) -> Option<Around> {
+        let cam = &self.camera;
+        let g = t.position();
+        let feet = cam.project_ground(g)?;
+        let height_m = t.last.height_m.unwrap_or(1.8).clamp(1.4, 2.2);
+        let head = cam.project([g.x, g.y, height_m])?;
+        let person_px = feet.distance(head);
+        let expected = person_px / (WIN_H as f64 * (FEET_FRAC - HEAD_FRAC));
+        let opts = &self.cfg.detector;
+        let [lo, hi] = self.cfg.around_scale;
+        // The first and last level of the detector's grid inside [lo, hi] × expected.
+        let level = |f: f64| (f * expected / opts.min_scale).ln() / opts.scale_step.ln();
+        let (k0, k1) = (level(lo).ceil().max(0.0), level(hi).floor().max(0.0));
+        let lean_head = cam.project([g.x, g.y, opts.height_m[1]])?;
+        Some(Around {
+            scales: [
+                opts.min_scale * opts.scale_step.powf(k0),
+                opts.min_scale * opts.scale_step.powf(k1),
+            ],
+            lean_rad: (lean_head.u - feet.u).atan2(feet.v - lean_head.v),
+        })
     }
 
     /// The image rectangle `[x, y, w, h]` round a person whose feet are at `feet` and who looked
@@ -387,6 +505,9 @@ impl PlayerTracker {
             let sigma = measurement_sigma(&self.camera, &self.cfg, &det, g);
             self.tracks[ti].update(g, sigma, det);
             self.tracks[ti].detector_seen |= from_detector;
+            if from_detector {
+                self.tracks[ti].since_detector_s = 0.0;
+            }
         }
         for (di, (det, g)) in unique.into_iter().enumerate() {
             if det_used[di] {
@@ -409,6 +530,7 @@ impl PlayerTracker {
                 born: g,
                 age_s: 0.0,
                 detector_seen: from_detector,
+                since_detector_s: if from_detector { 0.0 } else { f64::INFINITY },
             });
             self.next_id += 1;
         }
@@ -502,6 +624,13 @@ impl PlayerTracker {
         let mut k = keep.into_iter();
         self.tracks.retain(|_| k.next().unwrap_or(true));
     }
+}
+
+/// What moved in a frame: the background model, its foreground cells and their blobs.
+struct Motion<'a> {
+    background: &'a Background,
+    fg: &'a [bool],
+    blobs: &'a [Blob],
 }
 
 /// How much of the smaller of two boxes `[x, y, w, h]` the other covers (0–1).

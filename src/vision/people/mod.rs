@@ -113,14 +113,26 @@ pub struct Player {
     pub support: usize,
 }
 
+/// Limits of a search round one person whose place is known (the tracker's crops): the pyramid
+/// levels where that person can be, and the one lean every window is scored at.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Around {
+    /// Pyramid scales searched, smallest and largest (on the grid of
+    /// [`PlayerOptions::min_scale`] × [`PlayerOptions::scale_step`]^k).
+    pub scales: [f64; 2],
+    /// The lean of a person standing there, radians (head towards +u positive).
+    pub lean_rad: f64,
+}
+
 /// Windows the geometry accepts at one scale, as a grid over the level (8-pixel steps), each with
-/// the lean bucket ([`lean_bucket`]) of a person standing at its foot point.
+/// the lean bucket ([`lean_bucket`]) of a person standing at its foot point (or `lean`'s, for
+/// every window, when given).
 fn accepted_windows(
     geo: &Geometry,
     figure: Option<&FigureMask>,
     scale: f64,
-    level_w: usize,
-    level_h: usize,
+    (level_w, level_h): (usize, usize),
+    lean: Option<i32>,
     opts: &PlayerOptions,
 ) -> Vec<(usize, usize, i32)> {
     let person_px = (FEET_FRAC - HEAD_FRAC) * WIN_H as f64 * scale;
@@ -139,7 +151,7 @@ fn accepted_windows(
             if let Some(Cell {
                 lo_px: lo,
                 hi_px: hi,
-                lean,
+                lean: cell_lean,
             }) = geo.at(fu, fv)
             {
                 let fits =
@@ -159,7 +171,7 @@ fn accepted_windows(
                     })
                 };
                 if fits && stands() {
-                    out.push((x, y, lean_bucket(lean)));
+                    out.push((x, y, lean.unwrap_or_else(|| lean_bucket(cell_lean))));
                 }
             }
             x += step;
@@ -191,6 +203,28 @@ pub fn detect_players(
     svm: &LinearSvm,
     opts: &PlayerOptions,
 ) -> Vec<Player> {
+    search(img, camera, svm, opts, None)
+}
+
+/// The geometry-aware search round one person (an image cropped round where they are, and its
+/// camera): only the pyramid levels and the lean of [`Around`].
+pub fn detect_players_around(
+    img: &RgbImage,
+    camera: &Camera,
+    svm: &LinearSvm,
+    opts: &PlayerOptions,
+    around: &Around,
+) -> Vec<Player> {
+    search(img, Some(camera), svm, opts, Some(around))
+}
+
+fn search(
+    img: &RgbImage,
+    camera: Option<&Camera>,
+    svm: &LinearSvm,
+    opts: &PlayerOptions,
+    around: Option<&Around>,
+) -> Vec<Player> {
     let (w, h) = (f64::from(img.width()), f64::from(img.height()));
     if w < WIN_W as f64 || h < WIN_H as f64 {
         return Vec::new();
@@ -207,14 +241,21 @@ pub fn detect_players(
     if geo.is_none() {
         scale = 1.0;
     }
+    // A hair of slack round `around`'s limits: they were computed on the same grid.
+    let (lo, hi) = around.map_or((0.0, max_scale), |a| {
+        (a.scales[0] * 0.999, (a.scales[1] * 1.001).min(max_scale))
+    });
     let mut scales = Vec::new();
-    while scale <= max_scale {
-        scales.push(scale);
+    while scale <= hi {
+        if scale >= lo {
+            scales.push(scale);
+        }
         scale *= opts.scale_step;
     }
+    let lean = around.map(|a| lean_bucket(a.lean_rad));
     // The windows of every level, then the groups of windows scored on all cores, in order.
     let passes: Vec<Pass> = crate::par::map_ordered(scales.len(), |i| {
-        level_passes(img, geo.as_ref(), figure.as_ref(), scales[i], opts)
+        level_passes(img, geo.as_ref(), figure.as_ref(), scales[i], lean, opts)
     })
     .into_iter()
     .flatten()
@@ -258,13 +299,14 @@ fn level_passes(
     geo: Option<&Geometry>,
     figure: Option<&FigureMask>,
     scale: f64,
+    lean: Option<i32>,
     opts: &PlayerOptions,
 ) -> Vec<Pass> {
     let (w, h) = (f64::from(img.width()), f64::from(img.height()));
     let step = opts.stride.max(8);
     let (lw, lh) = ((w / scale).floor() as usize, (h / scale).floor() as usize);
     let windows = match geo {
-        Some(g) => accepted_windows(g, figure, scale, lw, lh, opts),
+        Some(g) => accepted_windows(g, figure, scale, (lw, lh), lean, opts),
         None => {
             let mut all = Vec::new();
             for y in (0..=lh.saturating_sub(WIN_H)).step_by(step) {
