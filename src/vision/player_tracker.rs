@@ -89,7 +89,7 @@ impl Default for TrackerConfig {
             around_scale: [0.8, 1.25],
             detector_every: 3,
             crowd_m: 1.5,
-            rest_mps: 1.0,
+            rest_mps: 0.6,
             rest_moving: 0.03,
             merge_m: 0.4,
             motion_proof_m: 0.5,
@@ -262,6 +262,7 @@ impl PlayerTracker {
         let fg = bg.foreground(img);
         let blobs = bg.blobs(&fg, &self.camera);
         self.crops_searched = 0;
+        let mut at_rest: Vec<usize> = Vec::new();
         let detections: Vec<Player> = if full {
             detect_players(img, Some(&self.camera), svm, &self.cfg.detector)
         } else {
@@ -274,8 +275,14 @@ impl PlayerTracker {
                 fg: &fg,
                 blobs: &blobs,
             };
+            let vouched: Vec<Vouch> = (0..self.tracks.len())
+                .map(|k| self.motion_vouches(k, &motion, frame, dt))
+                .collect();
+            at_rest = (0..self.tracks.len())
+                .filter(|&k| vouched[k] == Vouch::AtRest)
+                .collect();
             let looked: Vec<usize> = (0..self.tracks.len())
-                .filter(|&k| !self.motion_vouches(k, &motion, frame, dt))
+                .filter(|&k| vouched[k] == Vouch::No)
                 .collect();
             self.crops_searched = looked.len();
             looked
@@ -295,6 +302,17 @@ impl PlayerTracker {
         };
         self.frames += 1;
         self.associate(detections, true);
+        // Nothing moved where a person at rest stands: they are where the detector last saw them.
+        for k in at_rest {
+            let t = &self.tracks[k];
+            if t.unseen_s > 0.0 {
+                if let Some([x, y]) = t.last.feet_court_m {
+                    let (g, last) = (CourtPoint::new(x, y), t.last);
+                    let sigma = measurement_sigma(&self.camera, &self.cfg, &last, g);
+                    self.tracks[k].update(g, sigma, last);
+                }
+            }
+        }
         self.follow_motion(blobs);
         self.prune();
         let protect: Vec<[f64; 4]> = self.tracks.iter().map(|t| grown(t.last.bbox_px)).collect();
@@ -331,13 +349,13 @@ impl PlayerTracker {
     }
 
     /// Whether the motion alone vouches for track `k` in this frame (`frame`, `dt` seconds after
-    /// the last), so that its crop need not be searched. The detector confirmed it in the last
+    /// the last), so that its crop need not be searched, and how. The detector confirmed it in the last
     /// [`TrackerConfig::detector_every`] frames and it is not its turn (tracks take turns by
     /// id), and either nothing moved where it stands (a person at rest who was there when the
     /// background was first seen), or one blob and only one stands where it is predicted, with
     /// the height and box it last had, and no other track is near (people crossing are told apart
     /// by the detector).
-    fn motion_vouches(&self, k: usize, motion: &Motion, frame: u64, dt: f64) -> bool {
+    fn motion_vouches(&self, k: usize, motion: &Motion, frame: u64, dt: f64) -> Vouch {
         let (t, cfg) = (&self.tracks[k], &self.cfg);
         let every = cfg.detector_every.max(1);
         if every == 1
@@ -345,14 +363,14 @@ impl PlayerTracker {
             || t.since_detector_s >= (every as f64 - 0.5) * dt
             || (frame + u64::from(t.id)).is_multiple_of(every)
         {
-            return false;
+            return Vouch::No;
         }
         let box_now = grown(t.last.bbox_px);
         let speed = t.x[2].hypot(t.x[3]);
         let cells = (box_now[2] * box_now[3] / f64::from(STEP * STEP)).max(1.0);
         let moving = motion.background.foreground_in(motion.fg, box_now) as f64 / cells;
         if speed < cfg.rest_mps && moving <= cfg.rest_moving {
-            return true;
+            return Vouch::AtRest;
         }
         let here = t.position();
         let crowded = self.tracks.iter().enumerate().any(|(j, o)| {
@@ -361,7 +379,7 @@ impl PlayerTracker {
                     || overlap(&grown(o.last.bbox_px), &box_now) > 0.0)
         });
         if crowded {
-            return false;
+            return Vouch::No;
         }
         let gate = (cfg.gate_sigmas * t.sigma_m()).max(cfg.gate_min_m);
         let near: Vec<&Blob> = motion
@@ -370,12 +388,17 @@ impl PlayerTracker {
             .filter(|b| b.feet_court_m.distance(here) <= gate)
             .collect();
         let [_, _, w, h] = t.last.bbox_px;
-        matches!(near.as_slice(), [b] if {
+        let one_blob = matches!(near.as_slice(), [b] if {
             let [_, _, bw, bh] = b.bbox_px;
             (bh / h.max(1.0) - 1.0).abs() < 0.25
                 && (bw / w.max(1.0) - 1.0).abs() < 0.5
                 && overlap(&box_now, &b.bbox_px) > 0.5
-        })
+        });
+        if one_blob {
+            Vouch::Blob
+        } else {
+            Vouch::No
+        }
     }
 
     /// The detector on a crop round track `k`'s prediction: its people, in full-frame pixels.
@@ -624,6 +647,17 @@ impl PlayerTracker {
         let mut k = keep.into_iter();
         self.tracks.retain(|_| k.next().unwrap_or(true));
     }
+}
+
+/// What the motion says of a track in a frame (see `PlayerTracker::motion_vouches`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Vouch {
+    /// Nothing: the detector looks at its crop.
+    No,
+    /// Nothing moved where it stands: it is where the detector last saw it.
+    AtRest,
+    /// One blob of its size stands where it is predicted: the motion places it.
+    Blob,
 }
 
 /// What moved in a frame: the background model, its foreground cells and their blobs.
