@@ -43,6 +43,9 @@ pub struct TrackerConfig {
     pub gate_sigmas: f64,
     /// Smallest gate, metres.
     pub gate_min_m: f64,
+    /// A detection no gate took goes to the nearest track not confirmed in its frame within
+    /// this distance (its prediction drifted), metres, rather than starting a new track.
+    pub recover_m: f64,
     /// A track not confirmed for this long is dropped, seconds.
     pub max_unseen_s: f64,
     /// A track is reported once it was confirmed this many times.
@@ -83,6 +86,7 @@ impl Default for TrackerConfig {
             min_sigma_m: 0.05,
             gate_sigmas: 3.0,
             gate_min_m: 0.8,
+            recover_m: 2.0,
             max_unseen_s: 1.0,
             min_hits: 2,
             crop_widths: 0.6,
@@ -530,6 +534,40 @@ impl PlayerTracker {
             self.tracks[ti].detector_seen |= from_detector;
             if from_detector {
                 self.tracks[ti].since_detector_s = 0.0;
+            }
+        }
+        // A detector's window no track's gate took, near a track not confirmed in this frame:
+        // that track's person, seen again after its prediction drifted (a lunge, a serve), not a
+        // new person. Nearest pairs first, within the wider `recover_m`.
+        if from_detector {
+            let mut late: Vec<(f64, usize, usize)> = Vec::new();
+            for (ti, t) in self.tracks.iter().enumerate() {
+                if track_used[ti] || t.unseen_s == 0.0 {
+                    continue;
+                }
+                for (di, (_, g)) in unique.iter().enumerate() {
+                    let d = t.position().distance(*g);
+                    if !det_used[di] && d <= self.cfg.recover_m {
+                        late.push((d, ti, di));
+                    }
+                }
+            }
+            late.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for (_, ti, di) in late {
+                if track_used[ti] || det_used[di] {
+                    continue;
+                }
+                track_used[ti] = true;
+                det_used[di] = true;
+                let (det, g) = unique[di];
+                let sigma = measurement_sigma(&self.camera, &self.cfg, &det, g);
+                let t = &mut self.tracks[ti];
+                // Its velocity was wrong: start it again from rest, give or take a run.
+                t.p[(2, 2)] = t.p[(2, 2)].max(4.0);
+                t.p[(3, 3)] = t.p[(3, 3)].max(4.0);
+                t.update(g, sigma, det);
+                t.detector_seen = true;
+                t.since_detector_s = 0.0;
             }
         }
         for (di, (det, g)) in unique.into_iter().enumerate() {
