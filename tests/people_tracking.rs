@@ -131,7 +131,7 @@ fn players_followed_on_rendered_sequences() {
 
 /// A person standing still (there since the first frame, so part of the background model) is
 /// looked at by the detector only on its turn, every `detector_every` frames, between the
-/// whole-frame searches; it keeps one id and stays where it stands.
+/// whole-frame searches; it keeps one id and stays where it stands, at rest.
 #[test]
 fn people_at_rest_are_looked_at_on_their_turn() {
     let svm = LinearSvm::default_people();
@@ -160,6 +160,11 @@ fn people_at_rest_are_looked_at_on_their_turn() {
                 );
             }
             ids.extend(people.iter().map(|p| p.id));
+            // Between the detector's turns they stay put: the filter does not run on.
+            for p in people.iter().filter(|_| k >= 5) {
+                let v = p.velocity_mps[0].hypot(p.velocity_mps[1]);
+                assert!(v < 0.3, "frame {k}: id {} moves at {v:.2} m/s", p.id);
+            }
         }
         if k >= 3 && !k.is_multiple_of(cfg.full_search_every) {
             crops += tracker.crops_searched();

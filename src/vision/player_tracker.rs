@@ -741,33 +741,5 @@ fn grown(b: [f64; 4]) -> [f64; 4] {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// While nobody is followed the whole frame is searched at least every
-    /// `search_when_empty_s` (a camera that was covered finds everyone again at once), not
-    /// only every `full_search_every` frames.
-    #[test]
-    fn an_empty_view_is_searched_often() {
-        let cam = Camera::looking_at(320, 180, [17.0, 6.5, 4.0], [2.0, 0.0, 0.0], 220.0);
-        let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
-        let svm = LinearSvm::default_people();
-        let black = RgbImage::new(320, 180);
-        assert!(tr.since_full_search_s().is_infinite());
-        let dt = 0.1;
-        let mut worst: f64 = 0.0;
-        for _ in 0..20 {
-            assert!(tr.step(&black, dt, &svm).is_empty());
-            worst = worst.max(tr.since_full_search_s());
-        }
-        let every = TrackerConfig::default().search_when_empty_s;
-        assert!(
-            worst < every + 1e-9,
-            "searched {worst} s ago, want under {every}"
-        );
-        assert!(
-            (TrackerConfig::default().full_search_every as f64) * dt > 3.0 * every,
-            "the empty-view rule is what keeps it short"
-        );
-    }
-}
+#[path = "player_tracker_tests.rs"]
+mod tests;

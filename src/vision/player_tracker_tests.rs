@@ -1,0 +1,72 @@
+//! Tests of the people tracker: the search schedule and the association rules.
+
+use super::*;
+
+/// While nobody is followed the whole frame is searched at least every
+/// `search_when_empty_s` (a camera that was covered finds everyone again at once), not
+/// only every `full_search_every` frames.
+#[test]
+fn an_empty_view_is_searched_often() {
+    let cam = Camera::looking_at(320, 180, [17.0, 6.5, 4.0], [2.0, 0.0, 0.0], 220.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    let svm = LinearSvm::default_people();
+    let black = RgbImage::new(320, 180);
+    assert!(tr.since_full_search_s().is_infinite());
+    let dt = 0.1;
+    let mut worst: f64 = 0.0;
+    for _ in 0..20 {
+        assert!(tr.step(&black, dt, &svm).is_empty());
+        worst = worst.max(tr.since_full_search_s());
+    }
+    let every = TrackerConfig::default().search_when_empty_s;
+    assert!(
+        worst < every + 1e-9,
+        "searched {worst} s ago, want under {every}"
+    );
+    assert!(
+        (TrackerConfig::default().full_search_every as f64) * dt > 3.0 * every,
+        "the empty-view rule is what keeps it short"
+    );
+}
+
+/// A detector's person at the feet `g` (court metres) as seen by `cam`.
+fn seen_at(cam: &Camera, g: CourtPoint) -> Player {
+    let f = cam.project_ground(g).unwrap();
+    Player {
+        window_px: [f.u - 20.0, f.v - 90.0, 40.0, 100.0],
+        bbox_px: [f.u - 15.0, f.v - 80.0, 30.0, 80.0],
+        feet_px: [f.u, f.v],
+        feet_court_m: Some([g.x, g.y]),
+        height_m: Some(1.8),
+        score: 1.0,
+        support: 8,
+    }
+}
+
+/// A person whose track's prediction drifted (a lunge: the filter ran on while the detector
+/// missed them) is seen again 1.5 m away, beyond the gate: the same track takes them, no new
+/// id is born; a person seen beyond `recover_m` of every track is somebody new.
+#[test]
+fn a_drifted_track_takes_its_person_back() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 2.0, 5.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    let start = CourtPoint::new(8.0, 0.0);
+    tr.associate(vec![seen_at(&cam, start)], true);
+    for t in &mut tr.tracks {
+        t.predict(1.0 / 15.0, 4.0);
+    }
+    let gate = (tr.cfg.gate_sigmas * tr.tracks[0].sigma_m()).max(tr.cfg.gate_min_m);
+    let back = CourtPoint::new(8.0, 1.5);
+    assert!(back.distance(start) > gate, "beyond the gate ({gate} m)");
+    tr.associate(vec![seen_at(&cam, back)], true);
+    assert_eq!(tr.tracks.len(), 1, "no new track");
+    assert_eq!(tr.tracks[0].id, 1);
+    assert_eq!(tr.tracks[0].hits, 2);
+    for t in &mut tr.tracks {
+        t.predict(1.0 / 15.0, 4.0);
+    }
+    let far = CourtPoint::new(8.0, 1.5 + tr.cfg.recover_m + 0.5);
+    tr.associate(vec![seen_at(&cam, far)], true);
+    assert_eq!(tr.tracks.len(), 2, "somebody new");
+    assert_eq!(tr.tracks[1].id, 2);
+}
