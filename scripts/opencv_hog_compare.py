@@ -7,7 +7,8 @@ geometry-aware search on the same image.
     /tmp/cvenv/bin/python scripts/opencv_hog_compare.py [IMAGE]
 
 Without IMAGE it renders the detection benchmark's scene (seed 308, 2304x1536, with a player).
-Prints OpenCV's boxes and median time of detectMultiScale(winStride 8, padding 8, scale 1.05),
+Prints OpenCV's boxes and median time of detectMultiScale(winStride 8, padding 8, scale 1.05) on
+one thread and on two,
 then `ballboy analyze`'s players and its timings (calibration included separately).
 """
 import json
@@ -41,6 +42,14 @@ for _ in range(3):
 opencv_ms = statistics.median(times) * 1e3
 print(f"OpenCV {cv2.__version__} detectMultiScale, 1 thread: {opencv_ms:.0f} ms, "
       f"{len(boxes)} boxes {[list(map(int, b)) for b in boxes]}")
+cv2.setNumThreads(2)
+times2 = []
+for _ in range(3):
+    t = time.perf_counter()
+    hog.detectMultiScale(img, winStride=(8, 8), padding=(8, 8), scale=1.05)
+    times2.append(time.perf_counter() - t)
+print(f"OpenCV detectMultiScale, 2 threads: {statistics.median(times2) * 1e3:.0f} ms "
+      f"(ballboy's whole-image scan: `cargo bench --bench detection -- players_whole`)")
 
 runs = []
 for _ in range(3):
