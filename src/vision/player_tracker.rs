@@ -308,13 +308,9 @@ impl PlayerTracker {
         self.associate(detections, true);
         // Nothing moved where a person at rest stands: they are where the detector last saw them.
         for k in at_rest {
-            let t = &self.tracks[k];
-            if t.unseen_s > 0.0 {
-                if let Some([x, y]) = t.last.feet_court_m {
-                    let (g, last) = (CourtPoint::new(x, y), t.last);
-                    let sigma = measurement_sigma(&self.camera, &self.cfg, &last, g);
-                    self.tracks[k].update(g, sigma, last);
-                }
+            let last = self.tracks[k].last;
+            if let (true, Some([x, y])) = (self.tracks[k].unseen_s > 0.0, last.feet_court_m) {
+                self.confirm(k, last, CourtPoint::new(x, y), false);
             }
         }
         self.follow_motion(blobs);
@@ -408,7 +404,10 @@ impl PlayerTracker {
     /// The detector on a crop round track `k`'s prediction: its people, in full-frame pixels.
     fn search_near(&self, img: &RgbImage, k: usize, svm: &LinearSvm) -> Vec<Player> {
         let t = &self.tracks[k];
-        let Some(roi) = self.crop_round(t.position(), t.last.bbox_px[3]) else {
+        let (Some(roi), Some(around)) = (
+            self.crop_round(t.position(), t.last.bbox_px[3]),
+            self.around(t),
+        ) else {
             return Vec::new();
         };
         let [x0, y0, w, h] = roi;
@@ -424,9 +423,6 @@ impl PlayerTracker {
         let mut opts = self.cfg.detector;
         // Where a person was a moment ago, fewer windows need to agree that one is there.
         opts.min_support = (opts.min_support / 2).max(2);
-        let Some(around) = self.around(t) else {
-            return Vec::new();
-        };
         detect_players_around(&crop, &cam, svm, &opts, &around)
             .into_iter()
             .map(|mut p| {
@@ -509,65 +505,29 @@ impl PlayerTracker {
                 None => unique.push((d, g)),
             }
         }
-        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
-        for (ti, t) in self.tracks.iter().enumerate() {
-            let gate = (self.cfg.gate_sigmas * t.sigma_m()).max(self.cfg.gate_min_m);
-            for (di, (_, g)) in unique.iter().enumerate() {
-                let d = t.position().distance(*g);
-                if d <= gate {
-                    pairs.push((d, ti, di));
-                }
-            }
-        }
-        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (mut track_used, mut det_used) =
             (vec![false; self.tracks.len()], vec![false; unique.len()]);
-        for (_, ti, di) in pairs {
-            if track_used[ti] || det_used[di] {
-                continue;
-            }
-            track_used[ti] = true;
-            det_used[di] = true;
+        let gated = self.nearest_pairs(&unique, &track_used, &det_used, |t| {
+            Some((self.cfg.gate_sigmas * t.sigma_m()).max(self.cfg.gate_min_m))
+        });
+        for (ti, di) in claim(gated, &mut track_used, &mut det_used) {
             let (det, g) = unique[di];
-            let sigma = measurement_sigma(&self.camera, &self.cfg, &det, g);
-            self.tracks[ti].update(g, sigma, det);
-            self.tracks[ti].detector_seen |= from_detector;
-            if from_detector {
-                self.tracks[ti].since_detector_s = 0.0;
-            }
+            self.confirm(ti, det, g, from_detector);
         }
         // A detector's window no track's gate took, near a track not confirmed in this frame:
         // that track's person, seen again after its prediction drifted (a lunge, a serve), not a
         // new person. Nearest pairs first, within the wider `recover_m`.
         if from_detector {
-            let mut late: Vec<(f64, usize, usize)> = Vec::new();
-            for (ti, t) in self.tracks.iter().enumerate() {
-                if track_used[ti] || t.unseen_s == 0.0 {
-                    continue;
-                }
-                for (di, (_, g)) in unique.iter().enumerate() {
-                    let d = t.position().distance(*g);
-                    if !det_used[di] && d <= self.cfg.recover_m {
-                        late.push((d, ti, di));
-                    }
-                }
-            }
-            late.sort_by(|a, b| a.0.total_cmp(&b.0));
-            for (_, ti, di) in late {
-                if track_used[ti] || det_used[di] {
-                    continue;
-                }
-                track_used[ti] = true;
-                det_used[di] = true;
+            let late = self.nearest_pairs(&unique, &track_used, &det_used, |t| {
+                (t.unseen_s > 0.0).then_some(self.cfg.recover_m)
+            });
+            for (ti, di) in claim(late, &mut track_used, &mut det_used) {
                 let (det, g) = unique[di];
-                let sigma = measurement_sigma(&self.camera, &self.cfg, &det, g);
                 let t = &mut self.tracks[ti];
                 // Its velocity was wrong: start it again from rest, give or take a run.
                 t.p[(2, 2)] = t.p[(2, 2)].max(4.0);
                 t.p[(3, 3)] = t.p[(3, 3)].max(4.0);
-                t.update(g, sigma, det);
-                t.detector_seen = true;
-                t.since_detector_s = 0.0;
+                self.confirm(ti, det, g, true);
             }
         }
         for (di, (det, g)) in unique.into_iter().enumerate() {
@@ -594,6 +554,42 @@ impl PlayerTracker {
                 since_detector_s: if from_detector { 0.0 } else { f64::INFINITY },
             });
             self.next_id += 1;
+        }
+    }
+
+    /// The pairs (distance, track, detection) of free tracks and free detections at most
+    /// `within(track)` apart (None: that track takes none), nearest first.
+    fn nearest_pairs(
+        &self,
+        dets: &[(Player, CourtPoint)],
+        track_used: &[bool],
+        det_used: &[bool],
+        within: impl Fn(&Track) -> Option<f64>,
+    ) -> Vec<(f64, usize, usize)> {
+        let mut pairs = Vec::new();
+        for (ti, t) in self.tracks.iter().enumerate() {
+            let Some(r) = within(t).filter(|_| !track_used[ti]) else {
+                continue;
+            };
+            for (di, (_, g)) in dets.iter().enumerate() {
+                let d = t.position().distance(*g);
+                if !det_used[di] && d <= r {
+                    pairs.push((d, ti, di));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        pairs
+    }
+
+    /// Track `ti` measured at `g` by `det` (from the detector or not).
+    fn confirm(&mut self, ti: usize, det: Player, g: CourtPoint, from_detector: bool) {
+        let sigma = measurement_sigma(&self.camera, &self.cfg, &det, g);
+        let t = &mut self.tracks[ti];
+        t.update(g, sigma, det);
+        t.detector_seen |= from_detector;
+        if from_detector {
+            t.since_detector_s = 0.0;
         }
     }
 
@@ -685,6 +681,24 @@ impl PlayerTracker {
         let mut k = keep.into_iter();
         self.tracks.retain(|_| k.next().unwrap_or(true));
     }
+}
+
+/// Take `pairs` (distance, track, detection) in order, each track and detection once: the
+/// (track, detection) pairs taken, marked used.
+fn claim(
+    pairs: Vec<(f64, usize, usize)>,
+    track_used: &mut [bool],
+    det_used: &mut [bool],
+) -> Vec<(usize, usize)> {
+    let mut taken = Vec::new();
+    for (_, ti, di) in pairs {
+        if !track_used[ti] && !det_used[di] {
+            track_used[ti] = true;
+            det_used[di] = true;
+            taken.push((ti, di));
+        }
+    }
+    taken
 }
 
 /// What the motion says of a track in a frame (see `PlayerTracker::motion_vouches`).
