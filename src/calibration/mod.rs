@@ -166,15 +166,23 @@ fn analyze_mask(mask: Mask, opts: &CalibrationOptions) -> Analysis {
     // wins. The plumb-line κ runs short of the court fit's on real lenses (measured: real 07's
     // −0.079 against −0.10 to −0.11 from its keypoints), so stronger ones are tried too.
     if let Some(kappa0) = plumb_line_kappa(&lines, &pts, lens) {
-        let mut best = analyze_lines(mask.clone(), lines, &pts, lens, 0.0);
-        for factor in PLUMB_FACTORS {
-            let kappa = kappa0 * factor;
+        // The straight trial and the three bent ones are independent: spread them over the
+        // cores, then judge them in the same order as one after the other.
+        let trials = crate::par::map_ordered(1 + PLUMB_FACTORS.len(), |i| {
+            if i == 0 {
+                return analyze_lines(mask.clone(), lines.clone(), &pts, lens, 0.0);
+            }
+            let kappa = kappa0 * PLUMB_FACTORS[i - 1];
             let straight: Vec<[f64; 2]> = pts
                 .iter()
                 .filter_map(|&p| lens.try_undistort(kappa, p))
                 .collect();
             let bent_lines = detect_lines_in_points(&straight, w, h, &opts.lines);
-            let bent = analyze_lines(mask.clone(), bent_lines, &pts, lens, kappa);
+            analyze_lines(mask.clone(), bent_lines, &pts, lens, kappa)
+        });
+        let mut trials = trials.into_iter();
+        let mut best = trials.next().expect("the straight trial");
+        for bent in trials {
             let better = match (&bent.calibration, &best.calibration) {
                 (Ok(b), Ok(p)) => b.score > p.score,
                 (Ok(_), Err(_)) => true,

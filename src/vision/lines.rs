@@ -9,6 +9,7 @@
 //!    points do not lie on a straight line or are too few, and near-duplicates merged.
 
 use super::mask::Mask;
+use super::point_grid::PointGrid;
 use serde::{Deserialize, Serialize};
 
 /// Knobs of [`detect_lines`].
@@ -189,9 +190,10 @@ fn make_line(pts: &[[f64; 2]]) -> Option<DetectedLine> {
     let (normal, offset, rms) = fit_line(pts)?;
     let dir = [-normal[1], normal[0]];
     let mut ts: Vec<f64> = pts.iter().map(|p| p[0] * dir[0] + p[1] * dir[1]).collect();
-    ts.sort_by(f64::total_cmp);
-    let lo = ts[ts.len() / 100];
-    let hi = ts[ts.len() - 1 - ts.len() / 100];
+    // The 1st and 99th percentiles of the positions along the line (two selections, not a sort).
+    let (k_lo, k_hi) = (ts.len() / 100, ts.len() - 1 - ts.len() / 100);
+    let hi = *ts.select_nth_unstable_by(k_hi, f64::total_cmp).1;
+    let lo = *ts[..=k_hi].select_nth_unstable_by(k_lo, f64::total_cmp).1;
     let at = |t: f64| {
         [
             normal[0] * offset + dir[0] * t,
@@ -248,17 +250,49 @@ pub fn detect_lines_in_points(
         })
         .collect();
     let pts32: Vec<[f32; 2]> = pts.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
-    // θ-major loops keep one accumulator row in cache while every point votes in it.
+    // θ-major loops keep one accumulator row in cache while every point votes in it. Neighbouring
+    // points (the list runs along rows and columns) land in the same bin at most angles, and each
+    // increment would wait for the last: the points are taken from four quarters of the list in
+    // turn, whose bins differ. Large batches are split by angle over the cores. Integer votes:
+    // the same sums in any order.
     let vote = |acc: &mut [i32], idx: &mut dyn Iterator<Item = usize>, delta: i32| {
         let idx: Vec<usize> = idx.collect();
-        for (k, &(c, s, o)) in coef.iter().enumerate() {
-            let row = &mut acc[k * n_rho..(k + 1) * n_rho];
-            for &i in &idx {
-                let p = pts32[i];
-                let b = ((p[0] * c + p[1] * s + o) as usize).min(n_rho - 1);
-                row[b] += delta;
+        let q = idx.len() / 4;
+        let vote_rows = |rows: &mut [i32], k0: usize| {
+            for (dk, row) in rows.chunks_exact_mut(n_rho).enumerate() {
+                let (c, s, o) = coef[k0 + dk];
+                let bin = |i: usize| {
+                    let p = pts32[i];
+                    ((p[0] * c + p[1] * s + o) as usize).min(n_rho - 1)
+                };
+                for j in 0..q {
+                    let b = [
+                        bin(idx[j]),
+                        bin(idx[j + q]),
+                        bin(idx[j + 2 * q]),
+                        bin(idx[j + 3 * q]),
+                    ];
+                    for bb in b {
+                        row[bb] += delta;
+                    }
+                }
+                for &i in &idx[4 * q..] {
+                    row[bin(i)] += delta;
+                }
             }
+        };
+        let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+        if threads < 2 || idx.len() * n_theta < 1_000_000 {
+            vote_rows(acc, 0);
+            return;
         }
+        let per = n_theta.div_ceil(threads);
+        std::thread::scope(|sc| {
+            for (t, rows) in acc.chunks_mut(per * n_rho).enumerate() {
+                let vote_rows = &vote_rows;
+                sc.spawn(move || vote_rows(rows, t * per));
+            }
+        });
     };
     // Every other point votes (a line gives about one centre point per pixel, and the peak only
     // seeds the refinement, which gathers all of them): half the votes, the same peaks.
@@ -276,6 +310,8 @@ pub fn detect_lines_in_points(
         })
         .collect();
     let mut used = vec![false; pts.len()];
+    // Only the points in the cells a line's band crosses are looked at for its members.
+    let grid = PointGrid::new(pts, 16.0);
     let mut lines: Vec<DetectedLine> = Vec::new();
     for _ in 0..opts.max_lines * 3 {
         let (best, bi) = strongest_peak(&acc, &mut row_bound, n_rho);
@@ -295,17 +331,16 @@ pub fn detect_lines_in_points(
             support: 0,
             rms_px: 0.0,
         };
-        let members = gather_and_refine(&mut line, pts, &used, opts);
+        let members = gather_and_refine(&mut line, pts, &grid, &used, opts);
         // Remove these points' votes whatever happens, so the next peak is a different line.
         let take: Vec<usize> = if members.is_empty() {
-            (0..pts.len())
-                .filter(|&i| {
-                    !used[i] && {
-                        let p = pts[i];
-                        ((p[0] - cx) * c + (p[1] - cy) * s - rho).abs() <= 1.0
-                    }
-                })
-                .collect()
+            // (p − centre)·(c, s) − ρ = p·(c, s) − offset, to a rounding: the band a little wider.
+            grid.near_line(normal, offset, 1.0 + 1e-6 * diag, |i| {
+                !used[i] && {
+                    let p = pts[i];
+                    ((p[0] - cx) * c + (p[1] - cy) * s - rho).abs() <= 1.0
+                }
+            })
         } else {
             members.clone()
         };
@@ -361,6 +396,7 @@ fn strongest_peak(acc: &[i32], row_bound: &mut [i32], n_rho: usize) -> (i32, usi
 fn gather_and_refine(
     line: &mut DetectedLine,
     pts: &[[f64; 2]],
+    grid: &PointGrid,
     used: &[bool],
     opts: &LineOptions,
 ) -> Vec<usize> {
@@ -371,9 +407,9 @@ fn gather_and_refine(
         } else {
             opts.inlier_px
         };
-        members = (0..pts.len())
-            .filter(|&i| !used[i] && line.distance(pts[i]).abs() <= tol)
-            .collect();
+        members = grid.near_line(line.normal, line.offset, tol, |i| {
+            !used[i] && line.distance(pts[i]).abs() <= tol
+        });
         let sel: Vec<[f64; 2]> = members.iter().map(|&i| pts[i]).collect();
         match make_line(&sel) {
             Some(l) => *line = l,

@@ -9,4 +9,5 @@ pub mod lines;
 pub mod mask;
 pub mod people;
 pub mod player_tracker;
+mod point_grid;
 pub mod tracker;
