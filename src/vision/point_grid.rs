@@ -113,7 +113,11 @@ impl PointGrid {
             }
             let (lo, hi) = (lo.max(0.0) as usize, (hi as usize).min(n_minor - 1));
             for i in lo..=hi {
-                scan(if steep { j * self.nx + i } else { i * self.nx + j });
+                scan(if steep {
+                    j * self.nx + i
+                } else {
+                    i * self.nx + j
+                });
             }
         }
         let mut out = Vec::new();
@@ -139,7 +143,12 @@ mod tests {
     fn no_point_near_the_line_is_missed() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let pts: Vec<[f64; 2]> = (0..20_000)
-            .map(|_| [rng.random_range(-50.0..700.0), rng.random_range(-20.0..400.0)])
+            .map(|_| {
+                [
+                    rng.random_range(-50.0..700.0),
+                    rng.random_range(-20.0..400.0),
+                ]
+            })
             .collect();
         let grid = PointGrid::new(&pts, 16.0);
         for _ in 0..300 {
@@ -148,7 +157,8 @@ mod tests {
             let offset = rng.random_range(-300.0..700.0);
             let tol = rng.random_range(0.5..6.0);
             let near = |i: usize| {
-                (normal[0] * pts[i][0] + normal[1] * pts[i][1] - offset).abs() <= tol && i % 3 != 0
+                (normal[0] * pts[i][0] + normal[1] * pts[i][1] - offset).abs() <= tol
+                    && !i.is_multiple_of(3)
             };
             let want: Vec<usize> = (0..pts.len()).filter(|&i| near(i)).collect();
             assert_eq!(grid.near_line(normal, offset, tol, near), want);
