@@ -61,7 +61,10 @@ fn players_followed_on_rendered_sequences() {
     let svm = LinearSvm::default_people();
     let (mut errors, mut in_view, mut tracked, mut switches, mut false_tracks, mut n_frames) =
         (Vec::new(), 0usize, 0usize, 0usize, 0usize, 0usize);
-    for seed in [3u64, 11, 17] {
+    let seeds: Vec<u64> = std::env::var("TRACK_SEEDS").map_or(vec![3, 11, 17], |s| {
+        s.split(',').filter_map(|x| x.parse().ok()).collect()
+    });
+    for seed in seeds {
         let (mut scene, path) = sequence(seed, 30);
         let mut tracker = PlayerTracker::new(scene.camera, TrackerConfig::default());
         let mut last_id: [Option<u32>; 2] = [None, None];
@@ -70,39 +73,83 @@ fn players_followed_on_rendered_sequences() {
                 scene.players[i].feet_m = *p;
             }
             let img = render(&scene);
+            if let Some(dir) = std::env::var_os("TRACK_FRAMES") {
+                let _ = img.save(std::path::Path::new(&dir).join(format!("{seed}_{k:02}.png")));
+            }
             let people = tracker.step(&img, 1.0 / 15.0, &svm);
             if k < 2 {
                 continue; // a track is reported from its second confirmation
             }
             n_frames += 1;
-            let mut claimed = vec![false; people.len()];
+            // One track per person and one person per track, nearest pairs first. A person
+            // whose feet are just out of the frame may still be in view to the knees: a track
+            // on them is not false, but they count as in view only with their feet in it.
+            let visible: Vec<bool> = truth
+                .iter()
+                .map(|p| {
+                    scene
+                        .camera
+                        .project_ground(*p)
+                        .is_some_and(|q| scene.camera.contains(q))
+                })
+                .collect();
+            in_view += visible.iter().filter(|v| **v).count();
+            let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
             for (i, p) in truth.iter().enumerate() {
-                if !scene
-                    .camera
-                    .project_ground(*p)
-                    .is_some_and(|q| scene.camera.contains(q))
-                {
+                for (j, t) in people.iter().enumerate() {
+                    let d = CourtPoint::new(t.feet_court_m[0], t.feet_court_m[1]).distance(*p);
+                    if d < 1.0 {
+                        pairs.push((d, i, j));
+                    }
+                }
+            }
+            pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut claimed = vec![false; people.len()];
+            let mut matched = vec![false; truth.len()];
+            for (d, i, j) in pairs {
+                if matched[i] || claimed[j] {
                     continue;
                 }
-                in_view += 1;
-                let best = people
+                matched[i] = true;
+                claimed[j] = true;
+                if !visible[i] {
+                    continue;
+                }
+                tracked += 1;
+                errors.push(d);
+                let id = people[j].id;
+                if last_id[i].is_some_and(|l| l != id) {
+                    switches += 1;
+                }
+                last_id[i] = Some(id);
+            }
+            if std::env::var_os("TRACK_DEBUG").is_some() {
+                let tr: Vec<String> = people
+                    .iter()
+                    .map(|t| {
+                        format!(
+                            "id {} ({:.2}, {:.2}) v ({:.1}, {:.1}) unseen {:.2} box {:?}",
+                            t.id,
+                            t.feet_court_m[0],
+                            t.feet_court_m[1],
+                            t.velocity_mps[0],
+                            t.velocity_mps[1],
+                            t.unseen_s,
+                            t.bbox_px.map(|v| v.round())
+                        )
+                    })
+                    .collect();
+                let tt: Vec<String> = truth
+                    .iter()
+                    .map(|p| format!("({:.2}, {:.2})", p.x, p.y))
+                    .collect();
+                eprintln!("seed {seed} frame {k}: truth {tt:?} tracks {tr:?}");
+                for (i, p) in truth
                     .iter()
                     .enumerate()
-                    .map(|(j, t)| {
-                        let g = CourtPoint::new(t.feet_court_m[0], t.feet_court_m[1]);
-                        (g.distance(*p), j)
-                    })
-                    .filter(|(d, _)| *d < 1.0)
-                    .min_by(|a, b| a.0.total_cmp(&b.0));
-                if let Some((d, j)) = best {
-                    tracked += 1;
-                    claimed[j] = true;
-                    errors.push(d);
-                    let id = people[j].id;
-                    if last_id[i].is_some_and(|l| l != id) {
-                        switches += 1;
-                    }
-                    last_id[i] = Some(id);
+                    .filter(|(i, _)| visible[*i] && !matched[*i])
+                {
+                    eprintln!("seed {seed} frame {k}: player {i} at {p:?} missed");
                 }
             }
             false_tracks += claimed.iter().filter(|c| !**c).count();
@@ -124,9 +171,13 @@ fn players_followed_on_rendered_sequences() {
         100.0 * q(0.5),
         100.0 * q(0.9)
     );
-    assert!(share >= 0.8, "tracked {share}");
-    assert!(q(0.5) <= 0.25, "feet median {}", q(0.5));
-    assert!(switches <= 3, "{switches} id switches");
+    assert!(share >= 0.95, "tracked {share}");
+    assert!(q(0.5) <= 0.15, "feet median {}", q(0.5));
+    assert!(switches <= 1, "{switches} id switches");
+    assert!(
+        false_tracks as f64 <= 0.25 * n_frames as f64,
+        "{false_tracks} false tracks in {n_frames} frames"
+    );
 }
 
 /// A person standing still (there since the first frame, so part of the background model) is

@@ -189,11 +189,23 @@ impl Track {
         let mut kh = Matrix4::zeros();
         kh.fixed_view_mut::<4, 2>(0, 0).copy_from(&k);
         self.p = (Matrix4::identity() - kh) * self.p;
+        // Nobody on a court runs faster: a larger velocity is a measurement of someone else.
+        let speed = self.x[2].hypot(self.x[3]);
+        if speed > MAX_SPEED_MPS {
+            self.x[2] *= MAX_SPEED_MPS / speed;
+            self.x[3] *= MAX_SPEED_MPS / speed;
+        }
         self.last = det;
         self.hits += 1;
         self.unseen_s = 0.0;
     }
 }
+
+/// The fastest a person runs on a court, m/s (a sprinting player reaches about 8).
+const MAX_SPEED_MPS: f64 = 9.0;
+
+/// A track confirmed this often is a person followed for a while (see `PlayerTracker::prune`).
+const ESTABLISHED_HITS: u32 = 6;
 
 /// Follows every person in view of a calibrated, still camera.
 #[derive(Debug, Clone)]
@@ -497,9 +509,10 @@ impl PlayerTracker {
         // The same person found from two tracks' crops (or two windows on one person): keep one.
         let mut unique: Vec<(Player, CourtPoint)> = Vec::new();
         for (d, g) in dets.drain(..) {
-            match unique.iter_mut().find(|(u, q)| {
-                q.distance(g) < self.cfg.merge_m || overlap(&u.bbox_px, &d.bbox_px) > 0.5
-            }) {
+            match unique
+                .iter_mut()
+                .find(|(u, q)| q.distance(g) < self.cfg.merge_m || same_pixels(u, &d))
+            {
                 Some(u) if u.0.score < d.score => *u = (d, g),
                 Some(_) => {}
                 None => unique.push((d, g)),
@@ -605,7 +618,18 @@ impl PlayerTracker {
             score: 0.0,
             support: 0,
         };
-        let mut used = vec![false; blobs.len()];
+        // A blob on two people's boxes (one passing in front of the other) places neither: its
+        // feet are the nearer one's and its box both.
+        let mut used: Vec<bool> = blobs
+            .iter()
+            .map(|b| {
+                self.tracks
+                    .iter()
+                    .filter(|t| overlap(&grown(t.last.bbox_px), &b.bbox_px) > 0.5)
+                    .count()
+                    >= 2
+            })
+            .collect();
         for t in &mut self.tracks {
             if t.unseen_s == 0.0 {
                 // Confirmed by the detector: the blobs on it are this person.
@@ -663,17 +687,31 @@ impl PlayerTracker {
         for i in 0..self.tracks.len() {
             for j in i + 1..self.tracks.len() {
                 let (a, b) = (&self.tracks[i], &self.tracks[j]);
-                // One person, two tracks: near on the court, or on the same pixels (far away a
-                // pixel is tens of centimetres, and two detections of one person disagree).
+                if !(keep[i] && keep[j]) {
+                    continue;
+                }
+                // One person, two tracks: near on the court, or on the same pixels with the
+                // same feet (far away a pixel is tens of centimetres, and two detections of one
+                // person disagree): the one confirmed more recently stays; on a tie the older
+                // (tracks are kept in creation order, so the smaller id).
                 let same = a.position().distance(b.position()) < self.cfg.merge_m
-                    || overlap(&a.last.bbox_px, &b.last.bbox_px) > 0.5;
-                if keep[i] && keep[j] && same {
-                    // The one confirmed more recently stays; on a tie the older (tracks are kept
-                    // in creation order, so the smaller id).
+                    || same_pixels(&a.last, &b.last);
+                if same {
                     if b.unseen_s < a.unseen_s {
                         keep[i] = false;
                     } else {
                         keep[j] = false;
+                    }
+                    continue;
+                }
+                // On the same pixels with other feet: one person hiding another (both followed
+                // for a while: both stay), or a young track born of a window on both, which goes.
+                if overlap(&a.last.bbox_px, &b.last.bbox_px) > 0.5 {
+                    let young = |t: &Track| t.hits < ESTABLISHED_HITS;
+                    if young(b) && !young(a) {
+                        keep[j] = false;
+                    } else if young(a) && !young(b) {
+                        keep[i] = false;
                     }
                 }
             }
@@ -728,6 +766,14 @@ fn overlap(a: &[f64; 4], b: &[f64; 4]) -> f64 {
     }
     let smaller = (a[2] * a[3]).min(b[2] * b[3]).max(1e-9);
     ix * iy / smaller
+}
+
+/// Whether two boxes are one person seen twice: they cover each other, and their feet are
+/// within a quarter of the taller's height in the image (one person hiding another stands
+/// further back, their feet higher in the picture).
+fn same_pixels(a: &Player, b: &Player) -> bool {
+    let feet = (a.feet_px[0] - b.feet_px[0]).hypot(a.feet_px[1] - b.feet_px[1]);
+    overlap(&a.bbox_px, &b.bbox_px) > 0.5 && feet < 0.25 * a.bbox_px[3].max(b.bbox_px[3])
 }
 
 /// The ground distance a few pixels span at `feet`, metres: the measurement's σ.

@@ -70,3 +70,67 @@ fn a_drifted_track_takes_its_person_back() {
     assert_eq!(tr.tracks.len(), 2, "somebody new");
     assert_eq!(tr.tracks[1].id, 2);
 }
+
+/// One person passing in front of another: their boxes cover each other but their feet are
+/// apart in the picture. Two people followed for a while both stay (the hidden one coasts on
+/// its filter); a young track born of a window on both goes; two tracks with the same feet
+/// are one person and merge.
+#[test]
+fn a_hidden_person_keeps_their_track() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    // The near player stands 3 m in front of the far one, on the camera's line of sight.
+    let (near, far) = (CourtPoint::new(11.0, 0.0), CourtPoint::new(8.0, 0.0));
+    let mut a = seen_at(&cam, near);
+    let mut b = seen_at(&cam, far);
+    a.bbox_px = [600.0, 300.0, 80.0, 200.0];
+    b.bbox_px = [610.0, 310.0, 60.0, 150.0];
+    assert!(overlap(&a.bbox_px, &b.bbox_px) > 0.5 && !same_pixels(&a, &b));
+    tr.associate(vec![a, b], true);
+    for t in &mut tr.tracks {
+        t.hits = ESTABLISHED_HITS;
+    }
+    tr.tracks[1].unseen_s = 0.3; // hidden: the detector no longer sees them
+    tr.prune();
+    assert_eq!(tr.tracks.len(), 2, "both people stay");
+    // A young track between them on the same pixels goes; the two people stay.
+    tr.tracks[1].unseen_s = 0.0; // seen again (else the detection would be theirs, drifted)
+    let mut c = seen_at(&cam, CourtPoint::new(9.5, 0.0));
+    c.bbox_px = [605.0, 305.0, 70.0, 180.0];
+    tr.associate(vec![c], true);
+    assert_eq!(tr.tracks.len(), 3);
+    tr.prune();
+    let ids: Vec<u32> = tr.tracks.iter().map(|t| t.id).collect();
+    assert_eq!(ids, vec![1, 2], "the young track went");
+    // A blob on both boxes places neither.
+    let before: Vec<CourtPoint> = tr.tracks.iter().map(Track::position).collect();
+    let g = CourtPoint::new(10.5, 0.0);
+    let f = cam.project_ground(g).unwrap();
+    tr.follow_motion(vec![Blob {
+        bbox_px: [598.0, 298.0, 84.0, 204.0],
+        feet_px: [f.u, f.v],
+        feet_court_m: g,
+        height_m: 1.8,
+        cells: 200,
+    }]);
+    let after: Vec<CourtPoint> = tr.tracks.iter().map(Track::position).collect();
+    assert_eq!(before, after[..2], "neither track moved");
+    assert_eq!(tr.tracks.len(), 2, "and the blob started no track");
+}
+
+/// A measurement far off the track (someone else's feet) cannot give it a speed no person runs.
+#[test]
+fn no_track_runs_faster_than_a_person() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 2.0, 5.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    tr.associate(vec![seen_at(&cam, CourtPoint::new(8.0, 0.0))], true);
+    let t = &mut tr.tracks[0];
+    t.predict(1.0 / 15.0, 4.0);
+    t.update(
+        CourtPoint::new(8.0, 3.0),
+        0.05,
+        seen_at(&cam, CourtPoint::new(8.0, 3.0)),
+    );
+    let speed = t.x[2].hypot(t.x[3]);
+    assert!(speed <= MAX_SPEED_MPS + 1e-9, "{speed} m/s");
+}
