@@ -15,6 +15,7 @@
 
 mod families;
 pub mod file;
+mod lens_test;
 pub mod manual;
 mod model;
 mod net_tape;
@@ -25,6 +26,7 @@ mod search;
 
 use families::*;
 pub use families::{least_squares_vp, line_families};
+use lens_test::*;
 use model::*;
 use net_tape::*;
 use paper_route::*;

@@ -294,15 +294,7 @@ pub(super) fn fit_court(
             })
             .collect()
     };
-    let kappa = match estimate_distortion(&hm, &raw, &court, lens, kappa0) {
-        Some((kappa, h_u, r, u)) => {
-            hm = h_u;
-            rms = r;
-            used = u;
-            kappa
-        }
-        None => kappa0,
-    };
+    let kappa = fitted_lens(&mut hm, &mut rms, &mut used, &raw, &court, lens, kappa0);
     let mut camera = camera_in_front(hm, a.mask.width, a.mask.height)?;
     // The last word goes to the camera: its 7 parameters fitted to the (undistorted) points.
     let up: Vec<[f64; 2]> = raw
