@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # The test command from the README: every test with the default (gui) features, then the
-# library and its tests alone with --no-default-features, which proves the core needs no GUI
-# or device crate. Ends with one summary line "tests: N passed, M failed".
+# core alone (--no-default-features): the library's unit tests and the CLI tests, the only
+# ones whose code differs without the `gui` feature (the other integration tests exercise the
+# same library code, already run above; `.ci/run` lints them without `gui` too). Ends with one
+# summary line "tests: N passed, M failed".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 status=0
 cargo test --all-targets 2>&1 | tee -a "$log" || status=1
-cargo test --no-default-features --lib --tests 2>&1 | tee -a "$log" || status=1
+cargo test --no-default-features --lib --test cli 2>&1 | tee -a "$log" || status=1
 passed=$(grep -Eo 'test result: [a-zA-Z]+\. [0-9]+ passed' "$log" | awk '{s+=$4} END {print s+0}')
 failed=$(grep -Eo '[0-9]+ failed' "$log" | awk '{s+=$1} END {print s+0}')
 echo "tests: ${passed} passed, ${failed} failed"
