@@ -428,16 +428,18 @@ fn keep_players(
     let mut players: Vec<Player> = Vec::new();
     let kept = non_max_suppression(found.to_vec(), opts.nms_iou);
     for d in kept {
-        let Some(mut p) = place(img, cam, d) else {
-            continue;
-        };
-        p.support = found
+        // Support first: it needs only the windows, and placing the feet costs far more.
+        let support = found
             .iter()
             .filter(|o| super::hog::iou(&o.bbox_px, &d.bbox_px) > 0.5)
             .count();
-        if p.score < opts.confident_score && p.support < opts.min_support {
+        if d.score < opts.confident_score && support < opts.min_support {
             continue;
         }
+        let Some(mut p) = place(img, cam, d) else {
+            continue;
+        };
+        p.support = support;
         // With a calibration, the refined feet must still stand in the search area.
         if cam.is_some()
             && !p
