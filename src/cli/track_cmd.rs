@@ -117,7 +117,7 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
                 .zip(&states)
                 .map(|(b, s)| json!({"pixel": b.pixel, "court_m": b.court_m, "state": s}))
                 .collect();
-            let line = json!({"frame": n, "file": name, "players": players, "balls": balls, "ms": ms, "decode_ms": decode_ms});
+            let line = json!({"frame": n, "file": name, "players": players, "balls": balls, "ms": ms, "decode_ms": decode_ms, "crops": tr.crops_searched()});
             let _ = writeln!(stdout.lock(), "{line}");
         } else {
             eprint!("\rframe {n}: {} people, {ms:.0} ms   ", people.len());

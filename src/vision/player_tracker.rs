@@ -370,10 +370,16 @@ impl PlayerTracker {
     fn motion_vouches(&self, k: usize, motion: &Motion, frame: u64, dt: f64) -> Vouch {
         let (t, cfg) = (&self.tracks[k], &self.cfg);
         let every = cfg.detector_every.max(1);
+        let turn = (frame + u64::from(t.id)).is_multiple_of(every);
+        // A track the motion started and the detector has never confirmed is looked for on its
+        // turn only; in between the motion follows it (it is not reported before it has moved).
+        if !t.detector_seen && !turn {
+            return Vouch::Later;
+        }
         if every == 1
             || !t.detector_seen
             || t.since_detector_s >= (every as f64 - 0.5) * dt
-            || (frame + u64::from(t.id)).is_multiple_of(every)
+            || turn
         {
             return Vouch::No;
         }
@@ -748,6 +754,8 @@ enum Vouch {
     AtRest,
     /// One blob of its size stands where it is predicted: the motion places it.
     Blob,
+    /// Not its turn, and the detector has not confirmed it yet: the motion alone follows it.
+    Later,
 }
 
 /// What moved in a frame: the background model, its foreground cells and their blobs.
