@@ -4,12 +4,23 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+thread_local! {
+    /// Whether this thread is one of `map_ordered`'s workers.
+    static IN_WORKER: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
 /// `f(0), f(1), …, f(n−1)`, computed on up to as many threads as the machine has cores; each
-/// thread takes the next index when it is done with one, so uneven items balance out.
+/// thread takes the next index when it is done with one, so uneven items balance out. Called
+/// from inside another `map_ordered`'s `f`, it runs in that worker's thread (the outer map
+/// already keeps every core busy).
 pub fn map_ordered<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> {
-    let threads = std::thread::available_parallelism()
-        .map_or(1, std::num::NonZeroUsize::get)
-        .min(n);
+    let threads = if IN_WORKER.with(std::cell::Cell::get) {
+        1
+    } else {
+        std::thread::available_parallelism()
+            .map_or(1, std::num::NonZeroUsize::get)
+            .min(n)
+    };
     if threads <= 1 {
         return (0..n).map(f).collect();
     }
@@ -18,6 +29,7 @@ pub fn map_ordered<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> 
         let handles: Vec<_> = (0..threads)
             .map(|_| {
                 s.spawn(|| {
+                    IN_WORKER.with(|w| w.set(true));
                     let mut out = Vec::new();
                     loop {
                         let i = next.fetch_add(1, Ordering::Relaxed);
@@ -53,5 +65,17 @@ mod tests {
         assert_eq!(v, (0..37).map(|i| i * i).collect::<Vec<_>>());
         assert!(map_ordered(0, |i| i).is_empty());
         assert_eq!(map_ordered(1, |i| i + 5), vec![5]);
+    }
+
+    /// A map inside a map runs in its worker's thread, in order, complete.
+    #[test]
+    fn nested_maps_stay_in_their_worker() {
+        let v = map_ordered(5, |i| {
+            let here = std::thread::current().id();
+            let inner = map_ordered(4, |j| (std::thread::current().id(), i * 10 + j));
+            assert!(inner.iter().all(|(t, _)| *t == here));
+            inner.into_iter().map(|p| p.1).sum::<usize>()
+        });
+        assert_eq!(v, (0..5).map(|i| 40 * i + 6).collect::<Vec<_>>());
     }
 }

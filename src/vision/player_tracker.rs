@@ -301,20 +301,22 @@ impl PlayerTracker {
                 .filter(|&k| vouched[k] == Vouch::No)
                 .collect();
             self.crops_searched = looked.len();
-            looked
-                .into_iter()
-                .filter_map(|k| {
-                    let here = self.tracks[k].position();
-                    self.search_near(img, k, svm)
-                        .into_iter()
-                        .filter_map(|d| {
-                            let g = d.feet_court_m?;
-                            Some((CourtPoint::new(g[0], g[1]).distance(here), d))
-                        })
-                        .min_by(|a, b| a.0.total_cmp(&b.0))
-                        .map(|(_, d)| d)
-                })
-                .collect()
+            // The crops on all cores (each crop's own search then runs in its worker).
+            crate::par::map_ordered(looked.len(), |i| {
+                let k = looked[i];
+                let here = self.tracks[k].position();
+                self.search_near(img, k, svm)
+                    .into_iter()
+                    .filter_map(|d| {
+                        let g = d.feet_court_m?;
+                        Some((CourtPoint::new(g[0], g[1]).distance(here), d))
+                    })
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .map(|(_, d)| d)
+            })
+            .into_iter()
+            .flatten()
+            .collect()
         };
         self.frames += 1;
         self.associate(detections, true);
