@@ -66,12 +66,38 @@ pub(super) fn classify_pixels(
     opts: &BallOptions,
 ) -> (Vec<u8>, Vec<usize>) {
     let (w, h) = (img.width() as usize, img.height() as usize);
-    let raw = img.as_raw();
-    let mut class = vec![0u8; w * h];
+    // Bands of rows on all cores, put together in order.
+    let band_rows = h.div_ceil(8).max(1);
+    let bands = crate::par::map_ordered(h.div_ceil(band_rows), |b| {
+        let rows = b * band_rows..((b + 1) * band_rows).min(h);
+        classify_rows(img, rows, spans, opts)
+    });
+    let mut class = Vec::with_capacity(w * h);
+    let mut seeds = Vec::new();
+    for (c, s) in bands {
+        class.extend_from_slice(&c);
+        seeds.extend(s);
+    }
+    (class, seeds)
+}
+
+/// [`classify_pixels`] of the image rows `rows`: their classes, and the seeds (indices into the
+/// whole image).
+fn classify_rows(
+    img: &RgbImage,
+    rows: std::ops::Range<usize>,
+    spans: &[(usize, usize)],
+    opts: &BallOptions,
+) -> (Vec<u8>, Vec<usize>) {
+    let w = img.width() as usize;
+    let first = rows.start;
+    let raw = &img.as_raw()[3 * w * rows.start..3 * w * rows.end];
+    let mut class = vec![0u8; w * rows.len()];
     let mut seeds = Vec::new();
     let pre = PreTest::new(opts);
     let mut pass = vec![0u8; w];
-    for (y, row) in raw.chunks_exact(3 * w).enumerate() {
+    for (r, row) in raw.chunks_exact(3 * w).enumerate() {
+        let y = first + r;
         let (u0, u1) = spans[y];
         let pass = &mut pass[u0..u1];
         for (f, px) in pass.iter_mut().zip(row[3 * u0..3 * u1].chunks_exact(3)) {
@@ -83,21 +109,21 @@ pub(super) fn classify_pixels(
             .filter(|(_, &f)| f != 0)
             .map(|(x, _)| x + u0)
         {
-            let i = y * w + x;
+            let (i, local) = (y * w + x, r * w + x);
             let px = &row[3 * x..3 * x + 3];
             let (hh, s, v) = hsv([px[0], px[1], px[2]]);
             let in_band = hh >= opts.hue[0] && hh <= opts.hue[1];
             let paper = in_band && s > opts.s_min && v > opts.v_min;
             let shade = in_band && s > opts.shade_s_min && v > opts.shade_v_min;
             if paper || shade {
-                class[i] = 2;
+                class[local] = 2;
                 seeds.push(i);
             } else if hh >= opts.grow_hue[0]
                 && hh <= opts.grow_hue[1]
                 && s > opts.grow_s_min
                 && v > opts.grow_v_min
             {
-                class[i] = 1;
+                class[local] = 1;
             }
         }
     }

@@ -140,28 +140,39 @@ impl HalfGrid<'_> {
         }
     }
 
-    /// 2×2 sums of yellowness and brightness.
+    /// 2×2 sums of yellowness and brightness (bands of rows on all cores).
     fn planes(&self, img: &RgbImage) -> [Vec<i16>; 2] {
         let (w, hw, hh) = (img.width() as usize, self.hw, self.hh);
         let raw = img.as_raw();
-        let mut planes = [vec![0i16; hw * hh], vec![0i16; hw * hh]];
-        for y in 0..2 * hh {
-            let (x0, x1) = self.span(y / 2, self.margin);
-            let row = &raw[(y * w + 2 * x0) * 3..(y * w + 2 * x1) * 3];
-            let base = (y / 2) * hw + x0;
-            let [yel, lum] = &mut planes;
-            for (x, px) in row.chunks_exact(6).enumerate() {
-                let (y0, l0) = yellow_bright(&px[..3]);
-                let (y1, l1) = yellow_bright(&px[3..]);
-                yel[base + x] += (y0 + y1) as i16;
-                lum[base + x] += (l0 + l1) as i16;
+        let band = hh.div_ceil(8).max(1);
+        let parts = crate::par::map_ordered(hh.div_ceil(band), |b| {
+            let (r0, r1) = (b * band, ((b + 1) * band).min(hh));
+            let mut part = [vec![0i16; hw * (r1 - r0)], vec![0i16; hw * (r1 - r0)]];
+            for y in 2 * r0..2 * r1 {
+                let (x0, x1) = self.span(y / 2, self.margin);
+                let row = &raw[(y * w + 2 * x0) * 3..(y * w + 2 * x1) * 3];
+                let base = (y / 2 - r0) * hw + x0;
+                let [yel, lum] = &mut part;
+                for (x, px) in row.chunks_exact(6).enumerate() {
+                    let (y0, l0) = yellow_bright(&px[..3]);
+                    let (y1, l1) = yellow_bright(&px[3..]);
+                    yel[base + x] += (y0 + y1) as i16;
+                    lum[base + x] += (l0 + l1) as i16;
+                }
             }
+            part
+        });
+        let mut planes = [Vec::with_capacity(hw * hh), Vec::with_capacity(hw * hh)];
+        for [yel, lum] in parts {
+            planes[0].extend_from_slice(&yel);
+            planes[1].extend_from_slice(&lum);
         }
         planes
     }
 
     /// Local maxima of each plane that stand above every sample of some ring by `search`, with
-    /// the rings they pass (at the full `thresholds`, or, for a faint spot, at `search`).
+    /// the rings they pass (at the full `thresholds`, or, for a faint spot, at `search`): plane
+    /// by plane, row by row, in bands of rows on all cores.
     fn spots(
         &self,
         planes: &[Vec<i16>; 2],
@@ -178,11 +189,15 @@ impl HalfGrid<'_> {
                     .collect()
             })
             .collect();
-        let mut spots = Vec::new();
-        let mut best = vec![i16::MIN; hw];
-        for (which, plane) in planes.iter().enumerate() {
-            let t = search[which];
-            for y in margin..hh - margin {
+        let rows = hh.saturating_sub(2 * margin);
+        let band = rows.div_ceil(8).max(1);
+        let nbands = rows.div_ceil(band);
+        crate::par::map_ordered(2 * nbands, |job| {
+            let (which, b) = (job / nbands, job % nbands);
+            let (plane, t) = (&planes[which], search[which]);
+            let mut spots = Vec::new();
+            let mut best = vec![i16::MIN; hw];
+            for y in margin + b * band..(margin + (b + 1) * band).min(hh - margin) {
                 let (x0, x1) = self.span(y, 0);
                 let (x0, x1) = (x0.max(margin), x1.min(hw - margin));
                 if x0 >= x1 {
@@ -213,8 +228,9 @@ impl HalfGrid<'_> {
                     }
                 }
             }
-        }
-        spots
+            spots
+        })
+        .concat()
     }
 }
 
