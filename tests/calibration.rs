@@ -329,6 +329,7 @@ fn real_photos_with_keypoints() {
         clicked.into_iter().map(|p| (None, p)).collect(),
     ));
     let mut medians = std::collections::BTreeMap::new();
+    let mut sigmas = std::collections::BTreeMap::new();
     for (file, pts) in jobs {
         let img = image::open(dir.join(&file)).unwrap().to_rgb8();
         let a = analyze(&img, &CalibrationOptions::default());
@@ -336,30 +337,48 @@ fn real_photos_with_keypoints() {
             eprintln!("{file}: no court ({:?})", a.calibration.err());
             continue;
         };
-        let mut e: Vec<f64> = pts
+        // Each point's error to its keypoint, and the fit's own 1 σ for that keypoint's pixel.
+        let Some(cov) = cal.covariance else {
+            eprintln!("{file}: no covariance ({} lines)", cal.lines_used);
+            medians.insert(file[..2].to_string(), f64::INFINITY);
+            continue;
+        };
+        let (mut e, mut sig): (Vec<f64>, Vec<f64>) = pts
             .iter()
             .map(|(name, p)| {
-                let cand: Vec<ImagePoint> = Court::keypoints()
+                Court::keypoints()
                     .iter()
                     .filter(|k| name.is_none_or(|n| n == k.name))
-                    .filter_map(|k| cal.camera.project_ground(k.court_m))
-                    .collect();
-                cand.iter()
-                    .map(|q| (q.u - p[0]).hypot(q.v - p[1]))
-                    .fold(f64::INFINITY, f64::min)
+                    .filter_map(|k| {
+                        let q = cal.camera.project_ground(k.court_m)?;
+                        let s = cov.pixel_sigma_px(&cal.camera, k.court_m)?;
+                        Some(((q.u - p[0]).hypot(q.v - p[1]), s))
+                    })
+                    .fold(
+                        (f64::INFINITY, f64::NAN),
+                        |a, b| if b.0 < a.0 { b } else { a },
+                    )
             })
-            .collect();
+            .unzip();
         let (med, max) = (pct(&mut e, 0.5), pct(&mut e, 1.0));
+        let s50 = pct(&mut sig, 0.5);
         eprintln!(
-            "{file}: {} points, median {med:.1} px, max {max:.1} px",
-            e.len()
+            "{file}: {} points, median {med:.1} px, max {max:.1} px; the fit's own σ median {s50:.2} px ({:.1}× under the error)",
+            e.len(),
+            med / s50
         );
         medians.insert(file[..2].to_string(), med);
+        sigmas.insert(file[..2].to_string(), s50);
     }
     // Measured (BENCHMARKS.md): 06 2.6 px, 07 4.6, 08 3.3, 09 2.8, 10 3.9, 02 4.5.
     for k in ["06", "07", "08", "09", "10", "02"] {
         let limit = 5.0;
         let m = medians.get(k).copied().unwrap_or(f64::INFINITY);
         assert!(m <= limit, "image {k}: keypoint median {m:.1} px");
+        // The fit's own σ sees only what the line points show: measured 2.1-5.2× under the
+        // annotated error (the annotations' conventions and the court's real size are not in
+        // it). A σ far from that range means the propagation broke.
+        let s = sigmas.get(k).copied().unwrap_or(f64::NAN);
+        assert!(s > 0.1 && s < 5.0 && m / s < 8.0, "image {k}: σ {s:.2} px");
     }
 }

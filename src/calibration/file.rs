@@ -1,6 +1,7 @@
 //! The calibration file: the JSON object `analyze --json` writes under `calibration`, which
 //! `ballboy map --calibration`, the app's *Load…* and the live loop read back.
 
+use super::CameraCovariance;
 use crate::camera::Camera;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -32,16 +33,21 @@ pub struct CalibrationJson {
     pub width: u32,
     /// Image height.
     pub height: u32,
+    /// Covariance of the camera's fitted parameters, when the fit could judge it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub covariance: Option<CameraCovariance>,
 }
 
-/// The `calibration` object of `analyze --json` for a camera and its ground homography.
+/// The `calibration` object of `analyze --json` for a camera and its ground homography (with
+/// the fit's covariance and, from it, `uncertainty`: the 1 σ of the camera's position, angles
+/// and focal length).
 pub fn calibration_value(
     cam: &Camera,
     image_from_court: [[f64; 3]; 3],
-    rms_px: f64,
-    lines_used: usize,
+    (rms_px, lines_used): (f64, usize),
+    covariance: Option<CameraCovariance>,
 ) -> Value {
-    serde_json::to_value(CalibrationJson {
+    let mut v = serde_json::to_value(CalibrationJson {
         image_from_court,
         focal_px: cam.focal_px,
         principal_px: cam.principal_px,
@@ -54,8 +60,21 @@ pub fn calibration_value(
         lines_used,
         width: cam.width,
         height: cam.height,
+        covariance,
     })
-    .unwrap_or(Value::Null)
+    .unwrap_or(Value::Null);
+    if let (Some(c), Value::Object(m)) = (covariance, &mut v) {
+        let s = c.sigmas();
+        m.insert(
+            "uncertainty".into(),
+            serde_json::json!({
+                "position_sigma_m": c.position_sigma_m(),
+                "pan_tilt_roll_sigma_deg": [s[3], s[4], s[5]],
+                "focal_sigma_px": s[6],
+            }),
+        );
+    }
+    v
 }
 
 /// The camera of a JSON text holding a `calibration` object (`analyze --json`'s output or a

@@ -23,6 +23,7 @@ mod paper_route;
 pub mod plumb_line;
 mod refine;
 mod search;
+pub mod uncertainty;
 
 use families::*;
 pub use families::{least_squares_vp, line_families};
@@ -33,6 +34,7 @@ use paper_route::*;
 use refine::*;
 pub use search::placement_score;
 use search::*;
+pub use uncertainty::CameraCovariance;
 
 use crate::camera::lens::Lens;
 use crate::camera::paper::{
@@ -100,6 +102,9 @@ pub struct Calibration {
     /// Placement score of the final fit: image length of the projected model lines (through
     /// the lens) on line pixels minus half the length off them, pixels.
     pub score: f64,
+    /// Covariance of the camera's fitted parameters (None with too few lines to judge it).
+    #[serde(default)]
+    pub covariance: Option<CameraCovariance>,
 }
 
 /// Everything the analysis found, for output and overlays (also when no court was found).

@@ -202,17 +202,7 @@ pub(super) fn fit_lines(
     let mut cost = cost_of(&ls);
     let mut lambda = 1e-3;
     for _ in 0..20 {
-        // Jacobian of each image line in the parameters (numeric); the points' Jacobian rows
-        // are (u, v, 1) times it.
-        let mut dl = vec![DMatrix::<f64>::zeros(3, n); models.len()];
-        for i in 0..n {
-            let step = step_of(p[i]);
-            let mut pp = p.clone();
-            pp[i] += step;
-            for (d, (a, b)) in dl.iter_mut().zip(lines_of(&unpack(&pp)).iter().zip(&ls)) {
-                d.set_column(i, &((a - b) / step));
-            }
-        }
+        let dl = line_jacobians(&p, &ls, &unpack, &step_of, models);
         let mut jtj = DMatrix::<f64>::zeros(n, n);
         let mut jtr = DVector::<f64>::zeros(n);
         for ((d, mk), l) in dl.iter().zip(moments).zip(&ls) {
@@ -250,16 +240,116 @@ pub(super) fn fit_lines(
     (p, cost)
 }
 
+/// Jacobian of each model line's image line (`ls`, at `p`) in the parameters, numeric, one
+/// `step_of(p[i])` forward step per parameter; a point's Jacobian row is (u, v, 1) times its
+/// line's.
+fn line_jacobians(
+    p: &DVector<f64>,
+    ls: &[Vector3<f64>],
+    unpack: impl Fn(&DVector<f64>) -> Matrix3<f64>,
+    step_of: impl Fn(f64) -> f64,
+    models: &[ModelLine],
+) -> Vec<DMatrix<f64>> {
+    let n = p.len();
+    let mut dl = vec![DMatrix::<f64>::zeros(3, n); models.len()];
+    for i in 0..n {
+        let step = step_of(p[i]);
+        let mut pp = p.clone();
+        pp[i] += step;
+        let moved = image_lines(&unpack(&pp), models);
+        for (d, (a, b)) in dl.iter_mut().zip(moved.iter().zip(ls)) {
+            d.set_column(i, &((Vector3::from(*a) - b) / step));
+        }
+    }
+    dl
+}
+
+/// The covariance of the parameters `p` fitted by [`fit_lines`] to the `assigned` points, with
+/// the lines as the units of error: a line's points err together (a line's centre drawn off by
+/// its thinness, the net tape, a lens the model lacks), so treating thousands of points as
+/// independent would claim far too much. Each line with points is measured by its two ends (the
+/// extremes of its points along their own straight line); the distance of each end to the
+/// model line is one observation, σ² their mean square over the degrees of freedom, and the
+/// covariance σ² (JᵀJ)⁻¹. None with no more ends than parameters or a singular JᵀJ.
+fn line_covariance(
+    p: &DVector<f64>,
+    unpack: impl Fn(&DVector<f64>) -> Matrix3<f64>,
+    step_of: impl Fn(f64) -> f64,
+    models: &[ModelLine],
+    assigned: &[(usize, [f64; 2])],
+) -> Option<DMatrix<f64>> {
+    let n = p.len();
+    let ls: Vec<Vector3<f64>> = image_lines(&unpack(p), models)
+        .into_iter()
+        .map(Vector3::from)
+        .collect();
+    let dl = line_jacobians(p, &ls, &unpack, step_of, models);
+    let (mut jtj, mut ss, mut ends) = (DMatrix::<f64>::zeros(n, n), 0.0, 0usize);
+    for (k, (d, l)) in dl.iter().zip(&ls).enumerate() {
+        let pts: Vec<[f64; 2]> = assigned
+            .iter()
+            .filter(|(m, _)| *m == k)
+            .map(|(_, q)| *q)
+            .collect();
+        let Some([e0, e1]) = line_ends(&pts) else {
+            continue;
+        };
+        for e in [e0, e1] {
+            let x = Vector3::new(e[0], e[1], 1.0);
+            let row = x.transpose() * d;
+            jtj += row.transpose() * &row;
+            ss += l.dot(&x).powi(2);
+            ends += 1;
+        }
+    }
+    if ends <= n {
+        return None;
+    }
+    let sigma2 = ss / (ends - n) as f64;
+    let cov = jtj.try_inverse()? * sigma2;
+    cov.iter().all(|v| v.is_finite()).then_some(cov)
+}
+
+/// The two ends of a line's points: the extremes of the points along their own best straight
+/// line (total least squares), on it. None with fewer than 10 points.
+fn line_ends(pts: &[[f64; 2]]) -> Option<[[f64; 2]; 2]> {
+    if pts.len() < 10 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let (cx, cy) = (
+        pts.iter().map(|p| p[0]).sum::<f64>() / n,
+        pts.iter().map(|p| p[1]).sum::<f64>() / n,
+    );
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for p in pts {
+        let (dx, dy) = (p[0] - cx, p[1] - cy);
+        sxx += dx * dx;
+        sxy += dx * dy;
+        syy += dy * dy;
+    }
+    let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let (ux, uy) = (angle.cos(), angle.sin());
+    let (lo, hi) = pts
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            let t = (p[0] - cx) * ux + (p[1] - cy) * uy;
+            (a.min(t), b.max(t))
+        });
+    (hi > lo).then_some([[cx + lo * ux, cy + lo * uy], [cx + hi * ux, cy + hi * uy]])
+}
+
 /// Least squares on the camera itself (position, pan, tilt, roll, focal length; the principal
 /// point stays at the image centre): the same point-to-model-line distances as [`refine`] with
 /// 7 parameters instead of the homography's 8, so the reported homography is one a real camera
-/// makes. Returns the camera and the RMS distance, None with too few points.
+/// makes. Returns the camera, the RMS distance and the parameters' covariance (see
+/// [`line_covariance`]; order [`CameraCovariance`]'s), None with too few points.
 pub(super) fn refine_camera(
     cam: &Camera,
     pts: &[[f64; 2]],
     court: &Court,
     tol: f64,
-) -> Option<(Camera, f64)> {
+) -> Option<(Camera, f64, Option<CameraCovariance>)> {
     let models = all_model_lines(court);
     let h0 = cam.image_from_court().matrix();
     let assigned = assign(&h0, pts, &models, tol)?;
@@ -285,14 +375,13 @@ pub(super) fn refine_camera(
         cam.roll_deg,
         cam.focal_px,
     ]);
-    let (p, cost) = fit_lines(
-        p0,
-        |p| camera_of(p).image_from_court().matrix(),
-        |v| 1e-7 * v.abs().max(1.0),
-        &models,
-        &moments,
-    );
-    Some((camera_of(&p), (cost / assigned.len() as f64).sqrt()))
+    let unpack = |p: &DVector<f64>| camera_of(p).image_from_court().matrix();
+    let step_of = |v: f64| 1e-7 * v.abs().max(1.0);
+    let (p, cost) = fit_lines(p0, unpack, step_of, &models, &moments);
+    let cov = line_covariance(&p, unpack, step_of, &models, &assigned).map(|c| {
+        CameraCovariance::new(std::array::from_fn(|i| std::array::from_fn(|j| c[(i, j)])))
+    });
+    Some((camera_of(&p), (cost / assigned.len() as f64).sqrt(), cov))
 }
 
 /// Measure the painted width of the baselines in the mask, metres (None when not measurable).

@@ -301,10 +301,12 @@ pub(super) fn fit_court(
         .iter()
         .filter_map(|&p| lens.try_undistort(kappa, p))
         .collect();
+    let mut covariance = None;
     for tol in [6.0, 3.0, 2.0] {
-        if let Some((c, r)) = refine_camera(&camera, &up, &court, tol) {
+        if let Some((c, r, cov)) = refine_camera(&camera, &up, &court, tol) {
             camera = c;
             rms = r;
+            covariance = cov;
         }
     }
     let hm = camera.image_from_court().matrix();
@@ -321,6 +323,7 @@ pub(super) fn fit_court(
         lines_used: used,
         baseline_width_m: court.baseline_width_m,
         score: final_score,
+        covariance,
     })
 }
 

@@ -5,7 +5,7 @@ use super::{parse_floats, CliError};
 use crate::calibration::file::{calibration_value, CalibrationJson};
 use crate::calibration::{analyze, Analysis, CalibrationOptions};
 use crate::camera::ImagePoint;
-use crate::court::CourtPoint;
+use crate::court::{Court, CourtPoint};
 use crate::vision::ball::{
     ball_states, ball_states_in, detect_balls, target_ball, Ball, BallOptions, BallState,
 };
@@ -80,9 +80,25 @@ pub fn analysis_json(
         calibration_value(
             &c.camera,
             c.image_from_court.rows(),
-            c.reprojection_rms_px,
-            c.lines_used,
+            (c.reprojection_rms_px, c.lines_used),
+            c.covariance,
         )
+    });
+    // Every court keypoint where the fit sees it, and how sure that is.
+    let keypoints: Vec<Value> = a.calibration.as_ref().map_or(Vec::new(), |c| {
+        Court::keypoints()
+            .iter()
+            .map(|k| {
+                let cov = c.covariance.as_ref();
+                json!({
+                    "name": k.name,
+                    "court_m": [k.court_m.x, k.court_m.y],
+                    "pixel": c.camera.project_ground(k.court_m).map(|q| [q.u, q.v]),
+                    "pixel_sigma_px": cov.and_then(|v| v.pixel_sigma_px(&c.camera, k.court_m)),
+                    "ground_sigma_m": cov.and_then(|v| v.ground_sigma_m(&c.camera, k.court_m)),
+                })
+            })
+            .collect()
     });
     json!({
         "image": {"width": a.mask.width, "height": a.mask.height},
@@ -94,6 +110,7 @@ pub fn analysis_json(
             "levelling_deg": p.levelling_deg,
         })),
         "calibration": calibration,
+        "keypoints": keypoints,
         "error": a.calibration.as_ref().err().map(ToString::to_string),
         "ball": balls.first().map(|b| ball_json(b, states[0])),
         "balls": balls.iter().zip(&states).map(|(b, s)| ball_json(b, *s)).collect::<Vec<_>>(),

@@ -378,10 +378,7 @@ impl PlayerTracker {
         if !t.detector_seen && !turn {
             return Vouch::Later;
         }
-        if every == 1
-            || !t.detector_seen
-            || t.since_detector_s >= (every as f64 - 0.5) * dt
-            || turn
+        if every == 1 || !t.detector_seen || t.since_detector_s >= (every as f64 - 0.5) * dt || turn
         {
             return Vouch::No;
         }
