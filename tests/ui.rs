@@ -63,11 +63,31 @@ fn demo_is_calibrated_in_the_background() {
     );
     assert!(frame.detected_players.is_some());
     shown(&h, "1 player(s)");
+    // The map is shaded by the calibration's expected ground error: on this render a few
+    // centimetres at most near the camera, more at the far baseline.
+    let grid = &h
+        .state()
+        .ground_error
+        .as_ref()
+        .expect("ground error computed")
+        .1;
+    assert!(grid.len() > 100, "{} squares", grid.len());
+    let near = grid.iter().filter(|(g, _)| g.x > 8.0).map(|(_, s)| *s);
+    let near_max = near.fold(0.0, f64::max);
+    let far_max = grid.iter().map(|(_, s)| *s).fold(0.0, f64::max);
+    assert!(near_max > 0.0 && near_max < 0.05, "near {near_max}");
+    assert!(far_max > near_max, "far {far_max}");
     h.get_by_label("Overlays").click();
     h.step();
     h.get_by_label("White-line mask").click();
     h.step();
     assert!(h.state().settings.show_mask, "mask overlay toggles");
+    h.get_by_label("Ground error on the map").click();
+    h.step();
+    assert!(
+        !h.state().settings.show_ground_error,
+        "ground error shading toggles"
+    );
 }
 
 /// Plan path starts the GA on its thread; the generation counter advances and the plan arrives.

@@ -10,6 +10,11 @@ use crate::planning::post_discs;
 use crate::robot::mission::KEEP_OUT_SIGMAS;
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 
+/// Side of the ground-error map's squares, metres.
+const GROUND_CELL_M: f64 = 1.0;
+/// The ground error the map's colour ramp ends at (red), metres.
+const GROUND_RED_M: f64 = 0.30;
+
 const KEEP_OUT: Color32 = Color32::from_rgb(255, 120, 60);
 const PLAYER: Color32 = Color32::from_rgb(80, 160, 255);
 const CAMERA: Color32 = Color32::from_rgb(255, 0, 255);
@@ -22,6 +27,20 @@ struct MapLayers<'a> {
     people: &'a PeopleTrack,
     settings: &'a Settings,
     start: CourtPoint,
+    /// The calibration's expected ground error (1 σ, metres) on [`GROUND_CELL_M`] squares.
+    ground_error: Option<&'a [(CourtPoint, f64)]>,
+}
+
+/// The map's colour for an expected ground error of `sigma_m`: green at 0, yellow at half of
+/// [`GROUND_RED_M`], red from it on; the surer, the fainter (the court shows through).
+fn error_colour(sigma_m: f64) -> Color32 {
+    let t = (sigma_m / GROUND_RED_M).clamp(0.0, 1.0) as f32;
+    let (r, g) = if t < 0.5 {
+        (40.0 + 380.0 * t, 190.0 + 40.0 * t)
+    } else {
+        (230.0, 210.0 * (2.0 - 2.0 * t))
+    };
+    Color32::from_rgba_unmultiplied(r as u8, g as u8, 30, (70.0 + 130.0 * t) as u8)
 }
 
 /// Top-down map of the court in metres with the same objects, at most `max_height` tall.
@@ -33,10 +52,11 @@ fn court_map_ui(ui: &mut egui::Ui, layers: &MapLayers<'_>, max_height: f32) {
         people,
         settings,
         start,
+        ground_error,
     } = *layers;
     let w = ui.available_width().min(max_height / 1.9);
     let size = Vec2::new(w, w * 1.9);
-    let (rect, _) = ui.allocate_exact_size(size, Sense::hover());
+    let (rect, response) = ui.allocate_exact_size(size, Sense::hover());
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 4.0, Color32::from_rgb(46, 112, 78));
     // x runs down the map (near baseline at the bottom), y to the right.
@@ -59,6 +79,32 @@ fn court_map_ui(ui: &mut egui::Ui, layers: &MapLayers<'_>, max_height: f32) {
         0.0,
         Color32::from_rgb(38, 88, 150),
     );
+    if let Some(grid) = ground_error {
+        let side = GROUND_CELL_M as f32 * s;
+        for (g, sigma) in grid {
+            painter.rect_filled(
+                Rect::from_center_size(map(*g), Vec2::splat(side)),
+                0.0,
+                error_colour(*sigma),
+            );
+        }
+        // The error where the pointer is.
+        if let Some(pos) = response.hover_pos() {
+            let here = CourtPoint::new(f64::from((pos.y - c.y) / s), f64::from((pos.x - c.x) / s));
+            let half = GROUND_CELL_M / 2.0;
+            if let Some((_, sigma)) = grid
+                .iter()
+                .find(|(g, _)| (g.x - here.x).abs() <= half && (g.y - here.y).abs() <= half)
+            {
+                response.on_hover_text(format!(
+                    "({:.1}, {:.1}) m: expected ground error {:.0} cm (1 σ, the calibration's own)",
+                    here.x,
+                    here.y,
+                    sigma * 100.0
+                ));
+            }
+        }
+    }
     for l in Court::default().lines() {
         let (a, b) = l.centre_segment();
         painter.line_segment([map(a), map(b)], Stroke::new(1.5, Color32::WHITE));
@@ -118,7 +164,7 @@ fn court_map_ui(ui: &mut egui::Ui, layers: &MapLayers<'_>, max_height: f32) {
 }
 
 /// What each mark on the map means.
-const LEGEND: [(&str, Color32, Mark); 9] = [
+const LEGEND: [(&str, Color32, Mark); 10] = [
     ("camera", CAMERA, Mark::Dot),
     ("robot start", Color32::WHITE, Mark::Square),
     ("ball", Color32::YELLOW, Mark::Dot),
@@ -128,6 +174,7 @@ const LEGEND: [(&str, Color32, Mark); 9] = [
     ("optimum (dashed)", OPT, Mark::Dashed),
     ("GA population", POP, Mark::Line),
     ("robot path", ROBOT, Mark::Line),
+    ("ground error 0–30 cm", Color32::WHITE, Mark::Ramp),
 ];
 
 #[derive(Clone, Copy)]
@@ -137,6 +184,7 @@ enum Mark {
     Ring,
     Line,
     Dashed,
+    Ramp,
 }
 
 /// The map's legend, two marks to a row.
@@ -165,6 +213,19 @@ pub fn legend_ui(ui: &mut egui::Ui) {
                                 [r.left_center(), r.right_center()],
                                 Stroke::new(2.5, *col),
                             );
+                        }
+                        Mark::Ramp => {
+                            for k in 0..6 {
+                                let x = r.left() + 3.0 * k as f32;
+                                p.rect_filled(
+                                    Rect::from_min_size(
+                                        Pos2::new(x, r.top()),
+                                        Vec2::new(3.0, 12.0),
+                                    ),
+                                    0.0,
+                                    error_colour(GROUND_RED_M * f64::from(k) / 5.0),
+                                );
+                            }
                         }
                         Mark::Dashed => {
                             p.extend(egui::Shape::dashed_line(
@@ -240,10 +301,46 @@ impl BallboyApp {
         )
     }
 
+    /// The expected ground error of the current analysis's calibration, computed once per
+    /// analysis (none for a camera set by hand, whose fit has no covariance here).
+    fn refresh_ground_error(&mut self) {
+        let Some(a) = self.analysis.as_ref().filter(|_| !self.camera_by_hand) else {
+            self.ground_error = None;
+            return;
+        };
+        if self
+            .ground_error
+            .as_ref()
+            .is_some_and(|(b, _)| std::sync::Arc::ptr_eq(a, b))
+        {
+            return;
+        }
+        let grid = a
+            .calibration
+            .as_ref()
+            .ok()
+            .and_then(|c| {
+                let cov = c.covariance?;
+                Some(crate::calibration::uncertainty::ground_error_grid(
+                    &cov,
+                    &c.camera,
+                    GROUND_CELL_M,
+                ))
+            })
+            .unwrap_or_default();
+        self.ground_error = Some((a.clone(), grid));
+    }
+
     /// The right panel: the map, its legend and each worker's latest state with its age.
     pub(crate) fn map_panel_ui(&mut self, ui: &mut egui::Ui) {
         ui.label("Court map (metres, top-down; camera side at the bottom)");
         let room = (ui.available_height() - 250.0).max(200.0);
+        self.refresh_ground_error();
+        let ground_error = self
+            .ground_error
+            .as_ref()
+            .filter(|_| self.settings.show_ground_error)
+            .map(|g| g.1.as_slice());
         let layers = MapLayers {
             frame: self.frame.as_ref(),
             plan: &self.plan,
@@ -251,6 +348,7 @@ impl BallboyApp {
             people: &self.people,
             settings: &self.settings,
             start: self.plan_start().0,
+            ground_error,
         };
         court_map_ui(ui, &layers, room);
         legend_ui(ui);

@@ -59,6 +59,12 @@ pub struct BallboyApp {
     /// Latest analysis of the current frame (lines, families, vanishing points, calibration).
     pub analysis: Option<Arc<Analysis>>,
     mask_texture: Option<egui::TextureHandle>,
+    /// The court map's expected ground error (1 σ, metres, on 1 m squares), for the analysis
+    /// it was computed from.
+    pub ground_error: Option<(
+        Arc<Analysis>,
+        crate::calibration::uncertainty::GroundErrorGrid,
+    )>,
     view: view::ViewState,
     /// The live source, when one is open.
     grabber: Option<crate::source::FrameGrabber>,
@@ -142,6 +148,7 @@ impl BallboyApp {
             frame_id: 0,
             analysis: None,
             mask_texture: None,
+            ground_error: None,
             view: view::ViewState::default(),
             people: people::PeopleTrack::default(),
             people_status: String::new(),

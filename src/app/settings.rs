@@ -30,6 +30,8 @@ pub struct Settings {
     pub show_lines: bool,
     /// Show the vanishing points and the horizon.
     pub show_vanishing: bool,
+    /// Shade the court map by the calibration's expected ground error.
+    pub show_ground_error: bool,
     /// The last live source opened (`http://…`, `webcam:0`, a folder).
     pub source_spec: String,
     /// Show the live source's frames as they come (a still is taken for calibration).
@@ -73,6 +75,7 @@ impl Default for Settings {
             show_mask: false,
             show_lines: true,
             show_vanishing: true,
+            show_ground_error: true,
             source_spec: String::new(),
             live_view: true,
             vision: CalibrationOptions::default(),

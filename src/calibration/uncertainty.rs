@@ -80,6 +80,41 @@ impl CameraCovariance {
     }
 }
 
+/// Court points with the expected ground error there (1 σ, metres).
+pub type GroundErrorGrid = Vec<(CourtPoint, f64)>;
+
+/// The expected ground error across the court: [`CameraCovariance::ground_sigma_m`] at the
+/// centres of `cell_m` squares covering the court and its run-off, where `cam` sees them (in
+/// front of it, inside the image). Empty for a cell size under 10 cm.
+pub fn ground_error_grid(cov: &CameraCovariance, cam: &Camera, cell_m: f64) -> GroundErrorGrid {
+    use crate::court::{HALF_LENGTH_M, HALF_WIDTH_DOUBLES_M, RUNOFF_BEHIND_M, RUNOFF_SIDE_M};
+    if cell_m.is_nan() || cell_m < 0.1 {
+        return Vec::new();
+    }
+    let (xm, ym) = (
+        HALF_LENGTH_M + RUNOFF_BEHIND_M,
+        HALF_WIDTH_DOUBLES_M + RUNOFF_SIDE_M,
+    );
+    let (nx, ny) = ((2.0 * xm / cell_m).ceil(), (2.0 * ym / cell_m).ceil());
+    let (w, h) = (f64::from(cam.width), f64::from(cam.height));
+    let mut out = Vec::new();
+    for i in 0..nx as usize {
+        for j in 0..ny as usize {
+            let g = CourtPoint::new(
+                -xm + (i as f64 + 0.5) * cell_m,
+                -ym + (j as f64 + 0.5) * cell_m,
+            );
+            let seen = cam
+                .project_ground(g)
+                .is_some_and(|q| q.u >= 0.0 && q.v >= 0.0 && q.u <= w - 1.0 && q.v <= h - 1.0);
+            if let Some(s) = seen.then(|| cov.ground_sigma_m(cam, g)).flatten() {
+                out.push((g, s));
+            }
+        }
+    }
+    out
+}
+
 /// The fitted parameters of `cam` (order [`PARAMS`]).
 pub fn params_of(cam: &Camera) -> [f64; 7] {
     let [x, y, z] = cam.position_m;
@@ -140,6 +175,30 @@ mod tests {
             .ground_sigma_m(&c, CourtPoint::new(11.885, 0.0))
             .unwrap();
         assert!(near < m_err, "{near} vs {m_err}");
+    }
+
+    /// The grid covers what the camera sees, and only that; the error grows away from it.
+    #[test]
+    fn the_grid_is_where_the_camera_looks() {
+        let c = cam();
+        let mut m = [[0.0; 7]; 7];
+        m[3][3] = 0.1f64.powi(2);
+        m[4][4] = 0.1f64.powi(2);
+        let grid = ground_error_grid(&CameraCovariance::new(m), &c, 1.0);
+        assert!(grid.len() > 100, "{}", grid.len());
+        for (g, _) in &grid {
+            let q = c.project_ground(*g).unwrap();
+            assert!(q.u >= 0.0 && q.v >= 0.0 && q.u < 1280.0 && q.v < 720.0);
+        }
+        let at = |x: f64| {
+            grid.iter()
+                .filter(|(g, _)| (g.x - x).abs() < 0.6 && g.y.abs() < 0.6)
+                .map(|(_, s)| *s)
+                .next()
+        };
+        let (near, far) = (at(10.5).unwrap(), at(-10.5).unwrap());
+        assert!(near > 0.0 && far > 2.0 * near, "{near} {far}");
+        assert!(ground_error_grid(&CameraCovariance::new(m), &c, 0.0).is_empty());
     }
 
     /// No uncertainty, no error; and the parameters round-trip.

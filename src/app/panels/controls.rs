@@ -170,6 +170,11 @@ impl BallboyApp {
                 "the court's line crossings through the fitted camera",
             ),
             (
+                &mut s.show_ground_error,
+                "Ground error on the map",
+                "the court map shaded by how far (1 σ) a point seen there may be placed from where it is, from the calibration's own uncertainty (green 0, red 30 cm or more; the true error on real photos is 2-5× it)",
+            ),
+            (
                 &mut s.show_population,
                 "GA population",
                 "every individual of the current generation (thin purple)",
