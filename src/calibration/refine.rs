@@ -316,27 +316,21 @@ fn line_ends(pts: &[[f64; 2]]) -> Option<[[f64; 2]; 2]> {
     if pts.len() < 10 {
         return None;
     }
-    let n = pts.len() as f64;
-    let (cx, cy) = (
-        pts.iter().map(|p| p[0]).sum::<f64>() / n,
-        pts.iter().map(|p| p[1]).sum::<f64>() / n,
-    );
-    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-    for p in pts {
-        let (dx, dy) = (p[0] - cx, p[1] - cy);
-        sxx += dx * dx;
-        sxy += dx * dy;
-        syy += dy * dy;
-    }
-    let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
-    let (ux, uy) = (angle.cos(), angle.sin());
+    let (normal, offset, _) = crate::vision::lines::fit_line(pts)?;
+    let dir = [-normal[1], normal[0]];
     let (lo, hi) = pts
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-            let t = (p[0] - cx) * ux + (p[1] - cy) * uy;
+            let t = p[0] * dir[0] + p[1] * dir[1];
             (a.min(t), b.max(t))
         });
-    (hi > lo).then_some([[cx + lo * ux, cy + lo * uy], [cx + hi * ux, cy + hi * uy]])
+    let at = |t: f64| {
+        [
+            normal[0] * offset + dir[0] * t,
+            normal[1] * offset + dir[1] * t,
+        ]
+    };
+    (hi > lo).then_some([at(lo), at(hi)])
 }
 
 /// Least squares on the camera itself (position, pan, tilt, roll, focal length; the principal
@@ -357,24 +351,9 @@ pub(super) fn refine_camera(
         return None;
     }
     let moments = line_moments(&assigned, models.len());
-    let camera_of = |p: &DVector<f64>| {
-        let mut c = *cam;
-        c.position_m = [p[0], p[1], p[2]];
-        c.pan_deg = p[3];
-        c.tilt_deg = p[4];
-        c.roll_deg = p[5];
-        c.focal_px = p[6];
-        c
-    };
-    let p0 = DVector::<f64>::from_vec(vec![
-        cam.position_m[0],
-        cam.position_m[1],
-        cam.position_m[2],
-        cam.pan_deg,
-        cam.tilt_deg,
-        cam.roll_deg,
-        cam.focal_px,
-    ]);
+    let camera_of =
+        |p: &DVector<f64>| uncertainty::with_params(cam, &std::array::from_fn(|i| p[i]));
+    let p0 = DVector::<f64>::from_row_slice(&uncertainty::params_of(cam));
     let unpack = |p: &DVector<f64>| camera_of(p).image_from_court().matrix();
     let step_of = |v: f64| 1e-7 * v.abs().max(1.0);
     let (p, cost) = fit_lines(p0, unpack, step_of, &models, &moments);
