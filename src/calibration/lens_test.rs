@@ -109,24 +109,17 @@ pub(super) fn lens_holds_out(
                     if !used.contains(&i) {
                         return Matrix3::zeros();
                     }
-                    let up: Vec<(usize, [f64; 2])> = pts
+                    let up: Vec<[f64; 2]> = pts
                         .iter()
                         .filter_map(|&p| lens.try_undistort(k, p))
-                        .map(|p| (0, p))
                         .collect();
-                    line_moments(&up, 1)[0]
+                    point_moments(&up)
                 })
                 .collect();
             let crooked = moments.iter().map(crookedness).collect();
             (moments, crooked)
         })
         .collect();
-    let params = |m: &Matrix3<f64>| {
-        let m = m / m[(2, 2)];
-        DVector::<f64>::from_iterator(8, (0..8).map(|i| m[(i / 3, i % 3)]))
-    };
-    let unpack =
-        |p: &DVector<f64>| Matrix3::new(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], 1.0);
     let (mut held, mut base) = (0.0, 0.0);
     for &j in &folds {
         let mut best = (f64::INFINITY, 0);
@@ -134,9 +127,9 @@ pub(super) fn lens_holds_out(
             let mut train = moments.clone();
             train[j] = Matrix3::zeros();
             let (_, cost) = fit_lines(
-                params(hm),
-                unpack,
-                |v| 1e-6 * v.abs().max(1e-6),
+                homography_params(hm),
+                homography_of,
+                homography_step,
                 &models,
                 &train,
             );
@@ -150,7 +143,7 @@ pub(super) fn lens_holds_out(
     held < KEEP * base
 }
 
-/// The summed squared distances of a line's points (second moments `m`, see [`line_moments`])
+/// The summed squared distances of a line's points (second moments `m`, see [`point_moments`])
 /// to their own best straight line: the smaller eigenvalue of their scatter.
 fn crookedness(m: &Matrix3<f64>) -> f64 {
     let n = m[(2, 2)];

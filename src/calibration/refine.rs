@@ -145,20 +145,43 @@ pub(super) fn refine(
     if assigned.len() < 12 || per_direction(true) < 2 || per_direction(false) < 2 {
         return (h0, f64::INFINITY, used, 0);
     }
-    let params =
-        |m: &Matrix3<f64>| DVector::<f64>::from_iterator(8, (0..8).map(|i| m[(i / 3, i % 3)]));
-    let unpack =
-        |p: &DVector<f64>| Matrix3::new(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], 1.0);
     let moments = line_moments(&assigned, models.len());
     let (p, cost) = fit_lines(
-        params(&h0),
-        unpack,
-        |v| 1e-6 * v.abs().max(1e-6),
+        homography_params(&h0),
+        homography_of,
+        homography_step,
         &models,
         &moments,
     );
     let rms = (cost / assigned.len() as f64).sqrt();
-    (unpack(&p), rms, used, assigned.len())
+    (homography_of(&p), rms, used, assigned.len())
+}
+
+/// A ground homography as [`fit_lines`]' parameters: its first eight entries, row by row, once
+/// it is scaled to end in 1.
+pub(super) fn homography_params(m: &Matrix3<f64>) -> DVector<f64> {
+    let m = m / m[(2, 2)];
+    DVector::<f64>::from_iterator(8, (0..8).map(|i| m[(i / 3, i % 3)]))
+}
+
+/// The homography of [`homography_params`]' parameters.
+pub(super) fn homography_of(p: &DVector<f64>) -> Matrix3<f64> {
+    Matrix3::new(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], 1.0)
+}
+
+/// The numeric derivative's step for a homography parameter of value `v`.
+pub(super) fn homography_step(v: f64) -> f64 {
+    1e-6 * v.abs().max(1e-6)
+}
+
+/// The second moments `Σ (u, v, 1)(u, v, 1)ᵀ` of points.
+pub(super) fn point_moments(pts: &[[f64; 2]]) -> Matrix3<f64> {
+    let mut m = Matrix3::<f64>::zeros();
+    for p in pts {
+        let v = Vector3::new(p[0], p[1], 1.0);
+        m += v * v.transpose();
+    }
+    m
 }
 
 /// Per model line, the second moments `Σ (u, v, 1)(u, v, 1)ᵀ` of its assigned points.
