@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The test command from the README: every test with the default (gui) features, then the
+# The test command from the README: every test with the default (gui) features (the examples
+# and benches are not linked and run here: `.ci/run`'s clippy --all-targets compiles them), then the
 # core alone (--no-default-features): the library's unit tests and the CLI tests, the only
 # ones whose code differs without the `gui` feature (the other integration tests exercise the
 # same library code, already run above; `.ci/run` lints them without `gui` too). Ends with one
@@ -9,7 +10,7 @@ cd "$(dirname "$0")/.."
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 status=0
-cargo test --all-targets 2>&1 | tee -a "$log" || status=1
+cargo test --lib --bins --tests 2>&1 | tee -a "$log" || status=1
 cargo test --no-default-features --lib --test cli 2>&1 | tee -a "$log" || status=1
 passed=$(grep -Eo 'test result: [a-zA-Z]+\. [0-9]+ passed' "$log" | awk '{s+=$4} END {print s+0}')
 failed=$(grep -Eo '[0-9]+ failed' "$log" | awk '{s+=$1} END {print s+0}')
