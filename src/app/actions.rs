@@ -485,7 +485,7 @@ impl BallboyApp {
                 .map(|c| c.reprojection_rms_px)
         }
         .unwrap_or(0.0);
-        let v = serde_json::json!({ "calibration": crate::calibration::file::calibration_value(&cam, cam.image_from_court().rows(), (rms, 0), None) });
+        let v = serde_json::json!({ "calibration": crate::calibration::file::calibration_value(&cam, cam.image_from_court().rows(), rms, 0, None) });
         let text = serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?;
         std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
     }

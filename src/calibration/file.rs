@@ -44,7 +44,8 @@ pub struct CalibrationJson {
 pub fn calibration_value(
     cam: &Camera,
     image_from_court: [[f64; 3]; 3],
-    (rms_px, lines_used): (f64, usize),
+    rms_px: f64,
+    lines_used: usize,
     covariance: Option<CameraCovariance>,
 ) -> Value {
     let mut v = serde_json::to_value(CalibrationJson {

@@ -67,6 +67,9 @@ pub(super) fn estimate_distortion(
     (kappa != kappa0 && cost < gain * base).then_some((kappa, hm, rms, used))
 }
 
+/// A point with the index of the model line it was assigned to.
+pub(super) type Assigned = (usize, [f64; 2]);
+
 /// The points within `tol` px of a projected model segment under `h0` (normalised), each with the
 /// index of its nearest model line; None when `h0` is singular.
 pub(super) fn assign(
@@ -359,14 +362,14 @@ fn line_ends(pts: &[[f64; 2]]) -> Option<[[f64; 2]; 2]> {
 /// Least squares on the camera itself (position, pan, tilt, roll, focal length; the principal
 /// point stays at the image centre): the same point-to-model-line distances as [`refine`] with
 /// 7 parameters instead of the homography's 8, so the reported homography is one a real camera
-/// makes. Returns the camera, the RMS distance and the parameters' covariance (see
-/// [`line_covariance`]; order [`CameraCovariance`]'s), None with too few points.
+/// makes. Returns the camera, the RMS distance and the points assigned to their model lines
+/// (for [`camera_covariance`]), None with too few points.
 pub(super) fn refine_camera(
     cam: &Camera,
     pts: &[[f64; 2]],
     court: &Court,
     tol: f64,
-) -> Option<(Camera, f64, Option<CameraCovariance>)> {
+) -> Option<(Camera, f64, Vec<Assigned>)> {
     let models = all_model_lines(court);
     let h0 = cam.image_from_court().matrix();
     let assigned = assign(&h0, pts, &models, tol)?;
@@ -377,13 +380,40 @@ pub(super) fn refine_camera(
     let camera_of =
         |p: &DVector<f64>| uncertainty::with_params(cam, &std::array::from_fn(|i| p[i]));
     let p0 = DVector::<f64>::from_row_slice(&uncertainty::params_of(cam));
-    let unpack = |p: &DVector<f64>| camera_of(p).image_from_court().matrix();
-    let step_of = |v: f64| 1e-7 * v.abs().max(1.0);
-    let (p, cost) = fit_lines(p0, unpack, step_of, &models, &moments);
-    let cov = line_covariance(&p, unpack, step_of, &models, &assigned).map(|c| {
-        CameraCovariance::new(std::array::from_fn(|i| std::array::from_fn(|j| c[(i, j)])))
-    });
-    Some((camera_of(&p), (cost / assigned.len() as f64).sqrt(), cov))
+    let (p, cost) = fit_lines(
+        p0,
+        |p| camera_of(p).image_from_court().matrix(),
+        camera_step,
+        &models,
+        &moments,
+    );
+    let rms = (cost / assigned.len() as f64).sqrt();
+    Some((camera_of(&p), rms, assigned))
+}
+
+/// The numeric derivative's step for a camera parameter of value `v`.
+fn camera_step(v: f64) -> f64 {
+    1e-7 * v.abs().max(1.0)
+}
+
+/// The covariance of the seven parameters of `cam`, fitted by [`refine_camera`] to the
+/// `assigned` points (see [`line_covariance`]; order [`CameraCovariance`]'s).
+pub(super) fn camera_covariance(
+    cam: &Camera,
+    assigned: &[Assigned],
+    court: &Court,
+) -> Option<CameraCovariance> {
+    let models = all_model_lines(court);
+    let p = DVector::<f64>::from_row_slice(&uncertainty::params_of(cam));
+    let unpack = |p: &DVector<f64>| {
+        uncertainty::with_params(cam, &std::array::from_fn(|i| p[i]))
+            .image_from_court()
+            .matrix()
+    };
+    let c = line_covariance(&p, unpack, camera_step, &models, assigned)?;
+    Some(CameraCovariance::new(std::array::from_fn(|i| {
+        std::array::from_fn(|j| c[(i, j)])
+    })))
 }
 
 /// Measure the painted width of the baselines in the mask, metres (None when not measurable).

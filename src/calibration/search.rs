@@ -301,14 +301,16 @@ pub(super) fn fit_court(
         .iter()
         .filter_map(|&p| lens.try_undistort(kappa, p))
         .collect();
-    let mut covariance = None;
+    let mut assigned = None;
     for tol in [6.0, 3.0, 2.0] {
-        if let Some((c, r, cov)) = refine_camera(&camera, &up, &court, tol) {
+        if let Some((c, r, a)) = refine_camera(&camera, &up, &court, tol) {
             camera = c;
             rms = r;
-            covariance = cov;
+            assigned = Some(a);
         }
     }
+    // How sure the last fit is, once, on the points it was fitted to.
+    let covariance = assigned.and_then(|a| camera_covariance(&camera, &a, &court));
     let hm = camera.image_from_court().matrix();
     // κ is on radii over the half-diagonal; the camera's k1 is on normalised coordinates.
     camera.k1 = kappa * (camera.focal_px / lens.radius_px).powi(2);

@@ -80,7 +80,8 @@ pub fn analysis_json(
         calibration_value(
             &c.camera,
             c.image_from_court.rows(),
-            (c.reprojection_rms_px, c.lines_used),
+            c.reprojection_rms_px,
+            c.lines_used,
             c.covariance,
         )
     });
