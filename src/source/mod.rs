@@ -10,6 +10,7 @@ pub mod grabber;
 pub mod mjpeg;
 #[cfg(feature = "webcam")]
 pub mod webcam;
+pub mod yuyv;
 
 pub use grabber::{FrameGrabber, GrabbedFrames, SourceEvent};
 
