@@ -22,7 +22,7 @@ mod contrast;
 mod net;
 mod streak;
 use crate::camera::{Camera, ImagePoint};
-use crate::court::CourtPoint;
+use crate::court::{Court, CourtPoint};
 use crate::vision::colour::{channel_median, differs_from_ground, is_paint};
 use crate::world::BALL_RADIUS_M;
 use colour::*;
@@ -189,12 +189,18 @@ pub fn ball_states_in(
         .collect()
 }
 
-/// The ball to fetch: the best-ranked one on the ground that is placed on the court.
+/// The ball to fetch: the best-ranked one on the ground that lies where the robot may drive, the
+/// court and its run-off ([`Court::in_play_area`]). A ball seen on the ground beyond it (behind
+/// the fence, in the next court) is still reported, but the planner could not reach it.
 pub fn target_ball(balls: &[Ball], states: &[BallState]) -> Option<Ball> {
     balls
         .iter()
         .zip(states)
-        .find(|(b, s)| **s == BallState::Ground && b.court_m.is_some())
+        .find(|(b, s)| {
+            **s == BallState::Ground
+                && b.court_m
+                    .is_some_and(|c| Court::in_play_area(CourtPoint::new(c[0], c[1])))
+        })
         .map(|(b, _)| *b)
 }
 /// HSV (all 0–1) of an sRGB pixel.
@@ -386,6 +392,19 @@ mod tests {
             None,
             "nothing to fetch"
         );
+        // The best ball on the ground lies beyond the side run-off (9.145 m from the centre
+        // line): the next one is fetched, and with it alone there is nothing to fetch.
+        let beyond = Ball {
+            court_m: Some([0.5, 10.5]),
+            ..ball(300.0, 100.0, 0.95, false)
+        };
+        let with_beyond = [beyond, balls[3]];
+        let grounds = [BallState::Ground, BallState::Ground];
+        assert_eq!(
+            target_ball(&with_beyond, &grounds).map(|b| b.pixel),
+            Some([400.0, 400.0])
+        );
+        assert_eq!(target_ball(&with_beyond[..1], &grounds[..1]), None);
     }
 
     use super::*;
