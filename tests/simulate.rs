@@ -126,8 +126,8 @@ fn fifty_retrievals(faults: Faults) {
 }
 
 /// 50 seeded scenes (random viewpoint, surface, standing players). The core is the same with
-/// and without the GUI, so the README's test command runs these 50 retrievals (about five
-/// minutes on two cores) once, in its default-feature half.
+/// and without the GUI, so the README's test command runs these 50 retrievals (about ten
+/// minutes on two cores, the longest test of `.ci/run`) once, in its default-feature half.
 #[test]
 #[cfg_attr(
     not(feature = "gui"),
