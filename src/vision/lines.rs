@@ -251,8 +251,8 @@ pub fn detect_lines_in_points(
         .collect();
     let pts32: Vec<[f32; 2]> = pts.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
     let vote = |acc: &mut [i32], idx: &mut dyn Iterator<Item = usize>, delta: i32| {
-        let idx: Vec<usize> = idx.collect();
-        vote_in(acc, &idx, &pts32, &coef, n_rho, delta);
+        let voters: Vec<[f32; 2]> = idx.map(|i| pts32[i]).collect();
+        vote_in(acc, &voters, &coef, n_rho, delta);
     };
     // Every other point votes (a line gives about one centre point per pixel, and the peak only
     // seeds the refinement, which gathers all of them): half the votes, the same peaks.
@@ -328,48 +328,44 @@ pub fn detect_lines_in_points(
     merge_lines(lines, pts)
 }
 
-/// Add `delta` to the Hough bins of the points `idx` of `pts32`, at every angle (`coef[k]`: the
-/// bin of point p at angle k is p·(c, s) + o, truncated; `n_rho` bins per angle). θ-major loops
-/// keep one accumulator row in cache while every point votes in it. Neighbouring points (the list
-/// runs along rows and columns) land in the same bin at most angles, and each increment would
-/// wait for the last: the points are taken from four quarters of the list in turn, whose bins
-/// differ. Large batches are split by angle over the cores. Integer votes: the same sums in any
-/// order.
+/// Add `delta` to the Hough bins of the points `voters`, at every angle (`coef[k]`: the bin of
+/// point p at angle k is p·(c, s) + o, truncated; `n_rho` bins per angle). θ-major loops keep one
+/// accumulator row in cache while every point votes in it; the voters are gathered into one
+/// contiguous list first, so each row streams them instead of following indices. Neighbouring
+/// points (the list runs along rows and columns) land in the same bin at most angles, and each
+/// increment would wait for the last: the points are taken from four quarters of the list in
+/// turn, whose bins differ. Large batches are split by angle over the cores. Integer votes: the
+/// same sums in any order.
 fn vote_in(
     acc: &mut [i32],
-    idx: &[usize],
-    pts32: &[[f32; 2]],
+    voters: &[[f32; 2]],
     coef: &[(f32, f32, f32)],
     n_rho: usize,
     delta: i32,
 ) {
-    let q = idx.len() / 4;
+    let q = voters.len() / 4;
+    let (quarters, rest) = voters.split_at(4 * q);
+    let (a, bcd) = quarters.split_at(q);
+    let (b, cd) = bcd.split_at(q);
+    let (c4, d4) = cd.split_at(q);
     let vote_rows = |rows: &mut [i32], k0: usize| {
         for (dk, row) in rows.chunks_exact_mut(n_rho).enumerate() {
             let (c, s, o) = coef[k0 + dk];
-            let bin = |i: usize| {
-                let p = pts32[i];
-                ((p[0] * c + p[1] * s + o) as usize).min(n_rho - 1)
-            };
-            for j in 0..q {
-                let b = [
-                    bin(idx[j]),
-                    bin(idx[j + q]),
-                    bin(idx[j + 2 * q]),
-                    bin(idx[j + 3 * q]),
-                ];
-                for bb in b {
+            let bin = |p: &[f32; 2]| ((p[0] * c + p[1] * s + o) as usize).min(n_rho - 1);
+            for (((pa, pb), pc), pd) in a.iter().zip(b).zip(c4).zip(d4) {
+                let bins = [bin(pa), bin(pb), bin(pc), bin(pd)];
+                for bb in bins {
                     row[bb] += delta;
                 }
             }
-            for &i in &idx[4 * q..] {
-                row[bin(i)] += delta;
+            for p in rest {
+                row[bin(p)] += delta;
             }
         }
     };
     let n_theta = coef.len();
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
-    if threads < 2 || idx.len() * n_theta < 1_000_000 {
+    if threads < 2 || voters.len() * n_theta < 1_000_000 {
         vote_rows(acc, 0);
         return;
     }
