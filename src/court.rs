@@ -338,8 +338,7 @@ impl Court {
 
     /// True when `p` lies inside the court plus its run-off, the area a robot may drive in.
     pub fn in_play_area(p: CourtPoint) -> bool {
-        p.x.abs() <= HALF_LENGTH_M + RUNOFF_BEHIND_M
-            && p.y.abs() <= HALF_WIDTH_DOUBLES_M + RUNOFF_SIDE_M
+        p.within_runoff(0.0)
     }
 }
 

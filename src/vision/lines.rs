@@ -348,12 +348,12 @@ fn vote_in(
     let (a, bcd) = quarters.split_at(q);
     let (b, cd) = bcd.split_at(q);
     let (c4, d4) = cd.split_at(q);
+    // A bin goes through i32, whose conversion from f32 is one instruction (to usize it is not):
+    // the same bin for every value, negatives and NaN to 0, large ones to the last.
+    let last = n_rho as i32 - 1;
     let vote_rows = |rows: &mut [i32], k0: usize| {
         for (dk, row) in rows.chunks_exact_mut(n_rho).enumerate() {
             let (c, s, o) = coef[k0 + dk];
-            // Through i32, whose conversion from f32 is one instruction (to usize it is not):
-            // the same bin for every value, negatives and NaN to 0, large ones to the last.
-            let last = n_rho as i32 - 1;
             let bin = |p: &[f32; 2]| ((p[0] * c + p[1] * s + o) as i32).clamp(0, last) as usize;
             for (((pa, pb), pc), pd) in a.iter().zip(b).zip(c4).zip(d4) {
                 let bins = [bin(pa), bin(pb), bin(pc), bin(pd)];
