@@ -56,112 +56,166 @@ fn sequence(seed: u64, frames: usize) -> (Scene, Vec<Vec<CourtPoint>>) {
     (scene, path)
 }
 
-#[test]
-fn players_followed_on_rendered_sequences() {
-    let svm = LinearSvm::default_people();
-    let (mut errors, mut in_view, mut tracked, mut switches, mut false_tracks, mut n_frames) =
-        (Vec::new(), 0usize, 0usize, 0usize, 0usize, 0usize);
-    let seeds: Vec<u64> = std::env::var("TRACK_SEEDS").map_or(vec![3, 11, 17], |s| {
-        s.split(',').filter_map(|x| x.parse().ok()).collect()
-    });
-    for seed in seeds {
-        let (mut scene, path) = sequence(seed, 30);
-        let mut tracker = PlayerTracker::new(scene.camera, TrackerConfig::default());
-        let mut last_id: [Option<u32>; 2] = [None, None];
-        for (k, truth) in path.iter().enumerate() {
-            for (i, p) in truth.iter().enumerate() {
-                scene.players[i].feet_m = *p;
-            }
-            let img = render(&scene);
-            if let Some(dir) = std::env::var_os("TRACK_FRAMES") {
-                let _ = img.save(std::path::Path::new(&dir).join(format!("{seed}_{k:02}.png")));
-            }
-            let people = tracker.step(&img, 1.0 / 15.0, &svm);
-            if k < 2 {
-                continue; // a track is reported from its second confirmation
-            }
-            n_frames += 1;
-            // One track per person and one person per track, nearest pairs first. A person
-            // whose feet are just out of the frame may still be in view to the knees: a track
-            // on them is not false, but they count as in view only with their feet in it.
-            let visible: Vec<bool> = truth
-                .iter()
-                .map(|p| {
-                    scene
-                        .camera
-                        .project_ground(*p)
-                        .is_some_and(|q| scene.camera.contains(q))
-                })
-                .collect();
-            in_view += visible.iter().filter(|v| **v).count();
-            let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
-            for (i, p) in truth.iter().enumerate() {
-                for (j, t) in people.iter().enumerate() {
-                    let d = CourtPoint::new(t.feet_court_m[0], t.feet_court_m[1]).distance(*p);
-                    if d < 1.0 {
-                        pairs.push((d, i, j));
-                    }
-                }
-            }
-            pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut claimed = vec![false; people.len()];
-            let mut matched = vec![false; truth.len()];
-            for (d, i, j) in pairs {
-                if matched[i] || claimed[j] {
-                    continue;
-                }
-                matched[i] = true;
-                claimed[j] = true;
-                if !visible[i] {
-                    continue;
-                }
-                tracked += 1;
-                errors.push(d);
-                let id = people[j].id;
-                if last_id[i].is_some_and(|l| l != id) {
-                    switches += 1;
-                }
-                last_id[i] = Some(id);
-            }
-            if std::env::var_os("TRACK_DEBUG").is_some() {
-                let tr: Vec<String> = people
-                    .iter()
-                    .map(|t| {
-                        format!(
-                            "id {} ({:.2}, {:.2}) v ({:.1}, {:.1}) unseen {:.2} box {:?}",
-                            t.id,
-                            t.feet_court_m[0],
-                            t.feet_court_m[1],
-                            t.velocity_mps[0],
-                            t.velocity_mps[1],
-                            t.unseen_s,
-                            t.bbox_px.map(|v| v.round())
-                        )
-                    })
-                    .collect();
-                let tt: Vec<String> = truth
-                    .iter()
-                    .map(|p| format!("({:.2}, {:.2})", p.x, p.y))
-                    .collect();
-                eprintln!("seed {seed} frame {k}: truth {tt:?} tracks {tr:?}");
-                for (i, p) in truth
-                    .iter()
-                    .enumerate()
-                    .filter(|(i, _)| visible[*i] && !matched[*i])
-                {
-                    eprintln!("seed {seed} frame {k}: player {i} at {p:?} missed");
-                }
-            }
-            false_tracks += claimed.iter().filter(|c| !**c).count();
-            if std::env::var_os("TRACK_DEBUG").is_some() {
-                for (j, t) in people.iter().enumerate().filter(|(j, _)| !claimed[*j]) {
-                    let g = CourtPoint::new(t.feet_court_m[0], t.feet_court_m[1]);
-                    let d = truth.iter().map(|p| p.distance(g)).fold(f64::MAX, f64::min);
-                    eprintln!("seed {seed} frame {k}: false track {j} id {} at {:?}, {d:.2} m from a player, hits {}, box {:?}", t.id, t.feet_court_m, t.hits, t.bbox_px);
+/// What one sequence gave: feet errors of the tracked person-frames, person-frames in view and
+/// tracked, id switches, false tracks, frames scored.
+#[derive(Default)]
+struct Score {
+    errors: Vec<f64>,
+    in_view: usize,
+    tracked: usize,
+    switches: usize,
+    false_tracks: usize,
+    frames: usize,
+}
+
+/// The tracker over seed `seed`'s sequence, scored against its truth.
+fn score_sequence(seed: u64, svm: &LinearSvm) -> Score {
+    let mut sc = Score::default();
+    let (mut scene, path) = sequence(seed, 30);
+    let mut tracker = PlayerTracker::new(scene.camera, TrackerConfig::default());
+    let mut last_id: [Option<u32>; 2] = [None, None];
+    for (k, truth) in path.iter().enumerate() {
+        for (i, p) in truth.iter().enumerate() {
+            scene.players[i].feet_m = *p;
+        }
+        let img = render(&scene);
+        if let Some(dir) = std::env::var_os("TRACK_FRAMES") {
+            let _ = img.save(std::path::Path::new(&dir).join(format!("{seed}_{k:02}.png")));
+        }
+        let people = tracker.step(&img, 1.0 / 15.0, svm);
+        if k < 2 {
+            continue; // a track is reported from its second confirmation
+        }
+        sc.frames += 1;
+        // One track per person and one person per track, nearest pairs first. A person
+        // whose feet are just out of the frame may still be in view to the knees: a track
+        // on them is not false, but they count as in view only with their feet in it.
+        let visible: Vec<bool> = truth
+            .iter()
+            .map(|p| {
+                scene
+                    .camera
+                    .project_ground(*p)
+                    .is_some_and(|q| scene.camera.contains(q))
+            })
+            .collect();
+        sc.in_view += visible.iter().filter(|v| **v).count();
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (i, p) in truth.iter().enumerate() {
+            for (j, t) in people.iter().enumerate() {
+                let d = CourtPoint::new(t.feet_court_m[0], t.feet_court_m[1]).distance(*p);
+                if d < 1.0 {
+                    pairs.push((d, i, j));
                 }
             }
         }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut claimed = vec![false; people.len()];
+        let mut matched = vec![false; truth.len()];
+        for (d, i, j) in pairs {
+            if matched[i] || claimed[j] {
+                continue;
+            }
+            matched[i] = true;
+            claimed[j] = true;
+            if !visible[i] {
+                continue;
+            }
+            sc.tracked += 1;
+            sc.errors.push(d);
+            let id = people[j].id;
+            if last_id[i].is_some_and(|l| l != id) {
+                sc.switches += 1;
+            }
+            last_id[i] = Some(id);
+        }
+        if std::env::var_os("TRACK_DEBUG").is_some() {
+            let tr: Vec<String> = people
+                .iter()
+                .map(|t| {
+                    format!(
+                        "id {} px ({:.0}, {:.0}) ({:.2}, {:.2}) v ({:.1}, {:.1}) unseen {:.2} box {:?}",
+                        t.id,
+                        t.feet_px[0],
+                        t.feet_px[1],
+                        t.feet_court_m[0],
+                        t.feet_court_m[1],
+                        t.velocity_mps[0],
+                        t.velocity_mps[1],
+                        t.unseen_s,
+                        t.bbox_px.map(|v| v.round())
+                    )
+                })
+                .collect();
+            let tt: Vec<String> = truth
+                .iter()
+                .map(|p| {
+                    let q = scene.camera.project_ground(*p);
+                    format!(
+                        "({:.2}, {:.2}) px {:?}",
+                        p.x,
+                        p.y,
+                        q.map(|q| (q.u.round(), q.v.round()))
+                    )
+                })
+                .collect();
+            eprintln!("seed {seed} frame {k}: truth {tt:?} tracks {tr:?}");
+            for (i, p) in truth
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| visible[*i] && !matched[*i])
+            {
+                eprintln!("seed {seed} frame {k}: player {i} at {p:?} missed");
+            }
+        }
+        sc.false_tracks += claimed.iter().filter(|c| !**c).count();
+        if std::env::var_os("TRACK_DEBUG").is_some() {
+            for (j, t) in people.iter().enumerate().filter(|(j, _)| !claimed[*j]) {
+                let g = CourtPoint::new(t.feet_court_m[0], t.feet_court_m[1]);
+                let d = truth.iter().map(|p| p.distance(g)).fold(f64::MAX, f64::min);
+                eprintln!("seed {seed} frame {k}: false track {j} id {} at {:?}, {d:.2} m from a player, hits {}, box {:?}", t.id, t.feet_court_m, t.hits, t.bbox_px);
+            }
+        }
     }
+    sc
+}
+
+/// Seeds 1–13 and 17 on both cores, scored together (`TRACK_SEEDS=3,11` picks others).
+#[test]
+fn players_followed_on_rendered_sequences() {
+    let svm = LinearSvm::default_people();
+    let seeds: Vec<u64> = std::env::var("TRACK_SEEDS")
+        .map_or((1..=13).chain([17]).collect(), |s| {
+            s.split(',').filter_map(|x| x.parse().ok()).collect()
+        });
+    let half = seeds.len().div_ceil(2).max(1);
+    let scores: Vec<Score> = std::thread::scope(|s| {
+        let handles: Vec<_> = seeds
+            .chunks(half)
+            .map(|chunk| {
+                let svm = &svm;
+                s.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|&seed| score_sequence(seed, svm))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("worker"))
+            .collect()
+    });
+    let mut errors: Vec<f64> = scores.iter().flat_map(|s| s.errors.clone()).collect();
+    let sum = |f: fn(&Score) -> usize| scores.iter().map(f).sum::<usize>();
+    let (in_view, tracked, switches, false_tracks, n_frames) = (
+        sum(|s| s.in_view),
+        sum(|s| s.tracked),
+        sum(|s| s.switches),
+        sum(|s| s.false_tracks),
+        sum(|s| s.frames),
+    );
     errors.sort_by(f64::total_cmp);
     let q = |f: f64| errors[((errors.len() - 1) as f64 * f).round() as usize];
     let share = tracked as f64 / in_view as f64;
@@ -171,11 +225,14 @@ fn players_followed_on_rendered_sequences() {
         100.0 * q(0.5),
         100.0 * q(0.9)
     );
+    // Bounds a little above today's figures (which BENCHMARKS.md sets against the issue's
+    // targets): a regression fails.
     assert!(share >= 0.95, "tracked {share}");
-    assert!(q(0.5) <= 0.15, "feet median {}", q(0.5));
-    assert!(switches <= 1, "{switches} id switches");
+    assert!(q(0.5) <= 0.10, "feet median {}", q(0.5));
+    assert!(q(0.9) <= 0.25, "feet 90th {}", q(0.9));
+    assert!(switches <= 3, "{switches} id switches");
     assert!(
-        false_tracks as f64 <= 0.25 * n_frames as f64,
+        false_tracks as f64 <= 0.06 * n_frames as f64,
         "{false_tracks} false tracks in {n_frames} frames"
     );
 }

@@ -27,6 +27,10 @@ pub struct Background {
     cols: usize,
     rows: usize,
     mean: Vec<[f32; 3]>,
+    /// Whether a cell's colour is the static view's (not a person who stood there when it was
+    /// seen: such a cell is learnt afresh the first time nobody covers it, so the person leaves
+    /// no ghost behind when they walk off).
+    known: Vec<bool>,
     started: bool,
 }
 
@@ -53,6 +57,7 @@ impl Background {
             cols,
             rows,
             mean: vec![[0.0; 3]; cols * rows],
+            known: vec![true; cols * rows],
             started: false,
         }
     }
@@ -82,6 +87,9 @@ impl Background {
         for r in 0..self.rows {
             for c in 0..self.cols {
                 let i = r * self.cols + c;
+                if !self.known[i] {
+                    continue;
+                }
                 let p = Self::sample(img, c, r);
                 let m = self.mean[i];
                 let diff: f32 = (0..3).map(|k| (p[k] - m[k]).abs()).sum();
@@ -109,10 +117,33 @@ impl Background {
                     continue;
                 }
                 let i = r * self.cols + c;
-                let a = if fg[i] { LEARN_FOREGROUND } else { LEARN };
                 let p = Self::sample(img, c, r);
+                if !self.known[i] {
+                    self.mean[i] = p;
+                    self.known[i] = true;
+                    continue;
+                }
+                let a = if fg[i] { LEARN_FOREGROUND } else { LEARN };
                 for (m, q) in self.mean[i].iter_mut().zip(p) {
                     *m += a * (q - *m);
+                }
+            }
+        }
+    }
+
+    /// Forget the model inside `boxes` (`[x, y, w, h]`, pixels): people found standing there
+    /// are in it. Those cells are no foreground until they are learnt again, afresh, the first
+    /// time [`Background::learn`] finds them uncovered.
+    pub fn forget(&mut self, boxes: &[[f64; 4]]) {
+        let step = f64::from(STEP);
+        for r in 0..self.rows {
+            for c in 0..self.cols {
+                let (u, v) = ((c as f64 + 0.5) * step, (r as f64 + 0.5) * step);
+                if boxes
+                    .iter()
+                    .any(|b| u >= b[0] && u <= b[0] + b[2] && v >= b[1] && v <= b[1] + b[3])
+                {
+                    self.known[r * self.cols + c] = false;
                 }
             }
         }
@@ -168,7 +199,9 @@ impl Background {
                     }
                 }
             }
-            if n < 12 {
+            // Too small for a person, or cut off by the frame's bottom (its feet are not in
+            // view, so where it stands is not known).
+            if n < 12 || r1 + 1 >= rows {
                 continue;
             }
             // The feet: the mean column of the silhouette's lowest rows, at its bottom edge.
@@ -212,4 +245,75 @@ fn person_blob(cam: &Camera, bbox: [f64; 4], feet: [f64; 2], cells: usize) -> Op
         height_m,
         cells,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use image::Rgb;
+
+    /// A green view with a dark `[x, y, w, h]` rectangle.
+    fn view(person: Option<[u32; 4]>) -> RgbImage {
+        let mut img = RgbImage::from_pixel(320, 240, Rgb([40, 120, 60]));
+        if let Some([x, y, w, h]) = person {
+            for v in y..(y + h).min(240) {
+                for u in x..(x + w).min(320) {
+                    img.put_pixel(u, v, Rgb([200, 30, 40]));
+                }
+            }
+        }
+        img
+    }
+
+    /// A person standing in the first frame is in the model: where they stood shows as
+    /// foreground (a ghost) once they walk off, unless the model forgot them there, in which
+    /// case it learns the view afresh the first time the spot is uncovered.
+    #[test]
+    fn a_forgotten_person_leaves_no_ghost() {
+        let first = view(Some([100, 60, 24, 80]));
+        let walked = view(Some([200, 60, 24, 80]));
+        let stood = [96.0, 56.0, 32.0, 88.0];
+        for forget in [false, true] {
+            let mut bg = Background::new(320, 240);
+            let fg = bg.foreground(&first);
+            if forget {
+                bg.forget(&[stood]);
+            }
+            bg.learn(&first, &fg, &[stood]);
+            let fg = bg.foreground(&walked);
+            let ghost = bg.foreground_in(&fg, stood);
+            assert_eq!(ghost > 50, !forget, "forget {forget}: {ghost} cells");
+            bg.learn(&walked, &fg, &[[196.0, 56.0, 32.0, 88.0]]);
+            let fg = bg.foreground(&walked);
+            assert_eq!(bg.foreground_in(&fg, stood) > 50, !forget);
+        }
+    }
+
+    /// A silhouette cut off by the frame's bottom has no feet in view: no blob.
+    #[test]
+    fn a_blob_cut_by_the_bottom_has_no_feet() {
+        let cam = Camera::looking_at(320, 240, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 250.0);
+        let mut bg = Background::new(320, 240);
+        let empty = view(None);
+        let fg = bg.foreground(&empty);
+        bg.learn(&empty, &fg, &[]);
+        // A person whose feet stand on the court in view, then one running out of the bottom
+        // (whose box, with its feet at the bottom edge, would pass for a person standing there).
+        let f = cam.project_ground(CourtPoint::new(15.0, 0.0)).unwrap();
+        let h = (f.v - cam.project([15.0, 0.0, 1.8]).unwrap().v).round() as u32;
+        let (u, v) = (f.u.round() as u32, f.v.round() as u32);
+        let standing = view(Some([u - h / 8, v - h, h / 4, h]));
+        let fg = bg.foreground(&standing);
+        assert_eq!(bg.blobs(&fg, &cam).len(), 1, "the person in view");
+        let cut = view(Some([u - h / 8, 240 - h, h / 4, h + 40]));
+        let fg = bg.foreground(&cut);
+        let n = fg.iter().filter(|f| **f).count();
+        let (x, w) = (f64::from((u - h / 8) / STEP * STEP), f64::from(h / 4));
+        let as_box = [x, f64::from(240 - h), w, f64::from(h)];
+        assert!(
+            person_blob(&cam, as_box, [f64::from(u), 240.0], n).is_some(),
+            "a person's shape"
+        );
+        assert!(bg.blobs(&fg, &cam).is_empty(), "cut off by the bottom");
+    }
 }

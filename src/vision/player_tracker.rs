@@ -22,6 +22,17 @@ use image::RgbImage;
 use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
 use serde::Serialize;
 
+/// A person newly found with at most this share of their box moving stood in the background
+/// model.
+const GHOST_MOVING: f64 = 0.1;
+
+/// A window inside a followed person's box who looks this much taller is part of them.
+const NEARER_TALLER: f64 = 1.3;
+
+/// A track confirmed fewer than [`ESTABLISHED_HITS`] times is dropped once unseen this long,
+/// seconds.
+const YOUNG_UNSEEN_S: f64 = 0.25;
+
 /// Knobs of the [`PlayerTracker`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackerConfig {
@@ -319,6 +330,11 @@ impl PlayerTracker {
             .collect()
         };
         self.frames += 1;
+        // A window on a part of a nearer person, or with its feet on them, places nobody.
+        let detections: Vec<Player> = detections
+            .into_iter()
+            .filter_map(|d| self.against_nearer(d))
+            .collect();
         self.associate(detections, true);
         // Nothing moved where a person at rest stands: they are where the detector last saw them.
         for k in at_rest {
@@ -330,6 +346,21 @@ impl PlayerTracker {
         self.follow_motion(blobs);
         self.prune();
         let protect: Vec<[f64; 4]> = self.tracks.iter().map(|t| grown(t.last.bbox_px)).collect();
+        // A person the detector found for the first time with (next to) nothing moving on them
+        // stands in the model: forget them there, so they leave no ghost when they walk off.
+        let standing: Vec<[f64; 4]> = self
+            .tracks
+            .iter()
+            .zip(&protect)
+            .filter(|(t, b)| {
+                let cells = (b[2] * b[3] / f64::from(STEP * STEP)).max(1.0);
+                t.hits == 1
+                    && t.detector_seen
+                    && bg.foreground_in(&fg, **b) as f64 / cells <= GHOST_MOVING
+            })
+            .map(|(_, b)| *b)
+            .collect();
+        bg.forget(&standing);
         bg.learn(img, &fg, &protect);
         self.background = Some(bg);
         self.people()
@@ -416,6 +447,46 @@ impl PlayerTracker {
         } else {
             Vouch::No
         }
+    }
+
+    /// Track `t`'s box where the filter predicts it: its last box moved with its feet.
+    fn predicted_box(&self, t: &Track) -> [f64; 4] {
+        let [x, y, w, h] = t.last.bbox_px;
+        self.camera
+            .project_ground(t.position())
+            .map_or(t.last.bbox_px, |q| {
+                [
+                    x + q.u - t.last.feet_px[0],
+                    y + q.v - t.last.feet_px[1],
+                    w,
+                    h,
+                ]
+            })
+    }
+
+    /// Detection `d` checked against the followed people who look much taller (nearer the
+    /// camera) and whose feet are lower in the picture: a window inside one's predicted box is a
+    /// part of them (their top half looks like someone further back), and a window beside one
+    /// with its feet on them is someone behind whose legs were followed down into the nearer
+    /// person. Neither places anyone: None.
+    fn against_nearer(&self, d: Player) -> Option<Player> {
+        let [u, v] = d.feet_px;
+        let mut feet_on = false;
+        for t in self.tracks.iter().filter(|t| t.hits >= self.cfg.min_hits) {
+            let b = self.predicted_box(t);
+            if b[3] <= NEARER_TALLER * d.bbox_px[3] || b[1] + b[3] <= v + 0.1 * b[3] {
+                continue;
+            }
+            if overlap(&b, &d.bbox_px) > 0.6 {
+                return None;
+            }
+            let g = grown(b);
+            feet_on |= u >= g[0] && u <= g[0] + g[2] && v >= b[1] && v <= g[1] + g[3];
+        }
+        if feet_on {
+            return None;
+        }
+        Some(d)
     }
 
     /// The detector on a crop round track `k`'s prediction: its people, in full-frame pixels.
@@ -682,6 +753,12 @@ impl PlayerTracker {
         let (max_unseen, cfg) = (self.cfg.max_unseen_s, self.cfg);
         let mut lost = false;
         self.tracks.retain(|t| {
+            // A young track that goes unseen was most likely never a person: it goes soon.
+            let max_unseen = if t.hits < ESTABLISHED_HITS {
+                max_unseen.min(YOUNG_UNSEEN_S)
+            } else {
+                max_unseen
+            };
             let keep =
                 t.unseen_s <= max_unseen && (t.proven(&cfg) || t.age_s <= cfg.motion_proof_s);
             lost |= !keep && t.hits >= cfg.min_hits && t.proven(&cfg);

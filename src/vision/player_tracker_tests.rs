@@ -134,3 +134,60 @@ fn no_track_runs_faster_than_a_person() {
     let speed = t.x[2].hypot(t.x[3]);
     assert!(speed <= MAX_SPEED_MPS + 1e-9, "{speed} m/s");
 }
+
+/// A window inside a much taller followed person's box (their top half, which looks like
+/// someone further back) and a window beside them whose feet came out on them (legs followed
+/// down into the nearer person) place nobody; a window clear of them stands.
+#[test]
+fn a_window_on_a_nearer_person_places_nobody() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    let near = CourtPoint::new(14.0, 0.0);
+    let mut a = seen_at(&cam, near);
+    let f = cam.project_ground(near).unwrap();
+    a.bbox_px = [f.u - 60.0, f.v - 340.0, 120.0, 340.0];
+    tr.associate(vec![a], true);
+    tr.tracks[0].hits = ESTABLISHED_HITS;
+    // Its top half, as a person further back.
+    let mut top = seen_at(&cam, CourtPoint::new(9.0, 0.0));
+    top.bbox_px = [f.u - 40.0, f.v - 330.0, 80.0, 170.0];
+    top.feet_px = [f.u, f.v - 160.0];
+    assert!(
+        tr.against_nearer(top).is_none(),
+        "a part of the nearer person"
+    );
+    // Someone beside and behind, their feet found on the nearer person's arm.
+    let mut beside = top;
+    beside.bbox_px = [f.u - 150.0, f.v - 300.0, 70.0, 150.0];
+    beside.feet_px = [f.u - 70.0, f.v - 150.0];
+    assert!(
+        tr.against_nearer(beside).is_none(),
+        "feet on the nearer person"
+    );
+    // Clear of them.
+    let clear = seen_at(&cam, CourtPoint::new(9.0, 4.0));
+    assert!(tr.against_nearer(clear).is_some());
+}
+
+/// A young track that goes unseen goes soon; an established one coasts up to `max_unseen_s`.
+#[test]
+fn a_young_unseen_track_goes_soon() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 2.0, 5.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    tr.associate(
+        vec![
+            seen_at(&cam, CourtPoint::new(8.0, -3.0)),
+            seen_at(&cam, CourtPoint::new(8.0, 3.0)),
+        ],
+        true,
+    );
+    tr.tracks[0].hits = ESTABLISHED_HITS - 1;
+    tr.tracks[1].hits = ESTABLISHED_HITS;
+    for t in &mut tr.tracks {
+        t.unseen_s = YOUNG_UNSEEN_S + 0.05;
+    }
+    assert!(YOUNG_UNSEEN_S + 0.05 < tr.cfg.max_unseen_s);
+    tr.prune();
+    let ids: Vec<u32> = tr.tracks.iter().map(|t| t.id).collect();
+    assert_eq!(ids, vec![2], "the young one went");
+}
