@@ -106,14 +106,9 @@ impl Background {
     /// Learn `img` into the model: fast where nothing moved, slowly where something did, not at
     /// all inside `protect` (the boxes of the people followed, `[x, y, w, h]` pixels).
     pub fn learn(&mut self, img: &RgbImage, fg: &[bool], protect: &[[f64; 4]]) {
-        let step = f64::from(STEP);
         for r in 0..self.rows {
             for c in 0..self.cols {
-                let (u, v) = ((c as f64 + 0.5) * step, (r as f64 + 0.5) * step);
-                if protect
-                    .iter()
-                    .any(|b| u >= b[0] && u <= b[0] + b[2] && v >= b[1] && v <= b[1] + b[3])
-                {
+                if centre_in(c, r, protect) {
                     continue;
                 }
                 let i = r * self.cols + c;
@@ -135,14 +130,9 @@ impl Background {
     /// are in it. Those cells are no foreground until they are learnt again, afresh, the first
     /// time [`Background::learn`] finds them uncovered.
     pub fn forget(&mut self, boxes: &[[f64; 4]]) {
-        let step = f64::from(STEP);
         for r in 0..self.rows {
             for c in 0..self.cols {
-                let (u, v) = ((c as f64 + 0.5) * step, (r as f64 + 0.5) * step);
-                if boxes
-                    .iter()
-                    .any(|b| u >= b[0] && u <= b[0] + b[2] && v >= b[1] && v <= b[1] + b[3])
-                {
+                if centre_in(c, r, boxes) {
                     self.known[r * self.cols + c] = false;
                 }
             }
@@ -225,6 +215,15 @@ impl Background {
         }
         out
     }
+}
+
+/// Whether the centre of cell (`c`, `r`) lies in any of `boxes` (`[x, y, w, h]`, pixels).
+fn centre_in(c: usize, r: usize, boxes: &[[f64; 4]]) -> bool {
+    let step = f64::from(STEP);
+    let (u, v) = ((c as f64 + 0.5) * step, (r as f64 + 0.5) * step);
+    boxes
+        .iter()
+        .any(|b| u >= b[0] && u <= b[0] + b[2] && v >= b[1] && v <= b[1] + b[3])
 }
 
 /// The blob `bbox` with its feet at `feet`, if a standing person could be it.
