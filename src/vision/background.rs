@@ -139,6 +139,13 @@ impl Background {
         }
     }
 
+    /// The share of `bbox`'s area (`[x, y, w, h]`, pixels; at least one cell) that is
+    /// foreground in `fg`: how much moves where a person stands.
+    pub fn moving_share(&self, fg: &[bool], bbox: [f64; 4]) -> f64 {
+        let cells = (bbox[2] * bbox[3] / f64::from(STEP * STEP)).max(1.0);
+        self.foreground_in(fg, bbox) as f64 / cells
+    }
+
     /// How many cells of `fg` lie inside `bbox` (`[x, y, w, h]`, pixels).
     pub fn foreground_in(&self, fg: &[bool], bbox: [f64; 4]) -> usize {
         let step = f64::from(STEP);

@@ -11,7 +11,7 @@
 //! Detections are given to tracks nearest first within a gate that grows with the track's
 //! uncertainty; a track not confirmed for a while is dropped.
 
-use super::background::{Background, Blob, STEP};
+use super::background::{Background, Blob};
 use super::hog::{LinearSvm, WIN_H};
 use super::people::{
     detect_players, detect_players_around, Around, Player, PlayerOptions, FEET_FRAC, HEAD_FRAC,
@@ -333,7 +333,7 @@ impl PlayerTracker {
         // A window on a part of a nearer person, or with its feet on them, places nobody.
         let detections: Vec<Player> = detections
             .into_iter()
-            .filter_map(|d| self.against_nearer(d))
+            .filter(|d| !self.hidden_by_nearer(d))
             .collect();
         self.associate(detections, true);
         // Nothing moved where a person at rest stands: they are where the detector last saw them.
@@ -353,10 +353,7 @@ impl PlayerTracker {
             .iter()
             .zip(&protect)
             .filter(|(t, b)| {
-                let cells = (b[2] * b[3] / f64::from(STEP * STEP)).max(1.0);
-                t.hits == 1
-                    && t.detector_seen
-                    && bg.foreground_in(&fg, **b) as f64 / cells <= GHOST_MOVING
+                t.hits == 1 && t.detector_seen && bg.moving_share(&fg, **b) <= GHOST_MOVING
             })
             .map(|(_, b)| *b)
             .collect();
@@ -415,8 +412,7 @@ impl PlayerTracker {
         }
         let box_now = grown(t.last.bbox_px);
         let speed = t.x[2].hypot(t.x[3]);
-        let cells = (box_now[2] * box_now[3] / f64::from(STEP * STEP)).max(1.0);
-        let moving = motion.background.foreground_in(motion.fg, box_now) as f64 / cells;
+        let moving = motion.background.moving_share(motion.fg, box_now);
         if speed < cfg.rest_mps && moving <= cfg.rest_moving {
             return Vouch::AtRest;
         }
@@ -464,29 +460,25 @@ impl PlayerTracker {
             })
     }
 
-    /// Detection `d` checked against the followed people who look much taller (nearer the
-    /// camera) and whose feet are lower in the picture: a window inside one's predicted box is a
-    /// part of them (their top half looks like someone further back), and a window beside one
-    /// with its feet on them is someone behind whose legs were followed down into the nearer
-    /// person. Neither places anyone: None.
-    fn against_nearer(&self, d: Player) -> Option<Player> {
+    /// Whether detection `d` places nobody because of a followed person who looks much taller
+    /// (nearer the camera) and whose feet are lower in the picture: a window inside their
+    /// predicted box is a part of them (their top half looks like someone further back), and a
+    /// window beside them with its feet on them is someone behind whose legs were followed down
+    /// into the nearer person.
+    fn hidden_by_nearer(&self, d: &Player) -> bool {
         let [u, v] = d.feet_px;
-        let mut feet_on = false;
-        for t in self.tracks.iter().filter(|t| t.hits >= self.cfg.min_hits) {
-            let b = self.predicted_box(t);
-            if b[3] <= NEARER_TALLER * d.bbox_px[3] || b[1] + b[3] <= v + 0.1 * b[3] {
-                continue;
-            }
-            if overlap(&b, &d.bbox_px) > 0.6 {
-                return None;
-            }
-            let g = grown(b);
-            feet_on |= u >= g[0] && u <= g[0] + g[2] && v >= b[1] && v <= g[1] + g[3];
-        }
-        if feet_on {
-            return None;
-        }
-        Some(d)
+        self.tracks
+            .iter()
+            .filter(|t| t.hits >= self.cfg.min_hits)
+            .any(|t| {
+                let b = self.predicted_box(t);
+                if b[3] <= NEARER_TALLER * d.bbox_px[3] || b[1] + b[3] <= v + 0.1 * b[3] {
+                    return false;
+                }
+                let g = grown(b);
+                let feet_on = u >= g[0] && u <= g[0] + g[2] && v >= b[1] && v <= g[1] + g[3];
+                feet_on || overlap(&b, &d.bbox_px) > 0.6
+            })
     }
 
     /// The detector on a crop round track `k`'s prediction: its people, in full-frame pixels.

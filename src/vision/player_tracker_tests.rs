@@ -152,21 +152,15 @@ fn a_window_on_a_nearer_person_places_nobody() {
     let mut top = seen_at(&cam, CourtPoint::new(9.0, 0.0));
     top.bbox_px = [f.u - 40.0, f.v - 330.0, 80.0, 170.0];
     top.feet_px = [f.u, f.v - 160.0];
-    assert!(
-        tr.against_nearer(top).is_none(),
-        "a part of the nearer person"
-    );
+    assert!(tr.hidden_by_nearer(&top), "a part of the nearer person");
     // Someone beside and behind, their feet found on the nearer person's arm.
     let mut beside = top;
     beside.bbox_px = [f.u - 150.0, f.v - 300.0, 70.0, 150.0];
     beside.feet_px = [f.u - 70.0, f.v - 150.0];
-    assert!(
-        tr.against_nearer(beside).is_none(),
-        "feet on the nearer person"
-    );
+    assert!(tr.hidden_by_nearer(&beside), "feet on the nearer person");
     // Clear of them.
     let clear = seen_at(&cam, CourtPoint::new(9.0, 4.0));
-    assert!(tr.against_nearer(clear).is_some());
+    assert!(!tr.hidden_by_nearer(&clear));
 }
 
 /// A young track that goes unseen goes soon; an established one coasts up to `max_unseen_s`.
