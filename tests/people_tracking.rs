@@ -177,6 +177,10 @@ fn score_sequence(seed: u64, svm: &LinearSvm) -> Score {
             }
         }
     }
+    println!(
+        "seed {seed}: tracked {}/{}, {} id switches, {} false tracks in {} frames",
+        sc.tracked, sc.in_view, sc.switches, sc.false_tracks, sc.frames
+    );
     sc
 }
 
@@ -227,12 +231,12 @@ fn players_followed_on_rendered_sequences() {
     );
     // Bounds a little above today's figures (which BENCHMARKS.md sets against the issue's
     // targets): a regression fails.
-    assert!(share >= 0.95, "tracked {share}");
+    assert!(share >= 0.97, "tracked {share}");
     assert!(q(0.5) <= 0.10, "feet median {}", q(0.5));
-    assert!(q(0.9) <= 0.25, "feet 90th {}", q(0.9));
-    assert!(switches <= 3, "{switches} id switches");
+    assert!(q(0.9) <= 0.22, "feet 90th {}", q(0.9));
+    assert!(switches <= 2, "{switches} id switches");
     assert!(
-        false_tracks as f64 <= 0.06 * n_frames as f64,
+        false_tracks as f64 <= 0.02 * n_frames as f64,
         "{false_tracks} false tracks in {n_frames} frames"
     );
 }

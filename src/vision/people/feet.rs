@@ -107,11 +107,23 @@ pub(super) fn refine_feet(
     });
     for (k, v) in (knee..=end).enumerate() {
         let ground = grounds[k];
-        let row: Vec<bool> = (c0..=c1)
+        // The court line's paint on this row, one pixel beyond the legs' columns each side.
+        let paint: Vec<bool> = (c0 - 1..=c1 + 1)
             .map(|u| {
+                (0..iw).contains(&u) && {
+                    let p = img.get_pixel(u as u32, v as u32).0;
+                    is_line_paint(p, ground, line_rgb) && on_court_line(u, v)
+                }
+            })
+            .collect();
+        // Not ground and not paint; nor the line's fringe (a pixel beside its paint: a blend
+        // the paint test misses), which would lead the legs down a thin far line one pixel
+        // wide.
+        let row: Vec<bool> = (c0..=c1)
+            .zip(0..)
+            .map(|(u, i)| {
                 let p = img.get_pixel(u as u32, v as u32).0;
-                differs_from_ground(p, ground)
-                    && !(is_line_paint(p, ground, line_rgb) && on_court_line(u, v))
+                differs_from_ground(p, ground) && !paint[i] && !paint[i + 1] && !paint[i + 2]
             })
             .collect();
         // Legs only narrow or widen slowly downwards; a court line or a shadow leaving the feet
@@ -211,3 +223,49 @@ fn is_line_paint(p: [u8; 3], g: [f64; 3], line: Option<[u8; 3]>) -> bool {
 /// How far (RGB distance) a pixel may be from the blend of ground and paint its brightness
 /// predicts and still be the line.
 const LINE_BLEND_TOL: f64 = 18.0;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whether pixel (`u`, `v`) of `cam` lies on a court line.
+    fn on_line(cam: &Camera, u: i64, v: i64) -> bool {
+        let lines = crate::court::Court::default().lines();
+        cam.court_from_image(ImagePoint::new(u as f64, v as f64))
+            .is_some_and(|g| lines.iter().any(|l| l.contains(g)))
+    }
+
+    /// A camera behind the near baseline, a court drawn as it sees it (green, white lines), two
+    /// dark legs whose left foot stands just left of the left sideline at row 300, and, if
+    /// `fringe`, the line's left edge below the feet one pixel wide in grey (a blend of paint
+    /// and ground that is neither). The image, the camera and the window round the person.
+    fn legs_beside_a_line(fringe: bool) -> (RgbImage, Camera, [f64; 4]) {
+        let cam = Camera::new(640, 480, [16.0, 0.0, 4.0], 180.0, 18.0, 900.0);
+        let left_edge = |v: i64| (0..640).find(|&u| on_line(&cam, u, v)).unwrap_or(0);
+        let a = left_edge(300);
+        let img = RgbImage::from_fn(640, 480, |u, v| {
+            let (u, v) = (i64::from(u), i64::from(v));
+            let leg = (250..=300).contains(&v)
+                && ((a - 4..=a - 2).contains(&u) || (a - 12..=a - 10).contains(&u));
+            if leg {
+                image::Rgb([30, 25, 20])
+            } else if on_line(&cam, u, v) {
+                image::Rgb([235, 243, 230])
+            } else if fringe && (301..330).contains(&v) && u == left_edge(v) - 1 {
+                image::Rgb([110, 110, 110])
+            } else {
+                image::Rgb([70, 140, 80])
+            }
+        });
+        (img, cam, [(a - 30) as f64, 200.0, 36.0, 100.0])
+    }
+
+    #[test]
+    fn the_fringe_of_a_line_below_the_feet_is_not_a_leg() {
+        for fringe in [false, true] {
+            let (img, cam, b) = legs_beside_a_line(fringe);
+            let (_, v) = refine_feet(&img, b, Some(&cam)).expect("legs found");
+            assert!((v - 300.5).abs() < 1.5, "fringe {fringe}: feet at row {v}");
+        }
+    }
+}
