@@ -107,25 +107,7 @@ pub(super) fn refine_feet(
     });
     for (k, v) in (knee..=end).enumerate() {
         let ground = grounds[k];
-        // The court line's paint on this row, one pixel beyond the legs' columns each side.
-        let paint: Vec<bool> = (c0 - 1..=c1 + 1)
-            .map(|u| {
-                (0..iw).contains(&u) && {
-                    let p = img.get_pixel(u as u32, v as u32).0;
-                    is_line_paint(p, ground, line_rgb) && on_court_line(u, v)
-                }
-            })
-            .collect();
-        // Not ground and not paint; nor the line's fringe (a pixel beside its paint: a blend
-        // the paint test misses), which would lead the legs down a thin far line one pixel
-        // wide.
-        let row: Vec<bool> = (c0..=c1)
-            .zip(0..)
-            .map(|(u, i)| {
-                let p = img.get_pixel(u as u32, v as u32).0;
-                differs_from_ground(p, ground) && !paint[i] && !paint[i + 1] && !paint[i + 2]
-            })
-            .collect();
+        let row = leg_pixels(img, v, [c0, c1], ground, line_rgb, &on_court_line);
         // Legs only narrow or widen slowly downwards; a court line or a shadow leaving the feet
         // sideways is cut off where it leaves the legs' span.
         let row: Vec<bool> = match &prev {
@@ -191,6 +173,38 @@ pub(super) fn refine_feet(
         near.iter().sum::<f64>() / near.len() as f64
     };
     Some((c0 as f64 + 0.5 * (lo + hi) as f64, v_feet + 0.5))
+}
+
+/// Row `v`'s pixels in columns `c0..=c1` (`cols`) that may be legs: not the row's `ground` colour
+/// and not court-line paint (`line` its colour; `on_court_line` tells the line's footprint);
+/// nor the line's fringe (a pixel beside its paint: a blend the paint test misses), which would
+/// lead the legs down a thin far line one pixel wide.
+fn leg_pixels(
+    img: &RgbImage,
+    v: i64,
+    cols: [i64; 2],
+    ground: [f64; 3],
+    line: Option<[u8; 3]>,
+    on_court_line: &impl Fn(i64, i64) -> bool,
+) -> Vec<bool> {
+    let [c0, c1] = cols;
+    let iw = i64::from(img.width());
+    // The paint on this row, one pixel beyond the columns on each side.
+    let paint: Vec<bool> = (c0 - 1..=c1 + 1)
+        .map(|u| {
+            (0..iw).contains(&u) && {
+                let p = img.get_pixel(u as u32, v as u32).0;
+                is_line_paint(p, ground, line) && on_court_line(u, v)
+            }
+        })
+        .collect();
+    (c0..=c1)
+        .zip(0..)
+        .map(|(u, i)| {
+            let p = img.get_pixel(u as u32, v as u32).0;
+            differs_from_ground(p, ground) && !paint[i] && !paint[i + 1] && !paint[i + 2]
+        })
+        .collect()
 }
 
 /// How far above the lowest leg pixel a foot's bottom may be, percent of the window height.
