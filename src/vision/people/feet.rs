@@ -242,9 +242,8 @@ const LINE_BLEND_TOL: f64 = 18.0;
 mod tests {
     use super::*;
 
-    /// Whether pixel (`u`, `v`) of `cam` lies on a court line.
-    fn on_line(cam: &Camera, u: i64, v: i64) -> bool {
-        let lines = crate::court::Court::default().lines();
+    /// Whether pixel (`u`, `v`) of `cam` lies on one of `lines`.
+    fn on_line(cam: &Camera, lines: &[crate::court::CourtLine], u: i64, v: i64) -> bool {
         cam.court_from_image(ImagePoint::new(u as f64, v as f64))
             .is_some_and(|g| lines.iter().any(|l| l.contains(g)))
     }
@@ -255,17 +254,21 @@ mod tests {
     /// and ground that is neither). The image, the camera and the window round the person.
     fn legs_beside_a_line(fringe: bool) -> (RgbImage, Camera, [f64; 4]) {
         let cam = Camera::new(640, 480, [16.0, 0.0, 4.0], 180.0, 18.0, 900.0);
-        let left_edge = |v: i64| (0..640).find(|&u| on_line(&cam, u, v)).unwrap_or(0);
-        let a = left_edge(300);
+        let lines = crate::court::Court::default().lines();
+        // The line's leftmost pixel on rows 300 to 329 (the feet's row and those below).
+        let left_edge: Vec<i64> = (300..330)
+            .map(|v| (0..640).find(|&u| on_line(&cam, &lines, u, v)).unwrap_or(0))
+            .collect();
+        let a = left_edge[0];
         let img = RgbImage::from_fn(640, 480, |u, v| {
             let (u, v) = (i64::from(u), i64::from(v));
             let leg = (250..=300).contains(&v)
                 && ((a - 4..=a - 2).contains(&u) || (a - 12..=a - 10).contains(&u));
             if leg {
                 image::Rgb([30, 25, 20])
-            } else if on_line(&cam, u, v) {
+            } else if on_line(&cam, &lines, u, v) {
                 image::Rgb([235, 243, 230])
-            } else if fringe && (301..330).contains(&v) && u == left_edge(v) - 1 {
+            } else if fringe && (301..330).contains(&v) && u == left_edge[(v - 300) as usize] - 1 {
                 image::Rgb([110, 110, 110])
             } else {
                 image::Rgb([70, 140, 80])
