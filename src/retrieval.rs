@@ -281,10 +281,8 @@ impl Retrieval {
         if self.mission.is_none() {
             if let Some(p) = pose {
                 let drop = self.drop_m.unwrap_or(p.point());
-                self.mission = Some(
-                    Mission::new(self.ball_m, drop, self.cfg.mission)
-                        .with_camera(self.camera.position_m),
-                );
+                self.mission =
+                    Some(Mission::new(self.ball_m, drop, self.cfg.mission).with_view(&self.camera));
             }
         }
         let players = self.persons();

@@ -5,8 +5,9 @@
 
 use super::brick::{Brick, BrickError};
 use super::drive::{DriveCommand, FollowerConfig, PathFollower};
+use super::leg::{self, Margins, Sight};
 use crate::court::CourtPoint;
-use crate::planning::{check_path, plan, Disc, GaConfig, Path, Problem, DEFAULT_KEEP_OUT_M};
+use crate::planning::{check_path, Disc, GaConfig, Path, DEFAULT_KEEP_OUT_M};
 use crate::world::{Person, Pose};
 use serde::{Deserialize, Serialize};
 
@@ -194,6 +195,10 @@ pub struct Mission {
     last_t_s: Option<f64>,
     last_replan_try_s: f64,
     camera_m: Option<[f64; 3]>,
+    /// The walls round the ground where the camera can follow the robot.
+    view_walls: Vec<Disc>,
+    /// The leg's route had to leave the camera's view (no route inside it when it was planned).
+    leg_blind: bool,
 }
 
 /// The point `dist_m` along `path` from its start (its end when shorter).
@@ -216,50 +221,6 @@ fn point_along(path: &[CourtPoint], dist_m: f64) -> CourtPoint {
 /// How many of a person's position σ their keep-out grows by, by default.
 pub const KEEP_OUT_SIGMAS: f64 = 2.0;
 
-/// Tallest player assumed when working out what a player hides from the camera, metres.
-pub const PLAYER_HEIGHT_M: f64 = 1.95;
-/// Half the width a player hides from the camera (arms included), metres.
-pub const PLAYER_HALF_WIDTH_M: f64 = 0.35;
-
-/// Discs covering the ground a standing player hides from a camera at `camera_m`, out to
-/// `max_m` behind the player (so the robot stays in sight). The wedge starts at the keep-out
-/// edge (inside it the keep-out rules), is a body with arms wide at the player and widens with
-/// distance, and each disc adds the robot's half-length.
-pub fn occlusion_discs(
-    player: CourtPoint,
-    camera_m: [f64; 3],
-    keep_out_m: f64,
-    max_m: f64,
-) -> Vec<Disc> {
-    let (cx, cy, ch) = (camera_m[0], camera_m[1], camera_m[2]);
-    let d = (player.x - cx).hypot(player.y - cy);
-    if d < 0.5 {
-        return Vec::new();
-    }
-    let (ux, uy) = ((player.x - cx) / d, (player.y - cy) / d);
-    // Ground hidden behind the head: out to d·H/(H−h) from the camera when the camera is higher.
-    let behind = if ch > PLAYER_HEIGHT_M + 0.05 {
-        (d * ch / (ch - PLAYER_HEIGHT_M) - d).min(max_m)
-    } else {
-        max_m
-    };
-    let mut out = Vec::new();
-    let mut s = (keep_out_m - 0.3).max(0.0);
-    while s <= behind {
-        let r = PLAYER_HALF_WIDTH_M * (d + s) / d + 0.15;
-        let c = CourtPoint::new(player.x + ux * s, player.y + uy * s);
-        if !crate::court::Court::in_play_area(c) {
-            break;
-        }
-        out.push(Disc {
-            centre: c,
-            radius_m: r,
-        });
-        s += r;
-    }
-    out
-}
-
 impl Mission {
     /// A retrieval of `ball` to `drop`.
     pub fn new(ball: CourtPoint, drop: CourtPoint, cfg: MissionConfig) -> Self {
@@ -279,6 +240,8 @@ impl Mission {
             last_t_s: None,
             last_replan_try_s: f64::NEG_INFINITY,
             camera_m: None,
+            view_walls: Vec::new(),
+            leg_blind: false,
         }
     }
 
@@ -286,6 +249,17 @@ impl Mission {
     /// ground each player hides from it is avoided like the keep-out.
     pub fn with_camera(mut self, camera_m: [f64; 3]) -> Self {
         self.camera_m = Some(camera_m);
+        self
+    }
+
+    /// Plan paths the camera `cam` can follow: as [`Self::with_camera`], and the robot stays on
+    /// the ground where its marker is in the frame and large enough to be found
+    /// ([`super::view`]). A leg is planned through ground out of view only when no route inside
+    /// it exists when the leg starts; a re-plan after a halt then may too, otherwise it waits
+    /// for a route in view (a robot that drives out of view is lost for good).
+    pub fn with_view(mut self, cam: &crate::camera::Camera) -> Self {
+        self.camera_m = Some(cam.position_m);
+        self.view_walls = super::view::out_of_view_discs(cam);
         self
     }
 
@@ -343,7 +317,7 @@ impl Mission {
 
     /// A person's keep-out radius: the configured one grown with how unsure their place is.
     fn keep_out_of(&self, p: &Person) -> f64 {
-        self.cfg.keep_out_m + self.cfg.keep_out_sigmas * p.sigma_m.max(0.0)
+        self.margins().keep_out_of(p)
     }
 
     fn discs(&self, extra_m: f64, players: &[Person]) -> Vec<Disc> {
@@ -356,63 +330,50 @@ impl Mission {
             .collect()
     }
 
-    fn plan_leg(&mut self, from: CourtPoint, to: CourtPoint, players: &[Person]) -> bool {
-        self.plans += 1;
-        // The margin gives way when the robot already stands inside it (never the keep-out).
-        let nearest = players
-            .iter()
-            .map(|p| p.feet_m.distance(from))
-            .fold(f64::INFINITY, f64::min);
-        let radius_m = (self.cfg.keep_out_m + self.cfg.plan_margin_m)
-            .min(nearest - 0.05)
-            .max(self.cfg.keep_out_m);
-        // A keep-out grown by its person's uncertainty is an obstacle of its own (it shrinks
-        // like the keep-out when the robot or the ball lies inside it).
-        // It keeps the same margin on top (which gives way the same way).
-        let mut obstacles: Vec<Disc> = players
-            .iter()
-            .map(|p| {
-                let grown = self.keep_out_of(p);
-                let r = (grown + self.cfg.plan_margin_m)
-                    .min(p.feet_m.distance(from) - 0.05)
-                    .max(grown);
-                Disc {
-                    centre: p.feet_m,
-                    radius_m: r,
-                }
-            })
-            .filter(|d| d.radius_m > radius_m)
-            .collect();
-        if let Some(c) = self.camera_m {
-            obstacles.extend(players.iter().flat_map(|p| {
-                // Where the person stands is known to σ: so is the ground they hide.
-                let grow_m = self.cfg.keep_out_sigmas * p.sigma_m.max(0.0);
-                occlusion_discs(p.feet_m, c, self.cfg.keep_out_m, 12.0)
-                    .into_iter()
-                    .map(move |d| Disc {
-                        radius_m: d.radius_m + grow_m,
-                        ..d
-                    })
-            }));
+    fn margins(&self) -> Margins {
+        Margins {
+            keep_out_m: self.cfg.keep_out_m,
+            plan_margin_m: self.cfg.plan_margin_m,
+            keep_out_sigmas: self.cfg.keep_out_sigmas,
         }
-        let problem = Problem {
-            start: from,
-            goal: to,
-            players: players.iter().map(|p| p.feet_m).collect(),
-            radius_m,
-            obstacles,
-        };
+    }
+
+    /// Plan the leg from `from`: inside the view's walls, else (when `blind_ok`) without them.
+    fn plan_leg(
+        &mut self,
+        from: CourtPoint,
+        to: CourtPoint,
+        players: &[Person],
+        blind_ok: bool,
+    ) -> bool {
+        self.plans += 1;
         let ga = GaConfig {
             seed: self.cfg.ga.seed.wrapping_add(self.plans),
             ..self.cfg.ga
         };
-        match plan(&problem, &ga) {
-            Ok(p) => {
-                self.path = p.path_m;
+        let m = self.margins();
+        let sight = Sight {
+            camera_m: self.camera_m,
+            walls: &self.view_walls,
+        };
+        let mut path = leg::plan_leg(&m, sight, from, to, players, &ga);
+        let mut blind = false;
+        if path.is_none() && blind_ok && !self.view_walls.is_empty() {
+            let open = Sight {
+                walls: &[],
+                ..sight
+            };
+            path = leg::plan_leg(&m, open, from, to, players, &ga);
+            blind = path.is_some();
+        }
+        match path {
+            Some(path) => {
+                self.leg_blind = blind;
+                self.path = path;
                 self.follower = Some(PathFollower::new(self.path.clone(), self.cfg.follower));
                 true
             }
-            Err(_) => false,
+            None => false,
         }
     }
 
@@ -523,7 +484,7 @@ impl Mission {
                 Phase::ToBall => self.ball,
                 _ => self.drop,
             };
-            if !moving || self.plan_leg(pose.point(), to, obs.players) {
+            if !moving || self.plan_leg(pose.point(), to, obs.players, self.leg_blind) {
                 self.halt = None;
                 self.ok_since_s = None;
             }
@@ -533,7 +494,8 @@ impl Mission {
             Phase::ToBall | Phase::ToDrop => {
                 let to_ball = self.phase == Phase::ToBall;
                 let goal = if to_ball { self.ball } else { self.drop };
-                if self.follower.is_none() && !self.plan_leg(pose.point(), goal, obs.players) {
+                if self.follower.is_none() && !self.plan_leg(pose.point(), goal, obs.players, true)
+                {
                     self.phase = Phase::Failed(format!(
                         "no safe path to the {} from ({:.2}, {:.2})",
                         if to_ball { "ball" } else { "drop point" },
@@ -744,7 +706,7 @@ mod tests {
         assert_eq!(m.halted(), Some(HaltReason::PlayerInPath));
         // In sight of a camera, the plan keeps out of the ground the player hides from it.
         let cam = [20.0, 0.0, 3.0];
-        let hidden = occlusion_discs(CourtPoint::new(10.0, 0.0), cam, 2.0, 12.0);
+        let hidden = super::leg::occlusion_discs(CourtPoint::new(10.0, 0.0), cam, 2.0, 12.0);
         assert!(hidden.len() > 3);
         assert!(hidden
             .iter()

@@ -5,4 +5,6 @@
 pub mod brick;
 pub mod drive;
 pub mod ev3;
+pub mod leg;
 pub mod mission;
+pub mod view;

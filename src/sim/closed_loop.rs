@@ -11,8 +11,8 @@
 //! the controller knows comes from the images and the brick.
 
 use super::frames::FrameMaker;
-use super::scenario::walker_for;
 pub use super::scenario::{ball_radius_px, marker_area_px, scenario, Scenario, MIN_MARKER_PX};
+use super::scenario::{walk, walk_off, walker_for};
 use super::scene::{Player, Scene};
 use crate::court::CourtPoint;
 use crate::planning::{check_path, path_length, Disc};
@@ -35,9 +35,13 @@ pub struct Faults {
     pub link_cut: bool,
     /// Cover the camera for 1 s while the robot drives back.
     pub blackout: bool,
-    /// A player walks onto the path ahead of the robot on its way to the ball.
+    /// A player walks onto the path ahead of the robot on its way to the ball, stands there for
+    /// [`WALKER_STANDS_S`] and walks off (back, or on across, away from the robot).
     pub player_walks: bool,
 }
+
+/// How long the player who walks onto the path stands there before walking off, seconds.
+pub const WALKER_STANDS_S: f64 = 8.0;
 
 impl Faults {
     /// Parse `link-cut,blackout,player-walks` (any subset).
@@ -376,6 +380,10 @@ struct SimRun<'o> {
     walk_started: bool,
     walk_started_at_s: f64,
     walk_onset: bool,
+    /// The walker who arrived: their index in `players`, when they leave, where they came from.
+    walk_back: Option<(usize, f64, CourtPoint)>,
+    /// Where the walker came from, until they arrive on the path.
+    walk_origin: Option<CourtPoint>,
     first_leg_len: Option<f64>,
     stopped_by_operator: bool,
 }
@@ -423,8 +431,7 @@ impl<'o> SimRun<'o> {
             ..RetrievalConfig::default()
         };
         cfg.mission.ga.seed = opts.seed;
-        let mission =
-            Mission::new(ball_m, sc.start.point(), cfg.mission).with_camera(camera.position_m);
+        let mission = Mission::new(ball_m, sc.start.point(), cfg.mission).with_view(&camera);
         Ok(Self {
             opts,
             start: sc.start,
@@ -456,6 +463,8 @@ impl<'o> SimRun<'o> {
             walk_started: false,
             walk_started_at_s: 0.0,
             walk_onset: false,
+            walk_back: None,
+            walk_origin: None,
             first_leg_len: None,
             stopped_by_operator: false,
         })
@@ -517,6 +526,7 @@ impl<'o> SimRun<'o> {
             if let Some(w) = walker {
                 self.walk_started = true;
                 self.walk_started_at_s = t;
+                self.walk_origin = Some(w.0.feet_m);
                 self.walkers.push(w);
             }
         }
@@ -706,15 +716,42 @@ impl<'o> SimRun<'o> {
         }
     }
 
-    /// A walker who arrived stands still: drawn into the background once.
+    /// A walker who arrived stands still: drawn into the background once. The player who walked
+    /// onto the path walks off after standing [`WALKER_STANDS_S`] ([`walk_off`]).
     fn settle_walkers(&mut self) {
+        if let Some((i, at_s, origin)) = self.walk_back {
+            let keep_out_m = self.retrieval.config().mission.keep_out_m;
+            let away = (self.t >= at_s)
+                .then(|| {
+                    walk_off(
+                        self.players[i].feet_m,
+                        origin,
+                        self.robot.pose.point(),
+                        keep_out_m,
+                    )
+                })
+                .flatten();
+            if let Some(to) = away {
+                self.walk_back = None;
+                let p = self.players.remove(i);
+                self.walkers.push((p, to));
+                let mut s = self.maker.scene.clone();
+                s.players.clone_from(&self.players);
+                self.maker.set_background(s);
+            }
+        }
         let arrived = |(p, target): &(Player, CourtPoint)| p.feet_m.distance(*target) < 1e-6;
         if !self.walkers.iter().any(arrived) {
             return;
         }
         let (done, walking): (Vec<_>, Vec<_>) = self.walkers.drain(..).partition(arrived);
         self.walkers = walking;
-        self.players.extend(done.into_iter().map(|w| w.0));
+        for w in done {
+            if let Some(origin) = self.walk_origin.take() {
+                self.walk_back = Some((self.players.len(), self.t + WALKER_STANDS_S, origin));
+            }
+            self.players.push(w.0);
+        }
         let mut s = self.maker.scene.clone();
         s.players.clone_from(&self.players);
         self.maker.set_background(s);
@@ -796,21 +833,6 @@ fn median(v: &mut [f64]) -> Option<f64> {
     }
     v.sort_by(f64::total_cmp);
     Some(v[v.len() / 2])
-}
-
-/// Move `p` up to `step_m` towards `target`, facing where it goes.
-fn walk(p: &mut Player, target: CourtPoint, step_m: f64) {
-    let d = target.distance(p.feet_m);
-    if d > 1e-6 {
-        let k = (step_m / d).min(1.0);
-        p.feet_m = CourtPoint::new(
-            p.feet_m.x + k * (target.x - p.feet_m.x),
-            p.feet_m.y + k * (target.y - p.feet_m.y),
-        );
-        p.facing_deg = (target.y - p.feet_m.y)
-            .atan2(target.x - p.feet_m.x)
-            .to_degrees();
-    }
 }
 
 fn reason_matches(fault: &str, halt: &str) -> bool {

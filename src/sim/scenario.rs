@@ -6,7 +6,8 @@ use super::scene::{Player, RandomSceneOptions, Scene};
 use crate::camera::Camera;
 use crate::court::{self, CourtPoint};
 use crate::robot::mission::{Mission, MissionConfig};
-use crate::world::{Pose, BALL_RADIUS_M, ROBOT_SIZE_M};
+pub use crate::robot::view::{marker_area_px, MIN_MARKER_PX};
+use crate::world::{Pose, BALL_RADIUS_M};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -107,31 +108,6 @@ pub fn scenario(
     )))
 }
 
-/// Smallest image area of the robot's marker the simulator's scenes allow, pixels.
-pub const MIN_MARKER_PX: f64 = 60.0;
-
-/// Image area of the marker (the robot's top face inside its rim) at `p`, the smaller of the
-/// headings along and across the view, pixels.
-pub fn marker_area_px(cam: &Camera, p: CourtPoint) -> f64 {
-    let (hl, hw) = (ROBOT_SIZE_M[0] / 2.0 - 0.015, ROBOT_SIZE_M[1] / 2.0 - 0.015);
-    let z = ROBOT_SIZE_M[2];
-    let mut best = f64::MAX;
-    for heading in [0.0f64, std::f64::consts::FRAC_PI_2, 0.8, 2.4] {
-        let (s, c) = heading.sin_cos();
-        let corners = [(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)]
-            .map(|(a, b)| cam.project([p.x + a * c - b * s, p.y + a * s + b * c, z]));
-        let mut area = 0.0;
-        for i in 0..4 {
-            let (Some(a), Some(b)) = (corners[i], corners[(i + 1) % 4]) else {
-                return 0.0;
-            };
-            area += a.u * b.v - b.u * a.v;
-        }
-        best = best.min(0.5 * area.abs());
-    }
-    best
-}
-
 /// Apparent radius of a ball lying at `p`, pixels.
 pub fn ball_radius_px(cam: &Camera, p: CourtPoint) -> f64 {
     let c = cam.centre();
@@ -141,7 +117,7 @@ pub fn ball_radius_px(cam: &Camera, p: CourtPoint) -> f64 {
 
 /// A player who will walk onto the robot's path: the target is a path point ahead of the robot
 /// (at least the keep-out plus 0.6 m along the path from it, and the keep-out plus 0.1 m from the
-/// ball); the player starts 5 m to the side and walks at 1.2 m/s.
+/// ball); the player starts 5 m to the side, feet and head in the frame, and walks at 1.2 m/s.
 pub(super) fn walker_for(
     mission: &Mission,
     pose: &Pose,
@@ -170,7 +146,13 @@ pub(super) fn walker_for(
                     CourtPoint::new(q.x + sgn * 5.0 * dir.cos(), q.y + sgn * 5.0 * dir.sin());
                 let far_from_robot = crate::planning::point_segment_distance(pose.point(), from, q)
                     > cfg.keep_out_m + 1.0;
-                let visible = cam.project([from.x, from.y, 0.0]).is_some();
+                // In the frame from the start, feet and head, so the tracker can see them come.
+                let visible = [0.0, 1.8].iter().all(|&z| {
+                    cam.project([from.x, from.y, z]).is_some_and(|q| {
+                        let (w, h) = (f64::from(cam.width), f64::from(cam.height));
+                        q.u > 0.05 * w && q.u < 0.95 * w && q.v > 0.0 && q.v < 0.95 * h
+                    })
+                });
                 if court::Court::in_play_area(from)
                     && far_from_robot
                     && visible
@@ -192,4 +174,85 @@ pub(super) fn walker_for(
         along += seg;
     }
     None
+}
+
+/// Move `p` up to `step_m` towards `target`, facing where it goes.
+pub(super) fn walk(p: &mut Player, target: CourtPoint, step_m: f64) {
+    let d = target.distance(p.feet_m);
+    if d > 1e-6 {
+        let k = (step_m / d).min(1.0);
+        p.feet_m = CourtPoint::new(
+            p.feet_m.x + k * (target.x - p.feet_m.x),
+            p.feet_m.y + k * (target.y - p.feet_m.y),
+        );
+        p.facing_deg = (target.y - p.feet_m.y)
+            .atan2(target.x - p.feet_m.x)
+            .to_degrees();
+    }
+}
+
+/// Where a walker standing at `at` (who came from `origin`) walks off to: back where they came
+/// from or on across, whichever way keeps further from the robot at `robot`; `None` (they wait)
+/// while both ways pass within half a metre of the robot's keep-out and closer to the robot than
+/// they stand.
+pub(super) fn walk_off(
+    at: CourtPoint,
+    origin: CourtPoint,
+    robot: CourtPoint,
+    keep_out_m: f64,
+) -> Option<CourtPoint> {
+    let across = CourtPoint::new(2.0 * at.x - origin.x, 2.0 * at.y - origin.y);
+    [origin, across]
+        .into_iter()
+        .filter(|p| court::Court::in_play_area(*p))
+        .map(|p| (p, crate::planning::point_segment_distance(robot, at, p)))
+        .filter(|(_, d)| *d >= (keep_out_m + 0.5).min(robot.distance(at)) - 1e-9)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(p, _)| p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The walker walks off the way that keeps further from the robot, and waits while both ways
+    /// pass within half a metre of its keep-out and closer than they stand.
+    #[test]
+    fn the_walker_walks_off_away_from_the_robot() {
+        let (at, origin) = (CourtPoint::new(5.0, 0.0), CourtPoint::new(5.0, 5.0));
+        // The robot beside where they came from: they walk on across.
+        let to = walk_off(at, origin, CourtPoint::new(8.0, 4.0), 2.0);
+        assert_eq!(to, Some(CourtPoint::new(5.0, -5.0)));
+        // The robot on the far side: back where they came from.
+        let to = walk_off(at, origin, CourtPoint::new(8.0, -4.0), 2.0);
+        assert_eq!(to, Some(origin));
+        // By the side fence (on across is out of the run-off), with the robot just off their way
+        // back: they wait.
+        let (by_fence, from) = (CourtPoint::new(5.0, 8.0), CourtPoint::new(5.0, 3.0));
+        assert_eq!(
+            walk_off(by_fence, from, CourtPoint::new(7.3, 5.4), 2.0),
+            None
+        );
+        assert_eq!(
+            walk_off(by_fence, from, CourtPoint::new(9.0, 5.4), 2.0),
+            Some(from)
+        );
+        // The robot halted 2.2 m away, beside them: either way leads away; the farther is taken.
+        let to = walk_off(at, origin, CourtPoint::new(7.2, 0.2), 2.0);
+        assert_eq!(to, Some(CourtPoint::new(5.0, -5.0)));
+        // Walking: 1.2 m/s for a second, facing the way.
+        let mut p = Player {
+            feet_m: at,
+            height_m: 1.8,
+            facing_deg: 0.0,
+            shirt: [0; 3],
+            shorts: [0; 3],
+            skin: [0; 3],
+            hair: [0; 3],
+        };
+        for _ in 0..30 {
+            walk(&mut p, origin, 1.2 / 30.0);
+        }
+        assert!((p.feet_m.y - 1.2).abs() < 1e-9 && (p.facing_deg - 90.0).abs() < 1e-9);
+    }
 }
