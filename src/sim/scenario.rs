@@ -193,8 +193,8 @@ pub(super) fn walk(p: &mut Player, target: CourtPoint, step_m: f64) {
 
 /// Where a walker standing at `at` (who came from `origin`) walks off to: back where they came
 /// from or on across, whichever way keeps further from the robot at `robot`; `None` (they wait)
-/// while both ways pass within half a metre of the robot's keep-out and closer to the robot than
-/// they stand.
+/// while both ways pass within half a metre of the robot's keep-out and more than 5 cm closer to
+/// the robot than they stand.
 pub(super) fn walk_off(
     at: CourtPoint,
     origin: CourtPoint,
@@ -206,7 +206,7 @@ pub(super) fn walk_off(
         .into_iter()
         .filter(|p| court::Court::in_play_area(*p))
         .map(|p| (p, crate::planning::point_segment_distance(robot, at, p)))
-        .filter(|(_, d)| *d >= (keep_out_m + 0.5).min(robot.distance(at)) - 1e-9)
+        .filter(|(_, d)| *d >= (keep_out_m + 0.5).min(robot.distance(at)) - 0.05)
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(p, _)| p)
 }
@@ -240,6 +240,11 @@ mod tests {
         // The robot halted 2.2 m away, beside them: either way leads away; the farther is taken.
         let to = walk_off(at, origin, CourtPoint::new(7.2, 0.2), 2.0);
         assert_eq!(to, Some(CourtPoint::new(5.0, -5.0)));
+        // By the fence with the robot 2.32 m away, square to the way back (which passes it a
+        // millimetre closer than they stand): back.
+        let (by_fence2, from2) = (CourtPoint::new(5.23, -5.63), CourtPoint::new(5.42, -0.63));
+        let robot = CourtPoint::new(7.55, -5.69);
+        assert_eq!(walk_off(by_fence2, from2, robot, 2.0), Some(from2));
         // Walking: 1.2 m/s for a second, facing the way.
         let mut p = Player {
             feet_m: at,
