@@ -15,14 +15,7 @@ fn narrow_camera() -> Camera {
 }
 
 fn obs(t_s: f64, pose: Pose, players: &[Person]) -> Observation<'_> {
-    Observation {
-        t_s,
-        pose: Some(pose),
-        lost_for_s: 0.0,
-        players,
-        link_ok: true,
-        people_search_age_s: 0.0,
-    }
+    Observation::seen(t_s, pose, players)
 }
 
 #[test]

@@ -173,6 +173,21 @@ pub struct Observation<'a> {
     pub people_search_age_s: f64,
 }
 
+impl<'a> Observation<'a> {
+    /// All well at `t_s`: the robot seen at `pose` this frame, the link up, the whole frame just
+    /// searched for the `players`.
+    pub fn seen(t_s: f64, pose: Pose, players: &'a [Person]) -> Self {
+        Self {
+            t_s,
+            pose: Some(pose),
+            lost_for_s: 0.0,
+            players,
+            link_ok: true,
+            people_search_age_s: 0.0,
+        }
+    }
+}
+
 /// One retrieval.
 #[derive(Debug, Clone)]
 pub struct Mission {
@@ -551,14 +566,7 @@ mod tests {
     use crate::robot::drive::DiffDrive;
 
     fn obs(t: f64, pose: Pose, players: &[Person]) -> Observation<'_> {
-        Observation {
-            t_s: t,
-            pose: Some(pose),
-            lost_for_s: 0.0,
-            players,
-            link_ok: true,
-            people_search_age_s: 0.0,
-        }
+        Observation::seen(t, pose, players)
     }
 
     /// A person placed less surely is kept further from: the halt for a person too close and
