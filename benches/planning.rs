@@ -1,7 +1,13 @@
-//! Planning speed on the paper's scene. Targets: paper config ≤ 5 ms, improved ≤ 20 ms.
+//! Planning speed on the paper's scene (targets: paper config ≤ 5 ms, improved ≤ 20 ms), and a
+//! retrieval's leg planned inside the walls round the ground the camera can follow the robot on
+//! (the simulator's seed-1 scene) against the same leg without them.
 
 use ballboy::court::CourtPoint;
 use ballboy::planning::{plan, shortest_path, GaConfig, Problem};
+use ballboy::robot::leg::{plan_leg, Margins, Sight};
+use ballboy::robot::view::out_of_view_discs;
+use ballboy::sim::closed_loop::scenario;
+use ballboy::world::Person;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
@@ -39,5 +45,47 @@ fn bench_planning(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_planning);
+fn bench_leg_in_view(c: &mut Criterion) {
+    let sc = scenario(1, 1280, 720, 2.0, 6.5).expect("seed 1 has a placement");
+    let cam = sc.scene.camera;
+    let walls = out_of_view_discs(&cam);
+    let players: Vec<Person> = sc
+        .scene
+        .players
+        .iter()
+        .map(|p| Person::standing(p.feet_m))
+        .collect();
+    let m = Margins {
+        keep_out_m: 2.0,
+        plan_margin_m: 0.3,
+        keep_out_sigmas: 2.0,
+    };
+    let (from, to) = (sc.start.point(), sc.scene.balls[0]);
+    for (name, w) in [
+        ("plan_leg_in_view_walls", &walls[..]),
+        ("plan_leg_open", &[][..]),
+    ] {
+        let sight = Sight {
+            camera_m: Some(cam.position_m),
+            walls: w,
+        };
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                plan_leg(
+                    &m,
+                    sight,
+                    black_box(from),
+                    to,
+                    &players,
+                    &GaConfig::default(),
+                )
+            });
+        });
+    }
+    c.bench_function("view_walls_build", |b| {
+        b.iter(|| out_of_view_discs(black_box(&cam)));
+    });
+}
+
+criterion_group!(benches, bench_planning, bench_leg_in_view);
 criterion_main!(benches);
