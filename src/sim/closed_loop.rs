@@ -735,9 +735,7 @@ impl<'o> SimRun<'o> {
                 self.walk_back = None;
                 let p = self.players.remove(i);
                 self.walkers.push((p, to));
-                let mut s = self.maker.scene.clone();
-                s.players.clone_from(&self.players);
-                self.maker.set_background(s);
+                self.redraw_standing();
             }
         }
         let arrived = |(p, target): &(Player, CourtPoint)| p.feet_m.distance(*target) < 1e-6;
@@ -752,6 +750,11 @@ impl<'o> SimRun<'o> {
             }
             self.players.push(w.0);
         }
+        self.redraw_standing();
+    }
+
+    /// Draw the players who stand still into the background again.
+    fn redraw_standing(&mut self) {
         let mut s = self.maker.scene.clone();
         s.players.clone_from(&self.players);
         self.maker.set_background(s);
