@@ -100,3 +100,34 @@ fn tracker_follows_and_reacquires() {
         }
     }
 }
+
+/// A far marker seen at a glancing angle (the simulator's seed-17 start: 9.8 m from a camera
+/// 2.9 m high, a 448 px lens) is followed frame after frame while the robot turns on the spot:
+/// its cyan half, a strip two or three pixels thick, breaks into fragments and pales where the
+/// blur mixes it with the magenta and the clay.
+#[test]
+fn tracker_holds_a_far_marker_through_a_turn() {
+    let sc = scenario(17, 1280, 720, 2.0, 6.5).expect("scenario");
+    let mut tracker = RobotTracker::new(sc.scene.camera);
+    let dt = 1.0 / 30.0;
+    let mut worst = 0.0f64;
+    for k in 0..36 {
+        // 10° a frame: a whole turn in 1.2 s, as fast as the robot turns.
+        let h = wrap(sc.start.heading_rad + f64::from(k).to_radians() * 10.0);
+        let mut s = sc.scene.clone();
+        s.robot = Some(Pose::at(sc.start.point(), h));
+        let est = tracker.track(&render(&s), dt);
+        assert_eq!(
+            tracker.lost_for_s(),
+            0.0,
+            "frame {k} (heading {h:.2} rad): marker lost"
+        );
+        let e = est.expect("tracked").point().distance(sc.start.point());
+        worst = worst.max(e);
+    }
+    println!(
+        "far marker through a turn: worst position error {:.1} cm",
+        worst * 100.0
+    );
+    assert!(worst < 0.05, "worst position error {worst:.3} m");
+}

@@ -23,6 +23,12 @@ pub struct MarkerConfig {
     pub front_min_saturation: f64,
     /// Minimum saturation (0–1) of a rear (cyan) pixel.
     pub rear_min_saturation: f64,
+    /// Hue range of the rear half inside the window round the tracked robot, degrees: a far
+    /// marker's cyan half is a strip a few pixels thick, its colour blurred with the magenta and
+    /// the ground, bluer and paler (down to S ≈ 0.4) than a cyan anyone would wear.
+    pub window_rear_hue_deg: [f64; 2],
+    /// Minimum saturation of a rear pixel inside that window.
+    pub window_rear_min_saturation: f64,
     /// Minimum value (0–1) of a marker pixel.
     pub min_value: f64,
     /// Minimum pixels in each half.
@@ -41,11 +47,25 @@ impl Default for MarkerConfig {
             // Lit magenta comes out of the camera at S ≈ 0.6; purple shirts sit below 295°.
             front_min_saturation: 0.45,
             rear_min_saturation: 0.6,
+            window_rear_hue_deg: [175.0, 215.0],
+            window_rear_min_saturation: 0.35,
             min_value: 0.35,
             min_pixels: 2,
             marker_height_m: ROBOT_SIZE_M[2],
             // Each half is 11.5 cm long inside the 1.5 cm rim: centres 11.5 cm apart.
             separation_m: ROBOT_SIZE_M[0] - 0.03,
+        }
+    }
+}
+
+impl MarkerConfig {
+    /// The thresholds for the search window round the predicted robot, where the prediction
+    /// vouches for a pale rear half ([`Self::window_rear_hue_deg`]).
+    pub fn in_window(&self) -> Self {
+        Self {
+            rear_hue_deg: self.window_rear_hue_deg,
+            rear_min_saturation: self.window_rear_min_saturation,
+            ..*self
         }
     }
 }
@@ -196,10 +216,15 @@ pub fn find_marker(
                 }
             }
         }
-        if b.n >= cfg.min_pixels {
-            blobs[usize::from(c - 1)].push(b);
-        }
+        blobs[usize::from(c - 1)].push(b);
     }
+    // A far marker's half, a strip a few pixels thick, can come apart where the blur mixes it
+    // with the body's dark edge: fragments of one colour a few pixels apart are one half.
+    let blobs = blobs.map(|b| {
+        let mut b = merge_fragments(b, FRAGMENT_GAP_PX);
+        b.retain(|b| b.n >= cfg.min_pixels);
+        b
+    });
     let mut best: Option<(usize, Blob, Blob)> = None;
     for f in &blobs[0] {
         for b in &blobs[1] {
@@ -226,6 +251,56 @@ pub fn find_marker(
         pixels: [f.n, b.n],
         pose,
     })
+}
+
+/// Blobs of one colour whose boxes are at most this many pixels apart are fragments of one.
+const FRAGMENT_GAP_PX: u32 = 5;
+
+/// Merge the blobs whose bounding boxes lie within `gap` pixels of each other (single linkage).
+fn merge_fragments(mut blobs: Vec<Blob>, gap: u32) -> Vec<Blob> {
+    blobs.sort_by_key(|b| b.bbox[0]);
+    let mut parent: Vec<usize> = (0..blobs.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for (i, a) in blobs.iter().enumerate() {
+        for (j, b) in blobs.iter().enumerate().skip(i + 1) {
+            if b.bbox[0] > a.bbox[2] + gap + 1 {
+                break;
+            }
+            let apart_v =
+                (b.bbox[1].saturating_sub(a.bbox[3])).max(a.bbox[1].saturating_sub(b.bbox[3]));
+            if apart_v <= gap + 1 {
+                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+                parent[ri.max(rj)] = ri.min(rj);
+            }
+        }
+    }
+    let mut out: Vec<Blob> = Vec::with_capacity(blobs.len());
+    let mut slot = vec![usize::MAX; blobs.len()];
+    for (i, b) in blobs.iter().enumerate() {
+        let r = root(&mut parent, i);
+        if slot[r] == usize::MAX {
+            slot[r] = out.len();
+            out.push(*b);
+        } else {
+            let m = &mut out[slot[r]];
+            m.n += b.n;
+            m.su += b.su;
+            m.sv += b.sv;
+            m.bbox = [
+                m.bbox[0].min(b.bbox[0]),
+                m.bbox[1].min(b.bbox[1]),
+                m.bbox[2].max(b.bbox[2]),
+                m.bbox[3].max(b.bbox[3]),
+            ];
+        }
+    }
+    out
 }
 
 /// The robot's pose from the two centroids: both back-projected onto the marker plane.
@@ -467,8 +542,9 @@ impl RobotTracker {
             .and_then(|f| {
                 search_window(&self.camera, &f.pose(), 0.45 + 0.5 * f.since_measurement_s)
             });
-        let mut det = find_marker(img, roi, Some(&self.camera), &self.marker);
-        if det.is_none() && roi.is_some() {
+        let mut det = roi
+            .and_then(|r| find_marker(img, Some(r), Some(&self.camera), &self.marker.in_window()));
+        if det.is_none() {
             det = find_marker(img, None, Some(&self.camera), &self.marker);
         }
         self.last_detection = det;
@@ -531,6 +607,40 @@ mod tests {
         ] {
             assert_eq!(classify(c, &cfg), 0, "{c:?}");
         }
+    }
+
+    /// A far marker's pale, bluish cyan (as the camera sees a strip a few pixels thick) is a rear
+    /// pixel inside the tracking window only.
+    #[test]
+    fn pale_cyan_only_in_the_window() {
+        let (cfg, window) = (MarkerConfig::default(), MarkerConfig::default().in_window());
+        for c in [[90, 166, 196], [101, 146, 184], [123, 166, 212]] {
+            assert_eq!(classify(c, &cfg), 0, "{c:?}");
+            assert_eq!(classify(c, &window), 2, "{c:?}");
+        }
+        assert_eq!(classify(crate::world::MARKER_FRONT_RGB, &window), 1);
+        // The court, the lines and a red shirt stay out.
+        for c in [[46, 112, 78], [238, 240, 240], [200, 30, 40], [184, 92, 52]] {
+            assert_eq!(classify(c, &window), 0, "{c:?}");
+        }
+    }
+
+    /// Fragments a few pixels apart become one blob with the pixels of both; blobs further apart
+    /// stay two.
+    #[test]
+    fn fragments_merge() {
+        let blob = |u: u32, v: u32, n: usize| Blob {
+            n,
+            su: f64::from(u) * n as f64,
+            sv: f64::from(v) * n as f64,
+            bbox: [u, v, u + 2, v],
+        };
+        let merged = merge_fragments(vec![blob(10, 5, 3), blob(30, 6, 5), blob(17, 6, 5)], 5);
+        assert_eq!(merged.len(), 2);
+        let one = merged.iter().find(|b| b.n == 8).expect("merged");
+        assert_eq!(one.bbox, [10, 5, 19, 6]);
+        assert!((one.centroid().u - (30.0 + 85.0) / 8.0).abs() < 1e-9);
+        assert!(merged.iter().any(|b| b.n == 5 && b.bbox[0] == 30));
     }
 
     /// The filter follows a robot turning on a circle within a centimetre from noisy measurements.
