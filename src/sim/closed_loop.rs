@@ -156,6 +156,9 @@ pub struct SimReport {
     pub heading_error_median_deg: Option<f64>,
     /// Error of the ball position found in the first frame, metres.
     pub ball_error_m: f64,
+    /// When the player of `--faults player-walks` set off towards the path, seconds (null when
+    /// that fault is off or no walker could be placed on the path).
+    pub walker_set_off_s: Option<f64>,
     /// Why the retrieval failed, if it did.
     pub failure: Option<String>,
 }
@@ -824,6 +827,7 @@ impl<'o> SimRun<'o> {
                 (all > 0.0).then(|| seen / all)
             },
             ball_error_m: self.ball_error_m,
+            walker_set_off_s: self.walk_started.then_some(self.walk_started_at_s),
             failure,
         }
     }

@@ -5,6 +5,7 @@ use super::closed_loop::SimError;
 use super::scene::{Player, RandomSceneOptions, Scene};
 use crate::camera::Camera;
 use crate::court::{self, CourtPoint};
+use crate::robot::leg::occlusion_discs;
 use crate::robot::mission::{Mission, MissionConfig};
 pub use crate::robot::view::{marker_area_px, MIN_MARKER_PX};
 use crate::world::{Pose, BALL_RADIUS_M};
@@ -23,7 +24,7 @@ pub struct Scenario {
 
 /// A seeded random scenario: a random viewpoint and surface, the ball and the robot's start in
 /// view, `min_leg_m` to `min_leg_m + 7` m apart (at least 3 m), clear of the players' keep-out
-/// discs.
+/// discs and of the ground they hide from the camera.
 ///
 /// # Errors
 /// No valid placement for this seed.
@@ -55,10 +56,16 @@ pub fn scenario(
                 && q.v < (1.0 - m) * f64::from(height)
         })
     };
+    // Clear of the players' keep-out and not hidden behind one of them from the camera (the
+    // ground their bodies hide, as the planner keeps out of it).
+    let c = cam.centre();
     let clear = |p: CourtPoint, players: &[Player]| {
-        players
-            .iter()
-            .all(|pl| pl.feet_m.distance(p) > keep_out_m + 0.6)
+        players.iter().all(|pl| {
+            pl.feet_m.distance(p) > keep_out_m + 0.6
+                && occlusion_discs(pl.feet_m, [c.x, c.y, c.z], keep_out_m, 40.0)
+                    .iter()
+                    .all(|d| d.centre.distance(p) > d.radius_m)
+        })
     };
     for _ in 0..2000 {
         let draw = |rng: &mut ChaCha8Rng| {
