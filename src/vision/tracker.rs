@@ -29,6 +29,11 @@ pub struct MarkerConfig {
     pub window_rear_hue_deg: [f64; 2],
     /// Minimum saturation of a rear pixel inside that window.
     pub window_rear_min_saturation: f64,
+    /// Least ratio of the smaller half's pixels to the larger's for two blobs to pair.
+    pub min_half_ratio: f64,
+    /// The same with the window's pale rear colours: a blue court or shirt passes them too, but
+    /// as a blob far larger than the marker's front half.
+    pub window_min_half_ratio: f64,
     /// Minimum value (0–1) of a marker pixel.
     pub min_value: f64,
     /// Minimum pixels in each half.
@@ -49,6 +54,8 @@ impl Default for MarkerConfig {
             rear_min_saturation: 0.6,
             window_rear_hue_deg: [175.0, 215.0],
             window_rear_min_saturation: 0.35,
+            min_half_ratio: 0.12,
+            window_min_half_ratio: 0.33,
             min_value: 0.35,
             min_pixels: 2,
             marker_height_m: ROBOT_SIZE_M[2],
@@ -59,12 +66,14 @@ impl Default for MarkerConfig {
 }
 
 impl MarkerConfig {
-    /// The thresholds for the search window round the predicted robot, where the prediction
-    /// vouches for a pale rear half ([`Self::window_rear_hue_deg`]).
+    /// The thresholds for a second look in the search window round the predicted robot, when
+    /// the first finds no marker: the prediction vouches for a pale rear half
+    /// ([`Self::window_rear_hue_deg`]) of about the front half's size.
     pub fn in_window(&self) -> Self {
         Self {
             rear_hue_deg: self.window_rear_hue_deg,
             rear_min_saturation: self.window_rear_min_saturation,
+            min_half_ratio: self.window_min_half_ratio,
             ..*self
         }
     }
@@ -233,7 +242,7 @@ pub fn find_marker(
             // Two halves of one square: centres about one half-size apart, similar areas.
             let size = (f.n.max(b.n) as f64).sqrt();
             let ratio = f.n.min(b.n) as f64 / f.n.max(b.n) as f64;
-            if d > 2.5 * size + 2.0 || ratio < 0.12 {
+            if d > 2.5 * size + 2.0 || ratio < cfg.min_half_ratio {
                 continue;
             }
             let score = f.n + b.n;
@@ -542,11 +551,15 @@ impl RobotTracker {
             .and_then(|f| {
                 search_window(&self.camera, &f.pose(), 0.45 + 0.5 * f.since_measurement_s)
             });
-        let mut det = roi
-            .and_then(|r| find_marker(img, Some(r), Some(&self.camera), &self.marker.in_window()));
-        if det.is_none() {
-            det = find_marker(img, None, Some(&self.camera), &self.marker);
-        }
+        // The window with the marker's colours, then with the window's pale rear half, then the
+        // whole frame.
+        let cam = Some(&self.camera);
+        let det = roi
+            .and_then(|r| {
+                find_marker(img, Some(r), cam, &self.marker)
+                    .or_else(|| find_marker(img, Some(r), cam, &self.marker.in_window()))
+            })
+            .or_else(|| find_marker(img, None, cam, &self.marker));
         self.last_detection = det;
         match (det.and_then(|d| d.pose), &mut self.filter) {
             (Some(z), Some(f)) => {
@@ -623,6 +636,30 @@ mod tests {
         for c in [[46, 112, 78], [238, 240, 240], [200, 30, 40], [184, 92, 52]] {
             assert_eq!(classify(c, &window), 0, "{c:?}");
         }
+    }
+
+    /// In the window a pale rear half of the front half's size pairs with it; a pale blue court
+    /// round the marker, a blob far larger than the front half, does not.
+    #[test]
+    fn pale_rear_half_pairs_only_at_its_size() {
+        let front = crate::world::MARKER_FRONT_RGB;
+        let mut img = RgbImage::from_pixel(40, 40, image::Rgb([46, 112, 78]));
+        for (x, y) in (14..22).flat_map(|x| (20..24).map(move |y| (x, y))) {
+            img.put_pixel(x, y, image::Rgb(front));
+        }
+        for (x, y) in (14..22).flat_map(|x| (16..19).map(move |y| (x, y))) {
+            img.put_pixel(x, y, image::Rgb([101, 146, 184]));
+        }
+        let (cfg, window) = (MarkerConfig::default(), MarkerConfig::default().in_window());
+        assert!(find_marker(&img, None, None, &cfg).is_none());
+        let d = find_marker(&img, None, None, &window).expect("paired in the window");
+        assert!((d.rear_px.v - 17.0).abs() < 1e-9 && (d.front_px.v - 21.5).abs() < 1e-9);
+        // The same marker on a court of that pale blue.
+        let mut court = RgbImage::from_pixel(40, 40, image::Rgb([101, 146, 184]));
+        for (x, y) in (14..22).flat_map(|x| (20..24).map(move |y| (x, y))) {
+            court.put_pixel(x, y, image::Rgb(front));
+        }
+        assert!(find_marker(&court, None, None, &window).is_none());
     }
 
     /// Fragments a few pixels apart become one blob with the pixels of both; blobs further apart
