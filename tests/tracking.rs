@@ -103,8 +103,8 @@ fn tracker_follows_and_reacquires() {
 
 /// A far marker seen at a glancing angle (the simulator's seed-17 start: 9.8 m from a camera
 /// 2.9 m high, a 448 px lens) is followed frame after frame while the robot turns on the spot:
-/// its cyan half, a strip two or three pixels thick, breaks into fragments and pales where the
-/// blur mixes it with the magenta and the clay.
+/// its cyan half, a strip two or three pixels thick, pales and turns bluer where the blur mixes
+/// it with the magenta and the clay.
 #[test]
 fn tracker_holds_a_far_marker_through_a_turn() {
     let sc = scenario(17, 1280, 720, 2.0, 6.5).expect("scenario");

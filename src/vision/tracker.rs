@@ -225,15 +225,10 @@ pub fn find_marker(
                 }
             }
         }
-        blobs[usize::from(c - 1)].push(b);
+        if b.n >= cfg.min_pixels {
+            blobs[usize::from(c - 1)].push(b);
+        }
     }
-    // A far marker's half, a strip a few pixels thick, can come apart where the blur mixes it
-    // with the body's dark edge: fragments of one colour a few pixels apart are one half.
-    let blobs = blobs.map(|b| {
-        let mut b = merge_fragments(b, FRAGMENT_GAP_PX);
-        b.retain(|b| b.n >= cfg.min_pixels);
-        b
-    });
     let mut best: Option<(usize, Blob, Blob)> = None;
     for f in &blobs[0] {
         for b in &blobs[1] {
@@ -260,56 +255,6 @@ pub fn find_marker(
         pixels: [f.n, b.n],
         pose,
     })
-}
-
-/// Blobs of one colour whose boxes are at most this many pixels apart are fragments of one.
-const FRAGMENT_GAP_PX: u32 = 5;
-
-/// Merge the blobs whose bounding boxes lie within `gap` pixels of each other (single linkage).
-fn merge_fragments(mut blobs: Vec<Blob>, gap: u32) -> Vec<Blob> {
-    blobs.sort_by_key(|b| b.bbox[0]);
-    let mut parent: Vec<usize> = (0..blobs.len()).collect();
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
-    for (i, a) in blobs.iter().enumerate() {
-        for (j, b) in blobs.iter().enumerate().skip(i + 1) {
-            if b.bbox[0] > a.bbox[2] + gap + 1 {
-                break;
-            }
-            let apart_v =
-                (b.bbox[1].saturating_sub(a.bbox[3])).max(a.bbox[1].saturating_sub(b.bbox[3]));
-            if apart_v <= gap + 1 {
-                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
-                parent[ri.max(rj)] = ri.min(rj);
-            }
-        }
-    }
-    let mut out: Vec<Blob> = Vec::with_capacity(blobs.len());
-    let mut slot = vec![usize::MAX; blobs.len()];
-    for (i, b) in blobs.iter().enumerate() {
-        let r = root(&mut parent, i);
-        if slot[r] == usize::MAX {
-            slot[r] = out.len();
-            out.push(*b);
-        } else {
-            let m = &mut out[slot[r]];
-            m.n += b.n;
-            m.su += b.su;
-            m.sv += b.sv;
-            m.bbox = [
-                m.bbox[0].min(b.bbox[0]),
-                m.bbox[1].min(b.bbox[1]),
-                m.bbox[2].max(b.bbox[2]),
-                m.bbox[3].max(b.bbox[3]),
-            ];
-        }
-    }
-    out
 }
 
 /// The robot's pose from the two centroids: both back-projected onto the marker plane.
@@ -660,24 +605,6 @@ mod tests {
             court.put_pixel(x, y, image::Rgb(front));
         }
         assert!(find_marker(&court, None, None, &window).is_none());
-    }
-
-    /// Fragments a few pixels apart become one blob with the pixels of both; blobs further apart
-    /// stay two.
-    #[test]
-    fn fragments_merge() {
-        let blob = |u: u32, v: u32, n: usize| Blob {
-            n,
-            su: f64::from(u) * n as f64,
-            sv: f64::from(v) * n as f64,
-            bbox: [u, v, u + 2, v],
-        };
-        let merged = merge_fragments(vec![blob(10, 5, 3), blob(30, 6, 5), blob(17, 6, 5)], 5);
-        assert_eq!(merged.len(), 2);
-        let one = merged.iter().find(|b| b.n == 8).expect("merged");
-        assert_eq!(one.bbox, [10, 5, 19, 6]);
-        assert!((one.centroid().u - (30.0 + 85.0) / 8.0).abs() < 1e-9);
-        assert!(merged.iter().any(|b| b.n == 5 && b.bbox[0] == 30));
     }
 
     /// The filter follows a robot turning on a circle within a centimetre from noisy measurements.
