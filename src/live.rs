@@ -8,7 +8,7 @@ use crate::camera::Camera;
 use crate::court::CourtPoint;
 use crate::retrieval::{first_frame, NoHooks, Retrieval, RetrievalConfig, SetupError};
 use crate::robot::brick::{Brick, BrickError};
-use crate::robot::mission::{MissionConfig, Phase};
+use crate::robot::mission::{Mission, MissionConfig, Phase};
 use crate::source::{FrameSource, SourceError};
 use crate::world::Pose;
 use serde::Serialize;
@@ -179,9 +179,7 @@ pub fn run_live_observed<T: Read + Write>(
             tracked: est,
             phase: run
                 .mission()
-                .map_or("waiting to see the robot".into(), |m| {
-                    format!("{:?}", m.phase)
-                }),
+                .map_or("waiting to see the robot".into(), Mission::status),
             path: run.mission().map_or(&[], |m| m.path()),
             people: run.people(),
         };

@@ -40,6 +40,7 @@ fn a_halted_robot_waits_for_a_route_in_view() {
         [Action::Drive { .. }]
     ));
     assert!(m.path().iter().all(|p| trackable(&cam, *p)));
+    assert_eq!(m.status(), "driving to the ball");
     // Someone steps into the strip: halted, and the only ways round leave the view.
     let blocker = [Person::standing(CourtPoint::new(3.5, 0.0))];
     assert_eq!(m.step(&obs(0.1, pose, &blocker)), vec![Action::Stop]);
@@ -53,6 +54,11 @@ fn a_halted_robot_waits_for_a_route_in_view() {
         );
     }
     assert_eq!(m.halted(), Some(HaltReason::PlayerInPath));
+    // The operator is told why it waits.
+    assert_eq!(
+        m.status(),
+        "halted, a player in the path: waiting for a safe route the camera can follow"
+    );
     // They walk off: the robot goes on down the strip.
     let mut drove = false;
     while t < 8.0 && !drove {
@@ -64,6 +70,7 @@ fn a_halted_robot_waits_for_a_route_in_view() {
     }
     assert!(drove && m.halted().is_none(), "resumed by {t:.2} s");
     assert!(m.path().iter().all(|p| trackable(&cam, *p)));
+    assert_eq!(m.status(), "driving to the ball");
 }
 
 /// When no route in view exists as the leg starts, the leg is still planned (the lost-tracking

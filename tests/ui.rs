@@ -214,6 +214,12 @@ fn retrieval_then_stop_stops_the_motors() {
         track.trail.len()
     );
     assert!(track.path.len() >= 2, "path shown");
+    // The status says where the retrieval is, in words.
+    assert!(
+        h.state().robot_status.contains("· driving to the ball"),
+        "{}",
+        h.state().robot_status
+    );
     h.get_by_label("STOP").click();
     assert_wheels_stopped(&mut h);
     assert!(

@@ -226,6 +226,8 @@ pub struct FrameInfo<'a> {
     pub tracked: Option<Pose>,
     /// The retrieval's phase.
     pub phase: &'a Phase,
+    /// Where the retrieval is, in words ([`Mission::status`]).
+    pub status: String,
     /// The current plan.
     pub path: &'a [CourtPoint],
     /// The people the retrieval tracks.
@@ -565,6 +567,7 @@ impl<'o> SimRun<'o> {
             true_pose: self.robot.pose,
             tracked: est,
             phase: &mission.phase,
+            status: mission.status(),
             path: mission.path(),
             people: self.retrieval.people(),
             motors_off: out[1] == 0 && out[2] == 0,

@@ -414,7 +414,7 @@ fn retrieve(
                 image: Arc::new(f.image.clone()),
                 pose: Some(f.true_pose),
                 tracked: f.tracked,
-                phase: format!("{:?}", f.phase),
+                phase: f.status.clone(),
                 path: f.path.to_vec(),
                 people: f.people.to_vec(),
             });
