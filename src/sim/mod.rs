@@ -3,6 +3,7 @@
 pub mod closed_loop;
 mod frames;
 pub mod render;
+pub mod report;
 pub mod scenario;
 pub mod scene;
 
