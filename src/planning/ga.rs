@@ -383,17 +383,33 @@ pub fn cost(path: &[CourtPoint], discs: &[Disc], cfg: &GaConfig) -> f64 {
             .fold(f64::INFINITY, f64::min);
         n = n.max(40.0 * (1.0 - closest / d.radius_m));
     }
+    // A segment whose bounding box lies a disc's radius from its centre cannot bring the path
+    // inside it: only the segments near a disc are measured (the same closest approach whenever
+    // it is under the radius, the only case that counts; the walls round the view are a hundred
+    // discs, most far from any one path).
     for d in discs {
         match cfg.penalty {
             Penalty::Hinge => {
                 if d.radius_m <= 0.0 {
                     continue;
                 }
+                // Squared reach with a relative slack far above rounding, so no segment within
+                // the radius is ever skipped.
+                let reach2 = d.radius_m * d.radius_m * (1.0 + 1e-9);
+                let (cx, cy) = (d.centre.x, d.centre.y);
                 let closest = path
                     .windows(2)
+                    .filter(|w| {
+                        let (a, b) = (w[0], w[1]);
+                        let dx = (a.x.min(b.x) - cx).max(cx - a.x.max(b.x)).max(0.0);
+                        let dy = (a.y.min(b.y) - cy).max(cy - a.y.max(b.y)).max(0.0);
+                        dx * dx + dy * dy < reach2
+                    })
                     .map(|w| point_segment_distance(d.centre, w[0], w[1]))
                     .fold(f64::INFINITY, f64::min);
-                n = n.max(40.0 * (1.0 - closest / d.radius_m)).max(0.0);
+                if closest < d.radius_m {
+                    n = n.max(40.0 * (1.0 - closest / d.radius_m)).max(0.0);
+                }
             }
             Penalty::Literal => {
                 for p in &path[1..path.len().saturating_sub(1)] {
@@ -439,6 +455,50 @@ mod tests {
             std::iter::from_fn(|| r.step().map(|g| g.best_cost)).collect()
         };
         assert_eq!(a, b);
+    }
+
+    /// Measuring only the segments near each disc gives the very cost of measuring them all,
+    /// bit for bit, on random paths and discs (some the paths cross, some they miss).
+    #[test]
+    fn near_segments_only_is_the_same_cost() {
+        let every = |path: &[CourtPoint], discs: &[Disc]| {
+            let mut n: f64 = 0.0;
+            for d in discs {
+                let closest = path
+                    .windows(2)
+                    .map(|w| point_segment_distance(d.centre, w[0], w[1]))
+                    .fold(f64::INFINITY, f64::min);
+                n = n.max(40.0 * (1.0 - closest / d.radius_m)).max(0.0);
+            }
+            n
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let pt = |rng: &mut ChaCha8Rng| {
+            CourtPoint::new(rng.random_range(0.5..12.0), rng.random_range(-6.0..6.0))
+        };
+        let cfg = GaConfig::default();
+        let mut crossed = 0;
+        for _ in 0..2000 {
+            let path: Vec<CourtPoint> = (0..10).map(|_| pt(&mut rng)).collect();
+            // One disc at a time, so each one's term decides the cost.
+            let discs = [Disc {
+                centre: pt(&mut rng),
+                radius_m: rng.random_range(0.05..3.0),
+            }];
+            // Away from the net and its posts, the cost is L + 20 N + 30 M: N alone differs.
+            let (l, m) = path.windows(2).fold((0.0, 0.0f64), |(l, m), w| {
+                let s = w[0].distance(w[1]);
+                (l + s, m.max(s))
+            });
+            let n = every(&path, &discs);
+            crossed += usize::from(n > 0.0);
+            let want = l + cfg.weight_nearness * n + cfg.weight_longest * m;
+            assert_eq!(cost(&path, &discs, &cfg).to_bits(), want.to_bits());
+        }
+        assert!(
+            crossed > 500 && crossed < 1900,
+            "{crossed} paths cross their disc"
+        );
     }
 
     /// Each cost term on a hand-computed path.
