@@ -5,22 +5,9 @@
 use ballboy::court::Court;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
-const NAMES: [&str; 14] = [
-    "far_baseline_left_doubles",
-    "far_baseline_right_doubles",
-    "near_baseline_left_doubles",
-    "near_baseline_right_doubles",
-    "far_baseline_left_singles",
-    "near_baseline_left_singles",
-    "far_baseline_right_singles",
-    "near_baseline_right_singles",
-    "far_service_left_singles",
-    "far_service_right_singles",
-    "near_service_left_singles",
-    "near_service_right_singles",
-    "far_service_centre",
-    "near_service_centre",
-];
+#[path = "../tests/common/courtcheck.rs"]
+mod courtcheck;
+use courtcheck::COURTCHECK as NAMES;
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();

@@ -14,22 +14,9 @@ use ballboy::court::{Court, CourtLine, CourtPoint};
 use image::GrayImage;
 use nalgebra::{DMatrix, DVector};
 
-const NAMES: [&str; 14] = [
-    "far_baseline_left_doubles",
-    "far_baseline_right_doubles",
-    "near_baseline_left_doubles",
-    "near_baseline_right_doubles",
-    "far_baseline_left_singles",
-    "near_baseline_left_singles",
-    "far_baseline_right_singles",
-    "near_baseline_right_singles",
-    "far_service_left_singles",
-    "far_service_right_singles",
-    "near_service_left_singles",
-    "near_service_right_singles",
-    "far_service_centre",
-    "near_service_centre",
-];
+#[path = "../tests/common/courtcheck.rs"]
+mod courtcheck;
+use courtcheck::COURTCHECK as NAMES;
 
 /// The residuals (du, dv per keypoint) of `cam` against the annotations.
 fn residuals(cam: &Camera, kps: &[(CourtPoint, [f64; 2])]) -> DVector<f64> {

@@ -207,24 +207,6 @@ fn distorted_lenses() {
     assert!(kmed <= 0.01, "k1 error {kmed}");
 }
 
-/// CourtCheck keypoint names, in their annotation order.
-const COURTCHECK: [&str; 14] = [
-    "far_baseline_left_doubles",
-    "far_baseline_right_doubles",
-    "near_baseline_left_doubles",
-    "near_baseline_right_doubles",
-    "far_baseline_left_singles",
-    "near_baseline_left_singles",
-    "far_baseline_right_singles",
-    "near_baseline_right_singles",
-    "far_service_left_singles",
-    "far_service_right_singles",
-    "near_service_left_singles",
-    "near_service_right_singles",
-    "far_service_centre",
-    "near_service_centre",
-];
-
 /// Pale speckled surfaces (real 19: the contrast test passes on the speckle almost everywhere):
 /// 12 rendered scenes, every channel lifted and per-pixel noise added, at three strengths. The
 /// speckle pass (the line contrast raised above the surface's own) must find the right camera
@@ -304,7 +286,7 @@ fn real_photos_with_keypoints() {
             file.into(),
             kps.into_iter()
                 .enumerate()
-                .map(|(i, p)| (Some(COURTCHECK[i]), p))
+                .map(|(i, p)| (Some(common::courtcheck::COURTCHECK[i]), p))
                 .collect(),
         ));
     }

@@ -7,6 +7,8 @@
 
 #![allow(dead_code)]
 
+pub mod courtcheck;
+
 use std::path::{Path, PathBuf};
 
 /// `../shared/<rel>` when it exists; None (with a note on stderr) when it does not and `CI` is
