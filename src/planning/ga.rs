@@ -408,7 +408,7 @@ pub fn cost(path: &[CourtPoint], discs: &[Disc], cfg: &GaConfig) -> f64 {
                     .map(|w| point_segment_distance(d.centre, w[0], w[1]))
                     .fold(f64::INFINITY, f64::min);
                 if closest < d.radius_m {
-                    n = n.max(40.0 * (1.0 - closest / d.radius_m)).max(0.0);
+                    n = n.max(40.0 * (1.0 - closest / d.radius_m));
                 }
             }
             Penalty::Literal => {

@@ -232,8 +232,8 @@ struct SimRun<'o> {
     onsets: Vec<(&'static str, f64)>,
     link_cut: FaultWindow,
     blackout: FaultWindow,
-    walk_started: bool,
-    walk_started_at_s: f64,
+    /// When the walker set off (None before, or without that fault).
+    walk_set_off_s: Option<f64>,
     walk_onset: bool,
     /// The walker who arrived: their index in `players`, when they leave, where they came from.
     walk_back: Option<(usize, f64, CourtPoint)>,
@@ -315,8 +315,7 @@ impl<'o> SimRun<'o> {
             onsets: Vec::new(),
             link_cut: FaultWindow::Waiting,
             blackout: FaultWindow::Waiting,
-            walk_started: false,
-            walk_started_at_s: 0.0,
+            walk_set_off_s: None,
             walk_onset: false,
             walk_back: None,
             walk_origin: None,
@@ -370,7 +369,7 @@ impl<'o> SimRun<'o> {
         }
         self.blackout.end_after(1.0, t);
         let early_first_leg = phase == Phase::ToBall && !halted && remaining_m < leg - 0.5;
-        if faults.player_walks && !self.walk_started && early_first_leg {
+        if faults.player_walks && self.walk_set_off_s.is_none() && early_first_leg {
             let walker = walker_for(
                 self.mission(),
                 &self.robot.pose,
@@ -379,8 +378,7 @@ impl<'o> SimRun<'o> {
                 &self.maker.scene.camera,
             );
             if let Some(w) = walker {
-                self.walk_started = true;
-                self.walk_started_at_s = t;
+                self.walk_set_off_s = Some(t);
                 self.walk_origin = Some(w.0.feet_m);
                 self.walkers.push(w);
             }
@@ -437,16 +435,16 @@ impl<'o> SimRun<'o> {
     /// The walking player's onset: its keep-out (with the controller's 10 cm margin) first
     /// touching the path ahead, judged on the truth before the controller sees the frame.
     fn notice_walker_onset(&mut self) {
-        if !self.walk_started || self.walk_onset {
+        let Some(set_off_s) = self.walk_set_off_s.filter(|_| !self.walk_onset) else {
             return;
-        }
+        };
         // The controller may stop for the walker before the true disc reaches the path (the
         // tracked disc grows with its σ): stopped 0 ms after the cause.
         let early = self.mission().halts.last().copied().filter(|h| {
             matches!(
                 h.reason,
                 HaltReason::PlayerInPath | HaltReason::PlayerTooClose
-            ) && h.at_s >= self.walk_started_at_s
+            ) && h.at_s >= set_off_s
                 && self.mission().halted() == Some(h.reason)
         });
         if let Some(h) = early {
@@ -680,7 +678,7 @@ impl<'o> SimRun<'o> {
                 (all > 0.0).then(|| seen / all)
             },
             ball_error_m: self.ball_error_m,
-            walker_set_off_s: self.walk_started.then_some(self.walk_started_at_s),
+            walker_set_off_s: self.walk_set_off_s,
             failure,
         }
     }

@@ -5,6 +5,7 @@ use super::closed_loop::SimError;
 use super::scene::{Player, RandomSceneOptions, Scene};
 use crate::camera::Camera;
 use crate::court::{self, CourtPoint};
+use crate::planning::Disc;
 use crate::robot::leg::occlusion_discs;
 use crate::robot::mission::{Mission, MissionConfig};
 pub use crate::robot::view::{marker_area_px, MIN_MARKER_PX};
@@ -59,13 +60,16 @@ pub fn scenario(
     // Clear of the players' keep-out and not hidden behind one of them from the camera (the
     // ground their bodies hide, as the planner keeps out of it).
     let c = cam.centre();
+    let hidden: Vec<Disc> = scene
+        .players
+        .iter()
+        .flat_map(|pl| occlusion_discs(pl.feet_m, [c.x, c.y, c.z], keep_out_m, 40.0))
+        .collect();
     let clear = |p: CourtPoint, players: &[Player]| {
-        players.iter().all(|pl| {
-            pl.feet_m.distance(p) > keep_out_m + 0.6
-                && occlusion_discs(pl.feet_m, [c.x, c.y, c.z], keep_out_m, 40.0)
-                    .iter()
-                    .all(|d| d.centre.distance(p) > d.radius_m)
-        })
+        players
+            .iter()
+            .all(|pl| pl.feet_m.distance(p) > keep_out_m + 0.6)
+            && hidden.iter().all(|d| d.centre.distance(p) > d.radius_m)
     };
     for _ in 0..2000 {
         let draw = |rng: &mut ChaCha8Rng| {

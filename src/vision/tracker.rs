@@ -587,23 +587,22 @@ mod tests {
     /// round the marker, a blob far larger than the front half, does not.
     #[test]
     fn pale_rear_half_pairs_only_at_its_size() {
-        let front = crate::world::MARKER_FRONT_RGB;
+        let paint = |img: &mut RgbImage, rows: std::ops::Range<u32>, rgb: [u8; 3]| {
+            for (x, y) in (14..22).flat_map(|x| rows.clone().map(move |y| (x, y))) {
+                img.put_pixel(x, y, image::Rgb(rgb));
+            }
+        };
+        let (front, pale) = (crate::world::MARKER_FRONT_RGB, [101, 146, 184]);
         let mut img = RgbImage::from_pixel(40, 40, image::Rgb([46, 112, 78]));
-        for (x, y) in (14..22).flat_map(|x| (20..24).map(move |y| (x, y))) {
-            img.put_pixel(x, y, image::Rgb(front));
-        }
-        for (x, y) in (14..22).flat_map(|x| (16..19).map(move |y| (x, y))) {
-            img.put_pixel(x, y, image::Rgb([101, 146, 184]));
-        }
+        paint(&mut img, 20..24, front);
+        paint(&mut img, 16..19, pale);
         let (cfg, window) = (MarkerConfig::default(), MarkerConfig::default().in_window());
         assert!(find_marker(&img, None, None, &cfg).is_none());
         let d = find_marker(&img, None, None, &window).expect("paired in the window");
         assert!((d.rear_px.v - 17.0).abs() < 1e-9 && (d.front_px.v - 21.5).abs() < 1e-9);
         // The same marker on a court of that pale blue.
-        let mut court = RgbImage::from_pixel(40, 40, image::Rgb([101, 146, 184]));
-        for (x, y) in (14..22).flat_map(|x| (20..24).map(move |y| (x, y))) {
-            court.put_pixel(x, y, image::Rgb(front));
-        }
+        let mut court = RgbImage::from_pixel(40, 40, image::Rgb(pale));
+        paint(&mut court, 20..24, front);
         assert!(find_marker(&court, None, None, &window).is_none());
     }
 
