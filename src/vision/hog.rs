@@ -80,44 +80,31 @@ fn reflect101(i: isize, n: usize) -> usize {
 /// Gradients of the whole image (borders reflected as OpenCV's `BORDER_REFLECT_101`).
 pub fn gradients(img: &RgbImage) -> Gradients {
     let (w, h) = (img.width() as usize, img.height() as usize);
-    // Gamma-corrected planes, blue first (OpenCV's order decides ties between channels), in one
-    // pass over the pixels, eight at a time (the square roots of eight values vectorise).
     let raw = img.as_raw();
-    let mut planes: [Vec<f32>; 3] = std::array::from_fn(|_| vec![0f32; w * h]);
-    {
-        let [pb, pg, pr] = &mut planes;
-        let gamma = |px: &[u8], b: &mut [f32], g: &mut [f32], r: &mut [f32]| {
-            let mut v = [[0f32; 8]; 3];
-            for (k, p) in px.chunks_exact(3).enumerate() {
-                v[0][k] = f32::from(p[2]);
-                v[1][k] = f32::from(p[1]);
-                v[2][k] = f32::from(p[0]);
-            }
-            for (plane, out) in v.iter().zip([b, g, r]) {
-                for (o, x) in out.iter_mut().zip(plane) {
-                    *o = x.sqrt();
-                }
-            }
-        };
-        let mut px = raw.chunks(24);
-        for ((b, g), r) in pb.chunks_mut(8).zip(pg.chunks_mut(8)).zip(pr.chunks_mut(8)) {
-            gamma(px.next().unwrap_or_default(), b, g, r);
-        }
-    }
     let mut weights = vec![[0f32; 2]; w * h];
     let mut bins = vec![[0u8; 2]; w * h];
-    let angle_scale = NBINS as f32 / 180.0;
     let (mut dxs, mut dys) = (vec![0f32; w], vec![0f32; w]);
     let (mut bdx, mut bdy, mut bmag) = (vec![0f32; w], vec![0f32; w], vec![0f32; w]);
+    // The gamma-corrected planes of the three rows a row's gradient reads, each row computed
+    // once (slots keyed by row; a slot no longer needed is reused).
+    let mut slots: [(usize, [Vec<f32>; 3]); 3] =
+        std::array::from_fn(|_| (usize::MAX, std::array::from_fn(|_| vec![0f32; w])));
     for y in 0..h {
         let (ym, yp) = (reflect101(y as isize - 1, h), reflect101(y as isize + 1, h));
+        let needed = [ym, y, yp];
+        for &j in &needed {
+            if slots.iter().all(|s| s.0 != j) {
+                if let Some(slot) = slots.iter_mut().find(|s| !needed.contains(&s.0)) {
+                    gamma_row(&raw[j * w * 3..(j + 1) * w * 3], &mut slot.1);
+                    slot.0 = j;
+                }
+            }
+        }
+        let row_of = |j: usize| slots.iter().position(|s| s.0 == j).unwrap_or(0);
+        let (sy, sm, sp) = (row_of(y), row_of(ym), row_of(yp));
         bmag.fill(-1.0);
-        for plane in planes.iter().filter(|_| w > 0) {
-            let (row, up, down) = (
-                &plane[y * w..(y + 1) * w],
-                &plane[ym * w..(ym + 1) * w],
-                &plane[yp * w..(yp + 1) * w],
-            );
+        for c in (0..3).filter(|_| w > 0) {
+            let (row, up, down) = (&slots[sy].1[c], &slots[sm].1[c], &slots[sp].1[c]);
             // Reflect-101 makes both neighbours of a border pixel the same pixel: dx = 0 there.
             // (Zipped slices, not indices, so the compiler vectorises these loops.)
             dxs[0] = 0.0;
@@ -139,25 +126,7 @@ pub fn gradients(img: &RgbImage) -> Gradients {
             &mut weights[y * w..(y + 1) * w],
             &mut bins[y * w..(y + 1) * w],
         );
-        for ((wr, br), ((&bm, &dx), &dy)) in wrow
-            .iter_mut()
-            .zip(brow.iter_mut())
-            .zip(bmag.iter().zip(&bdx).zip(&bdy))
-        {
-            let mag = bm.max(0.0).sqrt();
-            let a = atan2_deg(dy, dx) * angle_scale - 0.5;
-            // floor() for a ≥ −0.5.
-            let mut h0 = if a < 0.0 { -1 } else { a as i32 };
-            let f = a - h0 as f32;
-            if h0 < 0 {
-                h0 += NBINS as i32;
-            } else if h0 >= NBINS as i32 {
-                h0 -= NBINS as i32;
-            }
-            let h1 = if h0 + 1 >= NBINS as i32 { 0 } else { h0 + 1 };
-            *wr = [mag * (1.0 - f), mag * f];
-            *br = [h0 as u8, h1 as u8];
-        }
+        bin_row(wrow, brow, &bmag, &bdx, &bdy);
     }
     Gradients {
         width: w,
@@ -165,6 +134,71 @@ pub fn gradients(img: &RgbImage) -> Gradients {
         weights,
         bins,
     }
+}
+
+/// The gamma-corrected planes (square roots of the values) of one row of RGB pixels, blue
+/// first (OpenCV's order decides ties between channels), looked up in a table of the 256 square
+/// roots (each exactly the `sqrt` it replaces).
+fn gamma_row(px: &[u8], planes: &mut [Vec<f32>; 3]) {
+    use std::sync::OnceLock;
+    static ROOTS: OnceLock<[f32; 256]> = OnceLock::new();
+    let roots = ROOTS.get_or_init(|| std::array::from_fn(|i| (i as f32).sqrt()));
+    let [pb, pg, pr] = planes;
+    for (((p, b), g), r) in px
+        .chunks_exact(3)
+        .zip(pb.iter_mut())
+        .zip(pg.iter_mut())
+        .zip(pr.iter_mut())
+    {
+        *b = roots[usize::from(p[2])];
+        *g = roots[usize::from(p[1])];
+        *r = roots[usize::from(p[0])];
+    }
+}
+
+/// One row's bins and weights from the kept gradients `(bdx, bdy)` and their squared magnitudes
+/// `bmag`, eight pixels at a time (on fixed-size arrays the arctangent, the bin arithmetic and
+/// its integer selects vectorise).
+fn bin_row(wrow: &mut [[f32; 2]], brow: &mut [[u8; 2]], bmag: &[f32], bdx: &[f32], bdy: &[f32]) {
+    fn run(wr: &mut [[f32; 2]], br: &mut [[u8; 2]], bm: &[f32], dx: &[f32], dy: &[f32]) {
+        let angle_scale = NBINS as f32 / 180.0;
+        for k in 0..wr.len() {
+            let mag = bm[k].max(0.0).sqrt();
+            let a = atan2_deg(dy[k], dx[k]) * angle_scale - 0.5;
+            // floor() for a ≥ −0.5.
+            let t = if a < 0.0 { -1 } else { a as i32 };
+            let f = a - t as f32;
+            let h0 = if t < 0 {
+                t + NBINS as i32
+            } else if t >= NBINS as i32 {
+                t - NBINS as i32
+            } else {
+                t
+            };
+            let h1 = if h0 + 1 >= NBINS as i32 { 0 } else { h0 + 1 };
+            wr[k] = [mag * (1.0 - f), mag * f];
+            br[k] = [h0 as u8, h1 as u8];
+        }
+    }
+    let n = wrow.len() / 8 * 8;
+    for ((((w8, b8), m8), x8), y8) in wrow[..n]
+        .chunks_exact_mut(8)
+        .zip(brow[..n].chunks_exact_mut(8))
+        .zip(bmag[..n].chunks_exact(8))
+        .zip(bdx[..n].chunks_exact(8))
+        .zip(bdy[..n].chunks_exact(8))
+    {
+        let (mut w, mut b) = ([[0f32; 2]; 8], [[0u8; 2]; 8]);
+        let (mut m, mut x, mut y) = ([0f32; 8], [0f32; 8], [0f32; 8]);
+        m.copy_from_slice(m8);
+        x.copy_from_slice(x8);
+        y.copy_from_slice(y8);
+        run(&mut w, &mut b, &m, &x, &y);
+        w8.copy_from_slice(&w);
+        b8.copy_from_slice(&b);
+    }
+    let (wt, bt) = (&mut wrow[n..], &mut brow[n..]);
+    run(wt, bt, &bmag[n..], &bdx[n..], &bdy[n..]);
 }
 
 /// Per pixel, replace the kept gradient `(bx, by)` and its squared magnitude `bm` by `(dx, dy)`
@@ -256,25 +290,33 @@ fn dense_block_weights() -> &'static [[f32; 4]; 256] {
 fn block(g: &Gradients, bx: usize, by: usize, out: &mut [f32]) {
     let weights = dense_block_weights();
     // Bin-major while summing (each pixel adds one 4-wide row per bin it votes for, which
-    // vectorises); every value sums the same terms in the same order as cell-major would.
-    let mut acc = [[0f32; 4]; NBINS];
+    // vectorises), in two sets, the even columns' and the odd columns' (neighbours often vote
+    // for the same bin: one set would make each vote wait for the one before).
+    // 16 rows, not NBINS: a bin masked with 15 needs no bounds check.
+    let mut acc = [[[0f32; 4]; 16]; 2];
     for i in 0..16 {
         let p0 = (by + i) * g.width + bx;
         let (wrow, brow) = (&g.weights[p0..p0 + 16], &g.bins[p0..p0 + 16]);
         for j in 0..16 {
             let [a0, a1] = wrow[j];
             let cw = &weights[i * 16 + j];
-            let (r0, r1) = (usize::from(brow[j][0]), usize::from(brow[j][1]));
-            for (h, &w) in acc[r0].iter_mut().zip(cw) {
+            let (r0, r1) = (usize::from(brow[j][0]) & 15, usize::from(brow[j][1]) & 15);
+            let set = &mut acc[j & 1];
+            for (h, &w) in set[r0].iter_mut().zip(cw) {
                 *h += a0 * w;
             }
-            for (h, &w) in acc[r1].iter_mut().zip(cw) {
+            for (h, &w) in set[r1].iter_mut().zip(cw) {
                 *h += a1 * w;
             }
         }
     }
+    let [even, odd] = acc;
+    let mut acc = even;
+    for (a, b) in acc.iter_mut().flatten().zip(odd.iter().flatten()) {
+        *a += b;
+    }
     let mut hist = [0f32; BLOCK_LEN];
-    for (bin, row) in acc.iter().enumerate() {
+    for (bin, row) in acc.iter().take(NBINS).enumerate() {
         for (cell, &v) in row.iter().enumerate() {
             hist[cell * NBINS + bin] = v;
         }
@@ -361,7 +403,7 @@ impl LinearSvm {
 
     /// The score of a descriptor.
     pub fn score(&self, d: &[f32]) -> f32 {
-        self.weights.iter().zip(d).map(|(w, x)| w * x).sum::<f32>() + self.bias
+        dot(&self.weights, d) + self.bias
     }
 }
 
@@ -466,6 +508,25 @@ pub fn non_max_suppression(mut d: Vec<Detection>, iou_max: f64) -> Vec<Detection
     keep
 }
 
+/// `a · b` in eight interleaved sums (which vectorise; one running sum is a chain of dependent
+/// additions the compiler may not reorder).
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0f32; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f32 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x8, y8) in ca.zip(cb) {
+        for k in 0..8 {
+            acc[k] += x8[k] * y8[k];
+        }
+    }
+    acc.iter().sum::<f32>() + tail
+}
+
 /// Score the 64×128 windows of one image at a stride of `stride` pixels (a multiple of 8), the
 /// windows `accept(x, y)` lets through only, each block computed once however many windows share
 /// it (OpenCV's block cache). Returns `(x, y, score)` of the windows scoring above `threshold`.
@@ -492,22 +553,29 @@ pub fn scan_windows(
         while bx0 * 8 + WIN_W <= lw {
             let (x, y) = (bx0 * 8, by0 * 8);
             if accept(x, y) {
+                // A window's blocks of one column are consecutive in `blocks`, as its weights
+                // are in the detector: one dot product of 15 blocks per column.
                 let mut sc = svm.bias;
                 for bxi in 0..BLOCKS.0 {
-                    for byi in 0..BLOCKS.1 {
-                        let b = (bx0 + bxi) * nby + by0 + byi;
-                        let hist = &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN];
+                    let b0 = (bx0 + bxi) * nby + by0;
+                    for b in b0..b0 + BLOCKS.1 {
                         if !computed[b] {
-                            block(&g, (bx0 + bxi) * 8, (by0 + byi) * 8, hist);
+                            let (cx, cy) = (b / nby, b % nby);
+                            block(
+                                &g,
+                                cx * 8,
+                                cy * 8,
+                                &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN],
+                            );
                             computed[b] = true;
                         }
-                        let k = (bxi * BLOCKS.1 + byi) * BLOCK_LEN;
-                        sc += svm.weights[k..k + BLOCK_LEN]
-                            .iter()
-                            .zip(hist.iter())
-                            .map(|(w, v)| w * v)
-                            .sum::<f32>();
                     }
+                    let k = bxi * BLOCKS.1 * BLOCK_LEN;
+                    let n = BLOCKS.1 * BLOCK_LEN;
+                    sc += dot(
+                        &svm.weights[k..k + n],
+                        &blocks[b0 * BLOCK_LEN..b0 * BLOCK_LEN + n],
+                    );
                 }
                 if sc > threshold {
                     out.push((x, y, sc));

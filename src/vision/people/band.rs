@@ -133,25 +133,28 @@ pub(super) fn resize_region(
     let (iw, ih) = (img.width() as usize, img.height() as usize);
     let raw = img.as_raw();
     let mut out = vec![0u8; w * h * 3];
-    let xs: Vec<(usize, usize, f32)> = (0..w)
+    // Per output column: the two source pixels' byte offsets and their weights.
+    let xs: Vec<(usize, usize, f32, f32)> = (0..w)
         .map(|x| {
             let fx = (x0 + (x as f64 + 0.5) * s - 0.5).clamp(0.0, (iw - 1) as f64);
             let i = (fx.floor() as usize).min(iw - 1);
-            (i, (i + 1).min(iw - 1), (fx - i as f64) as f32)
+            let tx = (fx - i as f64) as f32;
+            (i * 3, (i + 1).min(iw - 1) * 3, 1.0 - tx, tx)
         })
         .collect();
     // Each source row interpolated along x once (output rows share source rows), then the two
     // rows round each output row blended: the same arithmetic as pixel by pixel.
-    let across = |j: usize, buf: &mut Vec<f32>| {
+    let across = |j: usize, buf: &mut [f32]| {
         let r = &raw[j * iw * 3..(j + 1) * iw * 3];
-        buf.clear();
-        for &(i, i1, tx) in &xs {
+        for (o, &(i, i1, ux, tx)) in buf.chunks_exact_mut(3).zip(&xs) {
+            let (a, b) = (&r[i..i + 3], &r[i1..i1 + 3]);
             for c in 0..3 {
-                buf.push(f32::from(r[i * 3 + c]) * (1.0 - tx) + f32::from(r[i1 * 3 + c]) * tx);
+                o[c] = f32::from(a[c]) * ux + f32::from(b[c]) * tx;
             }
         }
     };
-    let (mut top, mut bottom) = ((usize::MAX, Vec::new()), (usize::MAX, Vec::new()));
+    let mut top = (usize::MAX, vec![0f32; w * 3]);
+    let mut bottom = (usize::MAX, vec![0f32; w * 3]);
     for y in 0..h {
         let fy = (y0 + (y as f64 + 0.5) * s - 0.5).clamp(0.0, (ih - 1) as f64);
         let j = (fy.floor() as usize).min(ih - 1);
@@ -168,10 +171,31 @@ pub(super) fn resize_region(
             across(j1, &mut bottom.1);
             bottom.0 = j1;
         }
-        let row = &mut out[y * w * 3..(y + 1) * w * 3];
-        for (o, (&a, &b)) in row.iter_mut().zip(top.1.iter().zip(&bottom.1)) {
-            *o = (a * (1.0 - ty) + b * ty + 0.5) as u8;
-        }
+        blend_rows(&mut out[y * w * 3..(y + 1) * w * 3], &top.1, &bottom.1, ty);
     }
     RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
+}
+
+/// `out = round(top·(1 − t) + bottom·t)`, eight values at a time (on fixed-size arrays the
+/// conversion to bytes vectorises).
+fn blend_rows(out: &mut [u8], top: &[f32], bottom: &[f32], t: f32) {
+    let u = 1.0 - t;
+    let blend = |o: &mut [u8], a: &[f32], b: &[f32]| {
+        for ((o, &a), &b) in o.iter_mut().zip(a).zip(b) {
+            *o = (a * u + b * t + 0.5) as u8;
+        }
+    };
+    let n = out.len() / 8 * 8;
+    for ((o8, a8), b8) in out[..n]
+        .chunks_exact_mut(8)
+        .zip(top[..n].chunks_exact(8))
+        .zip(bottom[..n].chunks_exact(8))
+    {
+        let (mut o, mut a, mut b) = ([0u8; 8], [0f32; 8], [0f32; 8]);
+        a.copy_from_slice(a8);
+        b.copy_from_slice(b8);
+        blend(&mut o, &a, &b);
+        o8.copy_from_slice(&o);
+    }
+    blend(&mut out[n..], &top[n..], &bottom[n..]);
 }

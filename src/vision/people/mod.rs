@@ -338,7 +338,14 @@ fn level_passes(
         }
     }
     for group in column_groups(upright) {
-        for band in column_bands(group) {
+        // Without a camera every level is scanned whole: the many levels balance the cores, and
+        // bands would compute their overlaps twice.
+        let bands = if geo.is_some() {
+            column_bands(group)
+        } else {
+            vec![group]
+        };
+        for band in bands {
             passes.push(Pass {
                 scale,
                 lean: 0,
