@@ -423,6 +423,38 @@ mod tests {
         }
     }
 
+    /// The interleaved dot product is the plain one (to rounding), at every length's tail and
+    /// over the shorter of two lengths.
+    #[test]
+    fn dot_is_the_plain_sum() {
+        let a: Vec<f32> = (0..3780)
+            .map(|i| ((i * 37 % 101) as f32 - 50.0) / 7.0)
+            .collect();
+        let b: Vec<f32> = (0..3780)
+            .map(|i| ((i * 53 % 89) as f32 - 44.0) / 9.0)
+            .collect();
+        for (na, nb) in [
+            (3780, 3780),
+            (540, 540),
+            (13, 13),
+            (7, 7),
+            (0, 0),
+            (3780, 540),
+            (5, 9),
+        ] {
+            let want: f64 = a[..na.min(nb)]
+                .iter()
+                .zip(&b)
+                .map(|(x, y)| f64::from(*x) * f64::from(*y))
+                .sum();
+            let got = f64::from(dot(&a[..na], &b[..nb]));
+            assert!(
+                (got - want).abs() <= 1e-4 * want.abs().max(1.0),
+                "{na}, {nb}: {got} vs {want}"
+            );
+        }
+    }
+
     #[test]
     fn reflect() {
         assert_eq!(reflect101(-1, 5), 1);
@@ -508,9 +540,11 @@ pub fn non_max_suppression(mut d: Vec<Detection>, iou_max: f64) -> Vec<Detection
     keep
 }
 
-/// `a · b` in eight interleaved sums (which vectorise; one running sum is a chain of dependent
-/// additions the compiler may not reorder).
+/// `a · b` (over the shorter's length) in eight interleaved sums (which vectorise; one running
+/// sum is a chain of dependent additions the compiler may not reorder).
 fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0f32; 8];
     let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
     let tail: f32 = ca
