@@ -466,9 +466,11 @@ fn one_start_and_no_stale_paths() {
     });
     assert!(ok, "{}", h.state().robot_status);
     let f = h.state().time_factor.unwrap();
-    // Never faster than the pace it is said to run at (it ran at 3× while saying 2×).
+    // Never faster than the pace it is said to run at (it ran at 3× while saying 2×). How much
+    // slower depends on the machine's load (a busy CI machine measured 0.24× in its first
+    // simulated 0.1 s, the tracker's first whole-frame search): only that it runs is asserted.
     assert!(
-        f > 0.5 && f < ballboy::app::SIM_SPEED + 0.25,
+        f > 0.0 && f < ballboy::app::SIM_SPEED + 0.25,
         "measured {f}× real time: {}",
         h.state().robot_status
     );
