@@ -592,13 +592,13 @@ pub fn scan_windows(
                 let mut sc = svm.bias;
                 for bxi in 0..BLOCKS.0 {
                     let b0 = (bx0 + bxi) * nby + by0;
-                    for b in b0..b0 + BLOCKS.1 {
+                    for byi in 0..BLOCKS.1 {
+                        let b = b0 + byi;
                         if !computed[b] {
-                            let (cx, cy) = (b / nby, b % nby);
                             block(
                                 &g,
-                                cx * 8,
-                                cy * 8,
+                                (bx0 + bxi) * 8,
+                                (by0 + byi) * 8,
                                 &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN],
                             );
                             computed[b] = true;
