@@ -1,4 +1,6 @@
-//! Calibration alone on a 2304×1536 rendered scene (target in the issue: ≤ 60 ms), and its stages.
+//! Calibration alone on a 2304×1536 rendered scene (target in the issue: ≤ 60 ms), and its stages;
+//! and on two real photos from `../shared/scenes/real` (skipped, with a message, when absent): 06,
+//! whose lens is tried, and 27, a broadcast frame.
 
 use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
@@ -6,6 +8,10 @@ use ballboy::vision::lines::{detect_lines, LineOptions};
 use ballboy::vision::mask::{white_line_mask, WhiteMaskOptions};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
+use std::path::Path;
+
+/// The real photos benched, by the start of their file name.
+const REAL: [&str; 2] = ["06_", "27_"];
 
 fn bench_calibration(c: &mut Criterion) {
     let mut g = c.benchmark_group("calibration");
@@ -22,6 +28,30 @@ fn bench_calibration(c: &mut Criterion) {
     g.bench_function("lines_2304x1536", |b| {
         b.iter(|| detect_lines(black_box(&mask), &LineOptions::default()));
     });
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/real");
+    for prefix in REAL {
+        let file = std::fs::read_dir(&dir).ok().and_then(|d| {
+            d.flatten().map(|e| e.path()).find(|p| {
+                p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with(prefix))
+            })
+        });
+        let Some(img) = file.and_then(|f| image::open(f).ok()).map(|i| i.to_rgb8()) else {
+            eprintln!(
+                "real photo {prefix}* not found under {}: its benches skipped",
+                dir.display()
+            );
+            continue;
+        };
+        let name = prefix.trim_end_matches('_');
+        g.bench_function(format!("analyze_real_{name}"), |b| {
+            b.iter(|| analyze(black_box(&img), &CalibrationOptions::default()));
+        });
+        let mask = white_line_mask(&img, &WhiteMaskOptions::default());
+        g.bench_function(format!("lines_real_{name}"), |b| {
+            b.iter(|| detect_lines(black_box(&mask), &LineOptions::default()));
+        });
+    }
     g.finish();
 }
 
