@@ -8,6 +8,7 @@
 //! 3. Each line refined by total least squares on its own points (sub-pixel), rejected when its
 //!    points do not lie on a straight line or are too few, and near-duplicates merged.
 
+use super::hough::Accumulator;
 use super::mask::Mask;
 use super::point_grid::PointGrid;
 use serde::{Deserialize, Serialize};
@@ -237,7 +238,6 @@ pub fn detect_lines_in_points(
             (t.cos(), t.sin())
         })
         .collect();
-    let mut acc = vec![0i32; n_theta * n_rho];
     // Bin of point p at angle k: p·(c, s)/bin + offset, rounded (all terms non-negative).
     let coef: Vec<(f32, f32, f32)> = trig
         .iter()
@@ -250,31 +250,19 @@ pub fn detect_lines_in_points(
         })
         .collect();
     let pts32: Vec<[f32; 2]> = pts.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
-    let vote = |acc: &mut [i32], idx: &mut dyn Iterator<Item = usize>, delta: i32| {
-        let voters: Vec<[f32; 2]> = idx.map(|i| pts32[i]).collect();
-        vote_in(acc, &voters, &coef, n_rho, delta);
-    };
     // Every other point votes (a line gives about one centre point per pixel, and the peak only
     // seeds the refinement, which gathers all of them): half the votes, the same peaks.
     const VOTE_EVERY: usize = 2;
-    vote(&mut acc, &mut (0..pts.len()).step_by(VOTE_EVERY), 1);
+    let voters: Vec<[f32; 2]> = pts32.iter().copied().step_by(VOTE_EVERY).collect();
+    let mut acc = Accumulator::new(coef, n_rho, &voters);
     let min_points = ((opts.min_points_frac * diag).round() as i32).max(15);
     let min_votes = min_points / VOTE_EVERY as i32;
-    let mut row_bound: Vec<i32> = (0..n_theta)
-        .map(|k| {
-            acc[k * n_rho..(k + 1) * n_rho]
-                .iter()
-                .copied()
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
     let mut used = vec![false; pts.len()];
     // Only the points in the cells a line's band crosses are looked at for its members.
     let grid = PointGrid::new(pts, 16.0);
     let mut lines: Vec<DetectedLine> = Vec::new();
     for _ in 0..opts.max_lines * 3 {
-        let (best, bi) = strongest_peak(&acc, &mut row_bound, n_rho);
+        let (best, bi) = acc.strongest_peak();
         if best < min_votes {
             break;
         }
@@ -307,13 +295,13 @@ pub fn detect_lines_in_points(
         for &i in &take {
             used[i] = true;
         }
-        vote(
-            &mut acc,
-            &mut take.iter().copied().filter(|i| i % VOTE_EVERY == 0),
-            -1,
+        acc.take_back(
+            take.iter()
+                .filter(|&&i| i % VOTE_EVERY == 0)
+                .map(|&i| pts32[i]),
         );
         if take.is_empty() {
-            acc[bi] = 0;
+            acc.clear(bi);
         }
         if line.support as i32 >= min_points
             && line.rms_px <= opts.max_rms_px
@@ -326,82 +314,6 @@ pub fn detect_lines_in_points(
         }
     }
     merge_lines(lines, pts)
-}
-
-/// Add `delta` to the Hough bins of the points `voters`, at every angle (`coef[k]`: the bin of
-/// point p at angle k is p·(c, s) + o, truncated; `n_rho` bins per angle). θ-major loops keep one
-/// accumulator row in cache while every point votes in it; the voters are gathered into one
-/// contiguous list first, so each row streams them instead of following indices. Neighbouring
-/// points (the list runs along rows and columns) land in the same bin at most angles, and each
-/// increment would wait for the last: the points are taken from four quarters of the list in
-/// turn, whose bins differ. Large batches are split by angle over the cores. Integer votes: the
-/// same sums in any order.
-fn vote_in(
-    acc: &mut [i32],
-    voters: &[[f32; 2]],
-    coef: &[(f32, f32, f32)],
-    n_rho: usize,
-    delta: i32,
-) {
-    let q = voters.len() / 4;
-    let (quarters, rest) = voters.split_at(4 * q);
-    let (a, bcd) = quarters.split_at(q);
-    let (b, cd) = bcd.split_at(q);
-    let (c4, d4) = cd.split_at(q);
-    // A bin goes through i32, whose conversion from f32 is one instruction (to usize it is not):
-    // the same bin for every value, negatives and NaN to 0, large ones to the last.
-    let last = n_rho as i32 - 1;
-    let vote_rows = |rows: &mut [i32], k0: usize| {
-        for (dk, row) in rows.chunks_exact_mut(n_rho).enumerate() {
-            let (c, s, o) = coef[k0 + dk];
-            let bin = |p: &[f32; 2]| ((p[0] * c + p[1] * s + o) as i32).clamp(0, last) as usize;
-            for (((pa, pb), pc), pd) in a.iter().zip(b).zip(c4).zip(d4) {
-                let bins = [bin(pa), bin(pb), bin(pc), bin(pd)];
-                for bb in bins {
-                    row[bb] += delta;
-                }
-            }
-            for p in rest {
-                row[bin(p)] += delta;
-            }
-        }
-    };
-    let n_theta = coef.len();
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
-    if threads < 2 || voters.len() * n_theta < 1_000_000 {
-        vote_rows(acc, 0);
-        return;
-    }
-    let per = n_theta.div_ceil(threads);
-    std::thread::scope(|sc| {
-        for (t, rows) in acc.chunks_mut(per * n_rho).enumerate() {
-            let vote_rows = &vote_rows;
-            sc.spawn(move || vote_rows(rows, t * per));
-        }
-    });
-}
-
-/// The strongest remaining Hough peak `(votes, index)`. Votes only ever decrease, so each θ row
-/// keeps an upper bound of its maximum in `row_bound`; only the row with the highest bound is
-/// rescanned.
-fn strongest_peak(acc: &[i32], row_bound: &mut [i32], n_rho: usize) -> (i32, usize) {
-    loop {
-        let (k, &bound) = row_bound
-            .iter()
-            .enumerate()
-            .max_by_key(|(_, b)| **b)
-            .unwrap_or((0, &0));
-        let row = &acc[k * n_rho..(k + 1) * n_rho];
-        let (r, &m) = row
-            .iter()
-            .enumerate()
-            .max_by_key(|(_, v)| **v)
-            .unwrap_or((0, &0));
-        row_bound[k] = m;
-        if m >= bound || row_bound.iter().all(|&b| b <= m) {
-            return (m, k * n_rho + r);
-        }
-    }
 }
 
 /// Gather the unused points near `line`, refine it on them, gather again (three passes, the

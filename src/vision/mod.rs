@@ -5,6 +5,7 @@ pub mod background;
 pub mod ball;
 pub mod colour;
 pub mod hog;
+mod hough;
 pub mod lines;
 pub mod mask;
 pub mod people;
