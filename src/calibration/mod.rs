@@ -152,7 +152,7 @@ pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
 }
 
 /// The plumb-line κ times these are tried (see [`analyze_mask`]).
-const PLUMB_FACTORS: [f64; 3] = [1.0, 1.25, 1.5];
+const PLUMB_FACTORS: [f64; 1] = [1.25];
 
 /// Share of the image in the line mask above which it counts as flooded.
 const FLOODED: f64 = 0.2;
@@ -171,10 +171,13 @@ fn analyze_mask(mask: Mask, opts: &CalibrationOptions) -> Analysis {
     // A lens that bends the lines (plumb-line test): find them again on points straightened by
     // that κ and fit the court there as well; the placement that explains most of the mask
     // wins. The plumb-line κ runs short of the court fit's on real lenses (measured: real 07's
-    // −0.079 against −0.10 to −0.11 from its keypoints), so stronger ones are tried too.
+    // −0.079 against −0.10 to −0.11 from its keypoints), so a stronger one is tried. Trying
+    // 1.0, 1.25 and 1.5 times it as well cost a second round of trials on two cores and won
+    // nothing: the fit refines κ itself, the broadcast frames' trials all came out alike, 06's
+    // straight trial won, 07's 1.25 won, and 02 scored within 0.1 % at 1.0 and 1.25.
     if let Some(kappa0) = plumb_line_kappa(&lines, &pts, lens) {
-        // The straight trial and the three bent ones are independent: spread them over the
-        // cores, then judge them in the same order as one after the other.
+        // The straight trial and the bent one are independent: run them on two cores, then
+        // judge them in the same order as one after the other.
         let trials = crate::par::map_ordered(1 + PLUMB_FACTORS.len(), |i| {
             if i == 0 {
                 return analyze_lines(mask.clone(), lines.clone(), &pts, lens, 0.0);
