@@ -71,7 +71,7 @@ impl Background {
     }
 
     /// The foreground cells of `img` (row-major, `cols × rows`): different from the background by
-    /// [`MIN_DIFFERENCE`] and not its shadow. The first frame starts the model and has none.
+    /// `MIN_DIFFERENCE` and not its shadow. The first frame starts the model and has none.
     pub fn foreground(&mut self, img: &RgbImage) -> Vec<bool> {
         let n = self.cols * self.rows;
         if !self.started {
