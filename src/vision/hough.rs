@@ -10,6 +10,8 @@
 
 /// Bins per block whose maximum a row keeps.
 const BLOCK: usize = 64;
+
+/// How many stretches [`striped`] interleaves a list of points from.
 const STRIPES: usize = 4;
 
 /// Coefficients of one angle: the bin of point p is `p.x c + p.y s + o`, truncated.
@@ -89,8 +91,8 @@ impl Accumulator {
     /// Set bin `index` (of the row [`Self::strongest_peak`] last returned) to 0.
     pub(super) fn clear(&mut self, index: usize) {
         let (k, r) = (index / self.n_rho, index % self.n_rho);
-        self.votes[index] = 0;
         self.settle(k);
+        self.votes[index] = 0;
         let b = r / BLOCK;
         self.block_max[k * self.n_blocks + b] = self.block_maximum(k, b);
     }
@@ -112,27 +114,16 @@ impl Accumulator {
         let row = &mut self.votes[k * self.n_rho..(k + 1) * self.n_rho];
         let last = (self.n_rho - 1) as f32;
         let coef = self.coef[k];
-        let bins: Vec<u32> = pending
+        // The points of one line follow each other, and mostly share a bin: striped, each
+        // decrement need not wait for the one before.
+        let bins: Vec<u32> = striped(pending)
             .iter()
             .map(|p| bin(p[0], p[1], coef, last))
             .collect();
         let mut dirty = vec![false; self.n_blocks];
-        // The points of one line follow each other, and mostly share a bin: taken in four
-        // stripes, each decrement need not wait for the one before.
-        let q = bins.len() / 4;
-        let (stripes, rest) = bins.split_at(4 * q);
-        let (a, bcd) = stripes.split_at(q);
-        let (b, cd) = bcd.split_at(q);
-        let (c, d) = cd.split_at(q);
-        for (((&ba, &bb), &bc), &bd) in a.iter().zip(b).zip(c).zip(d) {
-            for bin in [ba, bb, bc, bd] {
-                row[bin as usize] -= 1;
-                dirty[bin as usize / BLOCK] = true;
-            }
-        }
-        for &bin in rest {
-            row[bin as usize] -= 1;
-            dirty[bin as usize / BLOCK] = true;
+        for b in bins {
+            row[b as usize] -= 1;
+            dirty[b as usize / BLOCK] = true;
         }
         self.settled[k] = self.taken.len();
         for (b, _) in dirty.iter().enumerate().filter(|(_, &d)| d) {
@@ -172,20 +163,27 @@ impl Accumulator {
     }
 }
 
+/// `items` interleaved from [`STRIPES`] equal stretches of the list (the first of each, the
+/// second of each, …), then the few left over: neighbours in the list are apart in the result.
+fn striped<T: Copy>(items: &[T]) -> Vec<T> {
+    let q = items.len() / STRIPES;
+    let mut order = Vec::with_capacity(items.len());
+    for i in 0..q {
+        order.extend((0..STRIPES).map(|j| items[j * q + i]));
+    }
+    order.extend_from_slice(&items[STRIPES * q..]);
+    order
+}
+
 /// Add one to the bins of the points `voters` at every angle. θ-major loops keep one row in
 /// cache while every point votes in it. Per row, the bins of all the points are computed first
 /// (a loop without stores into the row, which vectorises), then added. Points next to each other
 /// in the list (it runs along rows and columns) land in the same bin at most angles, and each
-/// increment would wait for the last: the list is first interleaved from its four quarters,
-/// whose bins differ. Large batches are split by angle over the cores. Integer votes: the same
+/// increment would wait for the last: the list is first [`striped`], from stretches whose bins
+/// differ. Large batches are split by angle over the cores. Integer votes: the same
 /// sums in any order.
 fn vote(votes: &mut [i32], voters: &[[f32; 2]], coef: &[AngleCoef], n_rho: usize) {
-    let q = voters.len() / STRIPES;
-    let mut order: Vec<[f32; 2]> = Vec::with_capacity(voters.len());
-    for i in 0..q {
-        order.extend((0..STRIPES).map(|j| voters[j * q + i]));
-    }
-    order.extend_from_slice(&voters[STRIPES * q..]);
+    let order = striped(voters);
     let xs: Vec<f32> = order.iter().map(|p| p[0]).collect();
     let ys: Vec<f32> = order.iter().map(|p| p[1]).collect();
     let (xs, ys) = (&xs, &ys);
