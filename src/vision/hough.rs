@@ -116,12 +116,12 @@ impl Accumulator {
         let coef = self.coef[k];
         // The points of one line follow each other, and mostly share a bin: striped, each
         // decrement need not wait for the one before.
-        let bins: Vec<u32> = striped(pending)
+        let bins: Vec<u32> = pending
             .iter()
             .map(|p| bin(p[0], p[1], coef, last))
             .collect();
         let mut dirty = vec![false; self.n_blocks];
-        for b in bins {
+        for b in striped(&bins) {
             row[b as usize] -= 1;
             dirty[b as usize / BLOCK] = true;
         }
