@@ -231,7 +231,7 @@ fn players_followed_on_rendered_sequences() {
     );
     // Bounds a little above today's figures (which BENCHMARKS.md sets against the issue's
     // targets): a regression fails.
-    assert!(share >= 0.97, "tracked {share}");
+    assert!(share >= 0.98, "tracked {share}");
     assert!(q(0.5) <= 0.10, "feet median {}", q(0.5));
     assert!(q(0.9) <= 0.22, "feet 90th {}", q(0.9));
     assert!(switches <= 2, "{switches} id switches");

@@ -215,6 +215,10 @@ impl Track {
 /// The fastest a person runs on a court, m/s (a sprinting player reaches about 8).
 const MAX_SPEED_MPS: f64 = 9.0;
 
+/// A track the motion started is looked at by the detector on every frame until it was
+/// confirmed this many times (see `PlayerTracker::motion_vouches`).
+const EARLY_LOOKS: u32 = 3;
+
 /// A track confirmed this often is a person followed for a while (see `PlayerTracker::prune`).
 const ESTABLISHED_HITS: u32 = 6;
 
@@ -401,27 +405,31 @@ impl PlayerTracker {
         let (t, cfg) = (&self.tracks[k], &self.cfg);
         let every = cfg.detector_every.max(1);
         let turn = (frame + u64::from(t.id)).is_multiple_of(every);
-        // A track the motion started and the detector has never confirmed is looked for on its
-        // turn only; in between the motion follows it (it is not reported before it has moved).
-        if !t.detector_seen && !turn {
-            return Vouch::Later;
-        }
-        if every == 1 || !t.detector_seen || t.since_detector_s >= (every as f64 - 0.5) * dt || turn
-        {
-            return Vouch::No;
-        }
         let box_now = grown(t.last.bbox_px);
-        let speed = t.x[2].hypot(t.x[3]);
-        let moving = motion.background.moving_share(motion.fg, box_now);
-        if speed < cfg.rest_mps && moving <= cfg.rest_moving {
-            return Vouch::AtRest;
-        }
         let here = t.position();
         let crowded = self.tracks.iter().enumerate().any(|(j, o)| {
             j != k
                 && (o.position().distance(here) < cfg.crowd_m
                     || overlap(&grown(o.last.bbox_px), &box_now) > 0.0)
         });
+        // A track the motion started and the detector has never confirmed is looked for on its
+        // first frames (someone the whole-frame search missed is confirmed at once), unless it
+        // touches someone else (a limb of theirs moving: the windows on them would vouch for
+        // it); then on its turn only, and in between the motion follows it (it is not reported
+        // before it has moved or the detector has seen it).
+        let early = t.hits < EARLY_LOOKS && !crowded;
+        if !t.detector_seen && !turn && !early {
+            return Vouch::Later;
+        }
+        if every == 1 || !t.detector_seen || t.since_detector_s >= (every as f64 - 0.5) * dt || turn
+        {
+            return Vouch::No;
+        }
+        let speed = t.x[2].hypot(t.x[3]);
+        let moving = motion.background.moving_share(motion.fg, box_now);
+        if speed < cfg.rest_mps && moving <= cfg.rest_moving {
+            return Vouch::AtRest;
+        }
         if crowded {
             return Vouch::No;
         }
@@ -445,19 +453,34 @@ impl PlayerTracker {
         }
     }
 
-    /// Track `t`'s box where the filter predicts it: its last box moved with its feet.
+    /// Track `t`'s box where the filter predicts it: its last box moved with its feet, and grown
+    /// or shrunk as a person standing there looks taller or shorter than where it was seen (a
+    /// person walking at the camera grows frame after frame).
     fn predicted_box(&self, t: &Track) -> [f64; 4] {
         let [x, y, w, h] = t.last.bbox_px;
-        self.camera
-            .project_ground(t.position())
-            .map_or(t.last.bbox_px, |q| {
-                [
-                    x + q.u - t.last.feet_px[0],
-                    y + q.v - t.last.feet_px[1],
-                    w,
-                    h,
-                ]
-            })
+        let [fu, fv] = t.last.feet_px;
+        let cam = &self.camera;
+        let height_m = t.last.height_m.unwrap_or(1.8).clamp(1.2, 2.2);
+        let tall_px = |g: CourtPoint| {
+            let feet = cam.project_ground(g)?;
+            let head = cam.project([g.x, g.y, height_m])?;
+            Some(feet.distance(head))
+        };
+        let (here, seen) = (t.position(), t.last.feet_court_m);
+        let Some(q) = cam.project_ground(here) else {
+            return t.last.bbox_px;
+        };
+        let scale = seen
+            .and_then(|[sx, sy]| Some(tall_px(here)? / tall_px(CourtPoint::new(sx, sy))?))
+            .filter(|k| k.is_finite() && *k > 0.0)
+            .unwrap_or(1.0);
+        // Anchored at the feet: the box's corners keep their offsets from them, scaled.
+        [
+            q.u + (x - fu) * scale,
+            q.v + (y - fv) * scale,
+            w * scale,
+            h * scale,
+        ]
     }
 
     /// Whether detection `d` places nobody because of a followed person who looks much taller

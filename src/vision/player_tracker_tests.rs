@@ -185,3 +185,71 @@ fn a_young_unseen_track_goes_soon() {
     let ids: Vec<u32> = tr.tracks.iter().map(|t| t.id).collect();
     assert_eq!(ids, vec![2], "the young one went");
 }
+
+/// A person walking at the camera looks taller frame after frame: where the filter predicts
+/// them nearer, their box is taller by as much as a person standing there (so a window on the
+/// upper body of someone walking out of the frame's bottom is told from a person behind
+/// them), anchored at the predicted feet; where it predicts them where they were seen, the box
+/// is the one seen.
+#[test]
+fn the_predicted_box_grows_as_a_person_nears() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    let seen = CourtPoint::new(10.0, 0.0);
+    let det = seen_at(&cam, seen);
+    tr.associate(vec![det], true);
+    let same = tr.predicted_box(&tr.tracks[0]);
+    for (a, b) in same.iter().zip(det.bbox_px) {
+        assert!((a - b).abs() < 1e-6, "{same:?} against {:?}", det.bbox_px);
+    }
+    // The filter now puts them 4 m nearer the camera.
+    let near = CourtPoint::new(14.0, 0.0);
+    tr.tracks[0].x[0] = near.x;
+    let b = tr.predicted_box(&tr.tracks[0]);
+    let tall = |g: CourtPoint| {
+        let f = cam.project_ground(g).unwrap();
+        f.distance(cam.project([g.x, g.y, 1.8]).unwrap())
+    };
+    let want = det.bbox_px[3] * tall(near) / tall(seen);
+    assert!(want > 1.3 * det.bbox_px[3], "the test walks far enough");
+    assert!((b[3] - want).abs() < 1e-6, "height {} against {want}", b[3]);
+    let f = cam.project_ground(near).unwrap();
+    let k = b[3] / det.bbox_px[3];
+    assert!((b[1] - (f.v - 80.0 * k)).abs() < 1e-6, "top {} px", b[1]);
+    assert!((b[0] - (f.u - 15.0 * k)).abs() < 1e-6, "left {} px", b[0]);
+}
+
+/// A track the motion started (someone the whole-frame search missed) is looked at by the
+/// detector on its first frames, even off its turn, so that it is confirmed at once; a track
+/// the motion started on someone else's box (a limb of theirs moving) waits for its turn, and
+/// so does one confirmed by the motion `EARLY_LOOKS` times.
+#[test]
+fn a_track_from_motion_is_looked_at_at_once_unless_on_someone() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    let (person, alone, beside) = (
+        CourtPoint::new(10.0, 0.0),
+        CourtPoint::new(10.0, 4.0),
+        CourtPoint::new(10.0, 1.0),
+    );
+    tr.associate(vec![seen_at(&cam, person)], true);
+    tr.associate(vec![seen_at(&cam, alone), seen_at(&cam, beside)], false);
+    assert_eq!(tr.tracks.len(), 3);
+    let bg = Background::new(1280, 720);
+    let fg = vec![false; 1280 * 720];
+    let motion = Motion {
+        background: &bg,
+        fg: &fg,
+        blobs: &[],
+    };
+    let every = tr.cfg.detector_every;
+    // A frame off the turn of both motion tracks (ids 2 and 3).
+    let frame = (0..every * 3)
+        .find(|f| (0..2).all(|i| !(f + 2 + i).is_multiple_of(every)))
+        .expect("a frame off both turns");
+    let dt = 1.0 / 15.0;
+    assert_eq!(tr.motion_vouches(1, &motion, frame, dt), Vouch::No, "alone");
+    assert_eq!(tr.motion_vouches(2, &motion, frame, dt), Vouch::Later, "beside");
+    tr.tracks[1].hits = EARLY_LOOKS;
+    assert_eq!(tr.motion_vouches(1, &motion, frame, dt), Vouch::Later, "later");
+}
