@@ -29,6 +29,10 @@ const GHOST_MOVING: f64 = 0.1;
 /// A window inside a followed person's box who looks this much taller is part of them.
 const NEARER_TALLER: f64 = 1.3;
 
+/// A detector window whose top is above a nearer followed person's by this share of their
+/// height reaches over their head (see `PlayerTracker::hidden_by_nearer`).
+const OVER_HEAD: f64 = 0.15;
+
 /// A track confirmed fewer than [`ESTABLISHED_HITS`] times is dropped once unseen this long,
 /// seconds.
 const YOUNG_UNSEEN_S: f64 = 0.25;
@@ -483,11 +487,12 @@ impl PlayerTracker {
         ]
     }
 
-    /// Whether detection `d` places nobody because of a followed person who looks much taller
-    /// (nearer the camera) and whose feet are lower in the picture: a window inside their
+    /// Whether detection `d` places nobody because of a followed person whose feet are lower in
+    /// the picture (nearer the camera). Where they look much taller, a window inside their
     /// predicted box is a part of them (their top half looks like someone further back), and a
     /// window beside them with its feet on them is someone behind whose legs were followed down
-    /// into the nearer person.
+    /// into the nearer person; so is a window round them, its feet on them, that reaches well
+    /// above their head (someone behind them, head and shoulders over theirs, on their legs).
     fn hidden_by_nearer(&self, d: &Player) -> bool {
         let [u, v] = d.feet_px;
         self.tracks
@@ -495,12 +500,17 @@ impl PlayerTracker {
             .filter(|t| t.hits >= self.cfg.min_hits)
             .any(|t| {
                 let b = self.predicted_box(t);
-                if b[3] <= NEARER_TALLER * d.bbox_px[3] || b[1] + b[3] <= v + 0.1 * b[3] {
+                if b[1] + b[3] <= v + 0.1 * b[3] {
                     return false;
                 }
                 let g = grown(b);
                 let feet_on = u >= g[0] && u <= g[0] + g[2] && v >= b[1] && v <= g[1] + g[3];
-                feet_on || overlap(&b, &d.bbox_px) > 0.6
+                let covers = overlap(&b, &d.bbox_px) > 0.6;
+                if b[3] > NEARER_TALLER * d.bbox_px[3] {
+                    feet_on || covers
+                } else {
+                    feet_on && covers && d.bbox_px[1] < b[1] - OVER_HEAD * b[3]
+                }
             })
     }
 
@@ -762,14 +772,41 @@ impl PlayerTracker {
         self.associate(fresh, false);
     }
 
+    /// Whether track `k`, unseen in this frame and seen by the detector before, stands where a
+    /// person confirmed in this frame may hide it: its box where the filter predicts it touches
+    /// theirs (grown, as everywhere a box stands for a person), and their feet are lower in the
+    /// picture than its predicted feet (they stand nearer the camera).
+    fn behind_someone(&self, k: usize) -> bool {
+        let t = &self.tracks[k];
+        if t.unseen_s == 0.0 || !t.detector_seen {
+            return false;
+        }
+        let Some(f) = self.camera.project_ground(t.position()) else {
+            return false;
+        };
+        let b = self.predicted_box(t);
+        self.tracks.iter().enumerate().any(|(j, o)| {
+            j != k
+                && o.unseen_s == 0.0
+                && o.last.feet_px[1] > f.v
+                && overlap(&b, &grown(o.last.bbox_px)) > 0.0
+        })
+    }
+
     /// Drop tracks not confirmed for too long, tracks from motion that never moved like a
     /// person, and the younger of two that merged.
     fn prune(&mut self) {
         let (max_unseen, cfg) = (self.cfg.max_unseen_s, self.cfg);
         let mut lost = false;
+        let hidden: Vec<bool> = (0..self.tracks.len())
+            .map(|k| self.behind_someone(k))
+            .collect();
+        let mut hidden = hidden.into_iter();
         self.tracks.retain(|t| {
-            // A young track that goes unseen was most likely never a person: it goes soon.
-            let max_unseen = if t.hits < ESTABLISHED_HITS {
+            // A young track that goes unseen was most likely never a person: it goes soon,
+            // unless a nearer person stands in front of it.
+            let hidden = hidden.next().unwrap_or(false);
+            let max_unseen = if t.hits < ESTABLISHED_HITS && !hidden {
                 max_unseen.min(YOUNG_UNSEEN_S)
             } else {
                 max_unseen

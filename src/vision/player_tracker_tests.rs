@@ -163,6 +163,78 @@ fn a_window_on_a_nearer_person_places_nobody() {
     assert!(!tr.hidden_by_nearer(&clear));
 }
 
+/// Someone behind a followed person of about their own size in the picture: a window round the
+/// nearer person that reaches well above their head, its feet on their legs, is the one behind
+/// with the nearer one's legs, and places nobody; a window of the one behind beside the nearer
+/// person, its feet their own, stands, and so does a window round the nearer person alone.
+#[test]
+fn a_window_over_a_nearer_persons_head_places_nobody() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    let near = CourtPoint::new(14.0, 0.0);
+    let mut a = seen_at(&cam, near);
+    let f = cam.project_ground(near).unwrap();
+    a.bbox_px = [f.u - 20.0, f.v - 115.0, 40.0, 115.0];
+    tr.associate(vec![a], true);
+    tr.tracks[0].hits = ESTABLISHED_HITS;
+    // The head of someone behind 50 px over theirs, the feet at their knees: taller than them.
+    let mut over = a;
+    over.bbox_px = [f.u - 24.0, f.v - 165.0, 48.0, 130.0];
+    over.feet_px = [f.u, f.v - 35.0];
+    assert!(
+        over.bbox_px[3] * NEARER_TALLER > a.bbox_px[3],
+        "not the taller rule"
+    );
+    assert!(
+        tr.hidden_by_nearer(&over),
+        "the one behind on the nearer one's legs"
+    );
+    // The one behind beside them, their own feet between the nearer one's box and its margin.
+    let mut beside = over;
+    beside.bbox_px = [f.u + 8.0, f.v - 165.0, 30.0, 90.0];
+    beside.feet_px = [f.u + 23.0, f.v - 75.0];
+    assert!(!tr.hidden_by_nearer(&beside), "beside, not on them");
+    // A window round the nearer person alone, its top a little above theirs.
+    let mut round = a;
+    round.bbox_px = [f.u - 22.0, f.v - 122.0, 44.0, 120.0];
+    round.feet_px = [f.u, f.v - 2.0];
+    assert!(!tr.hidden_by_nearer(&round), "the nearer person themselves");
+}
+
+/// A young track that goes unseen while a person confirmed in the frame stands in front of it
+/// (their feet lower in the picture, their box on its predicted one) is hidden, not gone: it
+/// coasts up to `max_unseen_s` as an established one does, and goes as soon as nobody hides it.
+#[test]
+fn a_young_track_hidden_behind_someone_coasts() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    let (near, behind) = (CourtPoint::new(14.0, 0.0), CourtPoint::new(8.0, 0.2));
+    let mut a = seen_at(&cam, near);
+    let f = cam.project_ground(near).unwrap();
+    a.bbox_px = [f.u - 40.0, f.v - 230.0, 80.0, 230.0];
+    tr.associate(vec![a, seen_at(&cam, behind)], true);
+    assert_eq!(tr.tracks.len(), 2);
+    tr.tracks[1].hits = 2;
+    tr.tracks[1].unseen_s = YOUNG_UNSEEN_S + 0.05;
+    assert!(tr.behind_someone(1), "in front of it: the nearer person");
+    assert!(
+        !tr.behind_someone(0),
+        "nobody in front of the nearer person"
+    );
+    tr.prune();
+    assert_eq!(tr.tracks.len(), 2, "hidden, it coasts");
+    // The nearer person steps aside.
+    let aside = CourtPoint::new(14.0, 3.0);
+    let g = cam.project_ground(aside).unwrap();
+    tr.tracks[0].last.bbox_px = [g.u - 40.0, g.v - 230.0, 80.0, 230.0];
+    tr.tracks[0].last.feet_px = [g.u, g.v];
+    tr.tracks[0].x[1] = aside.y;
+    assert!(!tr.behind_someone(1));
+    tr.prune();
+    let ids: Vec<u32> = tr.tracks.iter().map(|t| t.id).collect();
+    assert_eq!(ids, vec![1], "in view and unseen, the young one went");
+}
+
 /// A young track that goes unseen goes soon; an established one coasts up to `max_unseen_s`.
 #[test]
 fn a_young_unseen_track_goes_soon() {
@@ -249,7 +321,15 @@ fn a_track_from_motion_is_looked_at_at_once_unless_on_someone() {
         .expect("a frame off both turns");
     let dt = 1.0 / 15.0;
     assert_eq!(tr.motion_vouches(1, &motion, frame, dt), Vouch::No, "alone");
-    assert_eq!(tr.motion_vouches(2, &motion, frame, dt), Vouch::Later, "beside");
+    assert_eq!(
+        tr.motion_vouches(2, &motion, frame, dt),
+        Vouch::Later,
+        "beside"
+    );
     tr.tracks[1].hits = EARLY_LOOKS;
-    assert_eq!(tr.motion_vouches(1, &motion, frame, dt), Vouch::Later, "later");
+    assert_eq!(
+        tr.motion_vouches(1, &motion, frame, dt),
+        Vouch::Later,
+        "later"
+    );
 }
