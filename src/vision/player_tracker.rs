@@ -774,8 +774,8 @@ impl PlayerTracker {
 
     /// Whether track `k`, unseen in this frame and seen by the detector before, stands where a
     /// person confirmed in this frame may hide it: its box where the filter predicts it touches
-    /// theirs (grown, as everywhere a box stands for a person), and their feet are lower in the
-    /// picture than its predicted feet (they stand nearer the camera).
+    /// theirs (grown, as everywhere a box stands for a person), and they stand nearer the camera
+    /// (their feet lower in the picture than its predicted feet, their box taller than its).
     fn behind_someone(&self, k: usize) -> bool {
         let t = &self.tracks[k];
         if t.unseen_s == 0.0 || !t.detector_seen {
@@ -789,6 +789,7 @@ impl PlayerTracker {
             j != k
                 && o.unseen_s == 0.0
                 && o.last.feet_px[1] > f.v
+                && o.last.bbox_px[3] > b[3]
                 && overlap(&b, &grown(o.last.bbox_px)) > 0.0
         })
     }
