@@ -135,19 +135,27 @@ fn no_track_runs_faster_than_a_person() {
     assert!(speed <= MAX_SPEED_MPS + 1e-9, "{speed} m/s");
 }
 
-/// A window inside a much taller followed person's box (their top half, which looks like
-/// someone further back) and a window beside them whose feet came out on them (legs followed
-/// down into the nearer person) place nobody; a window clear of them stands.
-#[test]
-fn a_window_on_a_nearer_person_places_nobody() {
+/// A tracker following one established person 6 m from the camera, their box `w` × `h`
+/// pixels standing on their feet: the tracker, their detection and their feet in the image.
+fn followed_near(w: f64, h: f64) -> (PlayerTracker, Player, ImagePoint) {
     let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
     let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
     let near = CourtPoint::new(14.0, 0.0);
     let mut a = seen_at(&cam, near);
     let f = cam.project_ground(near).unwrap();
-    a.bbox_px = [f.u - 60.0, f.v - 340.0, 120.0, 340.0];
+    a.bbox_px = [f.u - w / 2.0, f.v - h, w, h];
     tr.associate(vec![a], true);
     tr.tracks[0].hits = ESTABLISHED_HITS;
+    (tr, a, f)
+}
+
+/// A window inside a much taller followed person's box (their top half, which looks like
+/// someone further back) and a window beside them whose feet came out on them (legs followed
+/// down into the nearer person) place nobody; a window clear of them stands.
+#[test]
+fn a_window_on_a_nearer_person_places_nobody() {
+    let (tr, _, f) = followed_near(120.0, 340.0);
+    let cam = tr.camera;
     // Its top half, as a person further back.
     let mut top = seen_at(&cam, CourtPoint::new(9.0, 0.0));
     top.bbox_px = [f.u - 40.0, f.v - 330.0, 80.0, 170.0];
@@ -169,14 +177,7 @@ fn a_window_on_a_nearer_person_places_nobody() {
 /// person, its feet their own, stands, and so does a window round the nearer person alone.
 #[test]
 fn a_window_over_a_nearer_persons_head_places_nobody() {
-    let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
-    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
-    let near = CourtPoint::new(14.0, 0.0);
-    let mut a = seen_at(&cam, near);
-    let f = cam.project_ground(near).unwrap();
-    a.bbox_px = [f.u - 20.0, f.v - 115.0, 40.0, 115.0];
-    tr.associate(vec![a], true);
-    tr.tracks[0].hits = ESTABLISHED_HITS;
+    let (tr, a, f) = followed_near(40.0, 115.0);
     // The head of someone behind 50 px over theirs, the feet at their knees: taller than them.
     let mut over = a;
     over.bbox_px = [f.u - 24.0, f.v - 165.0, 48.0, 130.0];
