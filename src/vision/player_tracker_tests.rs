@@ -203,8 +203,9 @@ fn a_window_over_a_nearer_persons_head_places_nobody() {
 }
 
 /// A young track that goes unseen while a person confirmed in the frame stands in front of it
-/// (their feet lower in the picture, their box on its predicted one) is hidden, not gone: it
-/// coasts up to `max_unseen_s` as an established one does, and goes as soon as nobody hides it.
+/// (their feet lower in the picture, their box taller than its and on its predicted one) is
+/// hidden, not gone: it coasts up to `max_unseen_s` as an established one does, and goes as
+/// soon as nobody hides it.
 #[test]
 fn a_young_track_hidden_behind_someone_coasts() {
     let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
