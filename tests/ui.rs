@@ -199,12 +199,14 @@ fn retrieval_then_stop_stops_the_motors() {
         h.state().robot_status
     );
     assert!(h.state().retrieval_running());
-    // Let it drive a little, then STOP.
+    // Let it drive a little, then STOP. How far it gets in a given time depends on how loaded the
+    // machine is, so wait for the trail to grow (a busy CI runner had 1 point after 700 ms).
     let t0 = Instant::now();
     while t0.elapsed() < Duration::from_millis(700) {
         h.step();
         std::thread::sleep(Duration::from_millis(10));
     }
+    step_until(&mut h, 60, |a| a.robot_track.trail.len() >= 2);
     // The tracked robot leaves a trail along the path it follows (drawn on image and map).
     let track = &h.state().robot_track;
     assert!(track.tracked.is_some(), "robot tracked");
