@@ -1,8 +1,10 @@
 //! Calibration alone on a 2304×1536 rendered scene (target in the issue: ≤ 60 ms), and its stages;
 //! and on two real photos from `../shared/scenes/real` (skipped, with a message, when absent): 06,
-//! whose lens is tried, and 27, a broadcast frame.
+//! whose lens is tried, and 27, a broadcast frame; and following a camera that turns.
 
+use ballboy::calibration::follow::{line_support, refit_camera};
 use ballboy::calibration::{analyze, CalibrationOptions};
+use ballboy::court::Court;
 use ballboy::sim::{render, RandomSceneOptions, Scene};
 use ballboy::vision::lines::{detect_lines, LineOptions};
 use ballboy::vision::mask::{white_line_mask, WhiteMaskOptions};
@@ -27,6 +29,27 @@ fn bench_calibration(c: &mut Criterion) {
     let mask = white_line_mask(&img, &WhiteMaskOptions::default());
     g.bench_function("lines_2304x1536", |b| {
         b.iter(|| detect_lines(black_box(&mask), &LineOptions::default()));
+    });
+    // Following a camera on 1920×1080 frames: the check every frame makes, and the re-fit a
+    // frame after a turn of 0.3° makes.
+    let mut scene = Scene::random(2, 1920, 1080, RandomSceneOptions::default());
+    let court = Court::default();
+    let still = render(&scene);
+    let camera = scene.camera;
+    scene.camera.pan_deg += 0.3;
+    let turned = render(&scene);
+    g.bench_function("follow_check_1920x1080", |b| {
+        b.iter(|| line_support(black_box(&still), &camera, &court));
+    });
+    g.bench_function("follow_refit_1920x1080", |b| {
+        b.iter(|| {
+            refit_camera(
+                black_box(&turned),
+                &camera,
+                &court,
+                &CalibrationOptions::default(),
+            )
+        });
     });
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes/real");
     for prefix in REAL {

@@ -362,7 +362,8 @@ fn simulate_json_and_bad_input() {
 }
 
 /// `track` on a folder of rendered frames: one JSON line per frame with the people followed,
-/// then the summary; a source that does not exist is exit 2 with one line.
+/// then the summary; the camera turns by 0.6° before the third frame and is followed (unless
+/// `--fixed-camera`); a source that does not exist is exit 2 with one line.
 #[test]
 fn track_follows_people_on_a_folder() {
     let dir = tmp("track-frames");
@@ -379,6 +380,9 @@ fn track_follows_people_on_a_folder() {
     );
     for k in 0..4 {
         scene.players[0].feet_m.y -= 0.08;
+        if k == 2 {
+            scene.camera.pan_deg += 0.6;
+        }
         ballboy::sim::render(&scene)
             .save(dir.join(format!("{k:04}.png")))
             .unwrap();
@@ -402,6 +406,17 @@ fn track_follows_people_on_a_folder() {
         }),
         "the player is followed: {last:?}"
     );
+    let views: Vec<&str> = lines[..4].iter().map(|l| l["camera"].as_str().unwrap()).collect();
+    assert_eq!(views, ["still", "still", "moved", "still"]);
+    let (code, out, err) = ballboy(&[
+        "track",
+        "--source",
+        dir.to_str().unwrap(),
+        "--json",
+        "--fixed-camera",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!out.contains("moved"), "{out}");
     let (code, _, err) = ballboy(&["track", "--source", "/no/such/frames/"]);
     assert_eq!(code, 2, "{err}");
     assert_eq!(err.trim().lines().count(), 1, "one line: {err}");

@@ -23,7 +23,33 @@ impl BallboyApp {
                     number,
                     people,
                     elapsed_ms,
-                } => self.on_people(number, people, elapsed_ms),
+                    view,
+                } => {
+                    self.on_view(view);
+                    self.on_people(number, people, elapsed_ms);
+                }
+            }
+        }
+    }
+
+    /// The live camera turned or zoomed: the overlays and the tracker's next frames use the
+    /// camera followed from the court lines; when they no longer fit, the user is told.
+    fn on_view(&mut self, view: crate::app::workers::vision::View) {
+        use crate::app::workers::vision::View;
+        match view {
+            View::Still => {}
+            View::Moved(c) => {
+                if let Some(f) = self.frame.as_mut() {
+                    f.camera = Some(c);
+                }
+                self.status = format!(
+                    "the camera moved: followed it from the court lines (pan {:.2}°, tilt {:.2}°, focal {:.0} px)",
+                    c.pan_deg, c.tilt_deg, c.focal_px
+                );
+            }
+            View::Lost => {
+                self.status =
+                    "the camera moved and its court lines no longer fit: calibrate again".into();
             }
         }
     }

@@ -15,6 +15,7 @@
 
 mod families;
 pub mod file;
+pub mod follow;
 mod lens_test;
 pub mod manual;
 mod model;

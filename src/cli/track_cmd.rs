@@ -5,8 +5,10 @@
 use super::overlay::{circle, draw_court_model, line, rect, text};
 use super::{CliError, EXIT_BAD_INPUT};
 use crate::calibration::file::calibration_from_json;
+use crate::calibration::follow::{CameraFollower, Follow};
 use crate::calibration::{analyze, CalibrationOptions};
 use crate::camera::Camera;
+use crate::court::Court;
 use crate::source::{open, SourceError, SourceSpec};
 use crate::vision::ball::{ball_states_in, detect_balls, Ball, BallOptions, BallState};
 use crate::vision::hog::LinearSvm;
@@ -41,6 +43,10 @@ pub struct TrackArgs {
     /// Stop after this many frames (0: all).
     #[arg(long, default_value_t = 0)]
     pub max_frames: u64,
+    /// The camera does not move: do not check it against each frame's court lines (by default
+    /// a camera that turns or zooms is followed).
+    #[arg(long)]
+    pub fixed_camera: bool,
     /// Frames per second of the source, for the filters' time step (a folder has no clock).
     #[arg(long, default_value_t = 15.0)]
     pub fps: f64,
@@ -66,6 +72,9 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
         None => None,
     };
     let mut tracker: Option<PlayerTracker> = None;
+    // The camera is followed as it turns and zooms (broadcast cameras do).
+    let mut court = Court::default();
+    let mut follower: Option<CameraFollower> = None;
     let mut trails: BTreeMap<u32, Vec<[f64; 2]>> = BTreeMap::new();
     let (mut times, mut n) = (Vec::new(), 0u64);
     let stdout = std::io::stdout();
@@ -87,19 +96,24 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
         let cam = match camera {
             Some(c) => c,
             None => {
-                let c = analyze(&frame, &CalibrationOptions::default())
+                let cal = analyze(&frame, &CalibrationOptions::default())
                     .calibration
                     .map_err(|e| CliError {
                         code: EXIT_NO_COURT,
                         message: format!("no court found on the first frame: {e}"),
-                    })?
-                    .camera;
-                camera = Some(c);
-                c
+                    })?;
+                court.baseline_width_m = cal.baseline_width_m;
+                camera = Some(cal.camera);
+                cal.camera
             }
         };
-        let tr = tracker.get_or_insert_with(|| PlayerTracker::new(cam, TrackerConfig::default()));
         let t0 = Instant::now();
+        if n == 0 && !a.fixed_camera {
+            follower = CameraFollower::new(&frame, cam, court, CalibrationOptions::default());
+        }
+        let view = follow_camera(follower.as_mut(), n, &frame, &mut camera, tracker.as_mut());
+        let cam = camera.unwrap_or(cam);
+        let tr = tracker.get_or_insert_with(|| PlayerTracker::new(cam, TrackerConfig::default()));
         let people = tr.step(&frame, 1.0 / a.fps, &svm);
         let balls = detect_balls(&frame, Some(&cam), &BallOptions::default());
         let boxes: Vec<[f64; 4]> = people.iter().map(|p| p.bbox_px).collect();
@@ -117,7 +131,7 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
                 .zip(&states)
                 .map(|(b, s)| json!({"pixel": b.pixel, "court_m": b.court_m, "state": s}))
                 .collect();
-            let line = json!({"frame": n, "file": name, "players": players, "balls": balls, "ms": ms, "decode_ms": decode_ms, "crops": tr.crops_searched()});
+            let line = json!({"frame": n, "file": name, "players": players, "balls": balls, "ms": ms, "decode_ms": decode_ms, "camera": view, "crops": tr.crops_searched()});
             let _ = writeln!(stdout.lock(), "{line}");
         } else {
             eprint!("\rframe {n}: {} people, {ms:.0} ms   ", people.len());
@@ -151,6 +165,31 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// Check the camera against frame `n` (after the first) and follow it when it moved: the
+/// tracker and `camera` take the new one. What was found, for the JSON line.
+fn follow_camera(
+    follower: Option<&mut CameraFollower>,
+    n: u64,
+    frame: &RgbImage,
+    camera: &mut Option<Camera>,
+    tracker: Option<&mut PlayerTracker>,
+) -> &'static str {
+    let Some(f) = follower.filter(|_| n > 0) else {
+        return "still";
+    };
+    match f.update(frame) {
+        Follow::Moved(c) => {
+            *camera = Some(c);
+            if let Some(tr) = tracker {
+                tr.set_camera(c);
+            }
+            "moved"
+        }
+        Follow::Lost => "lost",
+        Follow::Still => "still",
+    }
 }
 
 fn person_json(p: &TrackedPerson) -> serde_json::Value {

@@ -126,6 +126,84 @@ impl Background {
         }
     }
 
+    /// Carry the model over from the view of camera `old` to that of `new` (the same camera
+    /// turned or zoomed): each cell takes the colour the old view saw in its direction
+    /// (bilinear between the old cells, through the ground where its ray meets it, else 60 m
+    /// out); a cell the old view did not see, or saw only partly known, is learnt afresh.
+    pub fn reproject(&mut self, old: &Camera, new: &Camera) {
+        let (cols, rows) = (self.cols, self.rows);
+        let mut mean = vec![[0.0f32; 3]; cols * rows];
+        let mut known = vec![false; cols * rows];
+        let step = f64::from(STEP);
+        let centre = new.centre();
+        for r in 0..rows {
+            for c in 0..cols {
+                let px =
+                    ImagePoint::new(c as f64 * step + step / 2.0, r as f64 * step + step / 2.0);
+                let d = new.ray(px);
+                let s = if d.z < -1e-9 {
+                    (-centre.z / d.z).min(60.0)
+                } else {
+                    60.0
+                };
+                let p = centre + d * s;
+                let Some(q) = old.project([p.x, p.y, p.z]) else {
+                    continue;
+                };
+                // Old cell coordinates of q (cell k's sample sits at k·STEP + STEP/2).
+                let (fx, fy) = (q.u / step - 0.5, q.v / step - 0.5);
+                if fx < 0.0 || fy < 0.0 || fx > (cols - 1) as f64 || fy > (rows - 1) as f64 {
+                    continue;
+                }
+                let (c0, r0) = (fx as usize, fy as usize);
+                let (c1, r1) = ((c0 + 1).min(cols - 1), (r0 + 1).min(rows - 1));
+                let (ax, ay) = ((fx - c0 as f64) as f32, (fy - r0 as f64) as f32);
+                let idx = [
+                    r0 * cols + c0,
+                    r0 * cols + c1,
+                    r1 * cols + c0,
+                    r1 * cols + c1,
+                ];
+                if !idx.iter().all(|&i| self.known[i]) {
+                    continue;
+                }
+                let wts = [
+                    (1.0 - ax) * (1.0 - ay),
+                    ax * (1.0 - ay),
+                    (1.0 - ax) * ay,
+                    ax * ay,
+                ];
+                let i = r * cols + c;
+                for (k, m) in mean[i].iter_mut().enumerate() {
+                    *m = idx.iter().zip(wts).map(|(&j, w)| self.mean[j][k] * w).sum();
+                }
+                known[i] = true;
+            }
+        }
+        // Where the view is textured (a line's edge, a board's letters) the new camera's small
+        // error alone makes a difference: those cells are learnt afresh from the next frame.
+        let differs = |a: [f32; 3], b: [f32; 3]| (0..3).map(|k| (a[k] - b[k]).abs()).sum::<f32>();
+        let edge: Vec<bool> = (0..cols * rows)
+            .map(|i| {
+                let (c, r) = (i % cols, i / cols);
+                let near = [
+                    (c > 0).then(|| i - 1),
+                    (c + 1 < cols).then(|| i + 1),
+                    (r > 0).then(|| i - cols),
+                    (r + 1 < rows).then(|| i + cols),
+                ];
+                near.into_iter()
+                    .flatten()
+                    .any(|j| known[j] && differs(mean[i], mean[j]) >= MIN_DIFFERENCE)
+            })
+            .collect();
+        for (k, e) in known.iter_mut().zip(edge) {
+            *k &= !e;
+        }
+        self.mean = mean;
+        self.known = known;
+    }
+
     /// Forget the model inside `boxes` (`[x, y, w, h]`, pixels): people found standing there
     /// are in it. Those cells are no foreground until they are learnt again, afresh, the first
     /// time [`Background::learn`] finds them uncovered.

@@ -241,6 +241,9 @@ pub struct PlayerTracker {
     lost_someone: bool,
     /// Crops the detector searched in the last step (0 on a whole-frame search).
     crops_searched: usize,
+    /// The camera moved since the last step: what moves may be the new view's small error,
+    /// and starts no track.
+    camera_moved: bool,
 }
 
 impl PlayerTracker {
@@ -256,6 +259,7 @@ impl PlayerTracker {
             since_full_s: f64::INFINITY,
             lost_someone: false,
             crops_searched: 0,
+            camera_moved: false,
         }
     }
 
@@ -352,6 +356,7 @@ impl PlayerTracker {
             }
         }
         self.follow_motion(blobs);
+        self.camera_moved = false;
         self.prune();
         let protect: Vec<[f64; 4]> = self.tracks.iter().map(|t| grown(t.last.bbox_px)).collect();
         // A person the detector found for the first time with (next to) nothing moving on them
@@ -369,6 +374,49 @@ impl PlayerTracker {
         bg.learn(img, &fg, &protect);
         self.background = Some(bg);
         self.people()
+    }
+
+    /// The camera the tracker sees the court through.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The camera turned or zoomed (a [`crate::calibration::follow::CameraFollower`] found it
+    /// again): the people stay where they stand on the court, their last boxes move to where
+    /// the new camera sees them, and the background model is carried over to the new view
+    /// (where the old view saw the same place).
+    pub fn set_camera(&mut self, camera: Camera) {
+        let old = self.camera;
+        let zoom = camera.focal_px / old.focal_px;
+        for t in &mut self.tracks {
+            let ground = t
+                .last
+                .feet_court_m
+                .map_or_else(|| t.position(), |g| CourtPoint::new(g[0], g[1]));
+            let (Some(f0), Some(f1)) = (old.project_ground(ground), camera.project_ground(ground))
+            else {
+                continue;
+            };
+            let moved = |b: [f64; 4]| {
+                [
+                    f1.u + (b[0] - f0.u) * zoom,
+                    f1.v + (b[1] - f0.v) * zoom,
+                    b[2] * zoom,
+                    b[3] * zoom,
+                ]
+            };
+            t.last.bbox_px = moved(t.last.bbox_px);
+            t.last.window_px = moved(t.last.window_px);
+            t.last.feet_px = [
+                f1.u + (t.last.feet_px[0] - f0.u) * zoom,
+                f1.v + (t.last.feet_px[1] - f0.v) * zoom,
+            ];
+        }
+        if let Some(bg) = &mut self.background {
+            bg.reproject(&old, &camera);
+        }
+        self.camera = camera;
+        self.camera_moved = true;
     }
 
     /// The people as they stand now (confirmed tracks), by id.
@@ -761,7 +809,8 @@ impl PlayerTracker {
             .iter()
             .enumerate()
             .filter(|(k, b)| {
-                !used[*k]
+                !self.camera_moved
+                    && !used[*k]
                     && self
                         .tracks
                         .iter()

@@ -2,6 +2,7 @@
 //! follows the people on the live source's frames with a [`PlayerTracker`], off the UI thread.
 
 use super::Waker;
+use crate::calibration::follow::{CameraFollower, Follow};
 use crate::calibration::{analyze, Analysis, CalibrationOptions};
 use crate::vision::ball::{detect_balls, Ball, BallOptions};
 use crate::vision::hog::LinearSvm;
@@ -74,7 +75,20 @@ pub enum VisionEvent {
         people: Vec<TrackedPerson>,
         /// Time taken, milliseconds.
         elapsed_ms: f64,
+        /// Whether the camera still fits the court lines, and where it looks now.
+        view: View,
     },
+}
+
+/// The live camera against the court lines of its frames.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum View {
+    /// As calibrated (or last followed).
+    Still,
+    /// It turned or zoomed: followed to this camera.
+    Moved(crate::camera::Camera),
+    /// Its lines no longer fit the frame and no re-fit explains them.
+    Lost,
 }
 
 /// Handle to the vision thread.
@@ -123,6 +137,8 @@ impl Drop for VisionWorker {
 struct Following {
     camera: crate::camera::Camera,
     tracker: PlayerTracker,
+    /// The camera followed from the court lines (None when too few are in view).
+    follower: Option<CameraFollower>,
     last: Instant,
 }
 
@@ -165,15 +181,32 @@ fn run(rx: &Receiver<VisionCmd>, tx: &Sender<VisionEvent>, wake: &Waker) {
         }) = track
         {
             let t0 = Instant::now();
-            let f = match following.take() {
-                Some(f) if f.camera == camera => f,
-                _ => Following {
-                    camera,
-                    tracker: PlayerTracker::new(camera, TrackerConfig::default()),
-                    last: at,
-                },
+            // The app adopts a followed camera and sends it back with the next frames.
+            let (mut f, view) = match following.take() {
+                Some(mut f) if f.camera == camera || *f.tracker.camera() == camera => {
+                    let view = match f.follower.as_mut().map(|c| c.update(&image)) {
+                        Some(Follow::Moved(c)) => {
+                            f.tracker.set_camera(c);
+                            View::Moved(c)
+                        }
+                        Some(Follow::Lost) => View::Lost,
+                        _ => View::Still,
+                    };
+                    (f, view)
+                }
+                _ => {
+                    let court = crate::court::Court::default();
+                    let follower =
+                        CameraFollower::new(&image, camera, court, CalibrationOptions::default());
+                    let f = Following {
+                        camera,
+                        tracker: PlayerTracker::new(camera, TrackerConfig::default()),
+                        follower,
+                        last: at,
+                    };
+                    (f, View::Still)
+                }
             };
-            let mut f = f;
             let dt = at.saturating_duration_since(f.last).as_secs_f64();
             f.last = at;
             let people = f.tracker.step(&image, dt.max(1e-3), &svm);
@@ -183,6 +216,7 @@ fn run(rx: &Receiver<VisionCmd>, tx: &Sender<VisionEvent>, wake: &Waker) {
                 number,
                 people,
                 elapsed_ms,
+                view,
             };
             if tx.send(ev).is_err() {
                 return;
@@ -240,5 +274,52 @@ mod tests {
         };
         assert_eq!(id, 7);
         assert!(!analysis.lines.is_empty(), "lines found");
+    }
+
+    /// Live frames from a camera that turns: the worker follows it and says so, then tracks on
+    /// with the camera it found (which the app sends back).
+    #[test]
+    fn follows_a_camera_that_turns() {
+        let w = VisionWorker::spawn(Arc::new(|| {})).unwrap();
+        let mut scene = Scene::random(2, 1280, 720, RandomSceneOptions::default());
+        let t0 = Instant::now();
+        let track = |image: RgbImage, number: u64, camera| VisionCmd::Track {
+            number,
+            image: Arc::new(image),
+            at: t0 + Duration::from_millis(67 * number),
+            camera,
+        };
+        let truth = scene.camera;
+        let mut views = Vec::new();
+        let mut camera = truth;
+        for number in 0..3 {
+            if number == 1 {
+                scene.camera.pan_deg += 0.4;
+            }
+            w.send(track(render(&scene), number, camera));
+            let VisionEvent::People { view, .. } =
+                w.rx.recv_timeout(Duration::from_secs(60)).unwrap()
+            else {
+                panic!("people were asked for");
+            };
+            if let View::Moved(c) = view {
+                camera = c;
+            }
+            views.push(view);
+        }
+        assert_eq!(views[0], View::Still);
+        let View::Moved(c) = views[1] else {
+            panic!("the turn was not followed: {views:?}");
+        };
+        assert!(
+            (c.pan_deg - scene.camera.pan_deg).abs() < 0.05,
+            "pan {}",
+            c.pan_deg
+        );
+        assert_eq!(
+            views[2],
+            View::Still,
+            "the followed camera fits the next frame"
+        );
     }
 }
