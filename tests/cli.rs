@@ -406,7 +406,10 @@ fn track_follows_people_on_a_folder() {
         }),
         "the player is followed: {last:?}"
     );
-    let views: Vec<&str> = lines[..4].iter().map(|l| l["camera"].as_str().unwrap()).collect();
+    let views: Vec<&str> = lines[..4]
+        .iter()
+        .map(|l| l["camera"].as_str().unwrap())
+        .collect();
     assert_eq!(views, ["still", "still", "moved", "still"]);
     let (code, out, err) = ballboy(&[
         "track",

@@ -21,6 +21,9 @@ const LEARN: f32 = 0.05;
 /// stood in the first frame fade in a few seconds).
 const LEARN_FOREGROUND: f32 = 0.01;
 
+/// [`Background::reproject`] maps every this many cells exactly, the cells between bilinearly.
+const NODE: usize = 8;
+
 /// The background model.
 #[derive(Debug, Clone)]
 pub struct Background {
@@ -136,22 +139,61 @@ impl Background {
         let mut known = vec![false; cols * rows];
         let step = f64::from(STEP);
         let centre = new.centre();
+        // Where the old view saw the direction of new cell (c, r)'s sample.
+        let exact = |c: usize, r: usize| -> Option<[f64; 2]> {
+            let px = ImagePoint::new(c as f64 * step + step / 2.0, r as f64 * step + step / 2.0);
+            let d = new.ray(px);
+            let s = if d.z < -1e-9 {
+                (-centre.z / d.z).min(60.0)
+            } else {
+                60.0
+            };
+            let p = centre + d * s;
+            old.project([p.x, p.y, p.z]).map(|q| [q.u, q.v])
+        };
+        // The map is smooth: exact on a coarse grid of nodes, bilinear between them.
+        let (ncols, nrows) = ((cols - 1) / NODE + 2, (rows - 1) / NODE + 2);
+        let nodes: Vec<Option<[f64; 2]>> = (0..ncols * nrows)
+            .map(|k| {
+                exact(
+                    ((k % ncols) * NODE).min(cols - 1),
+                    ((k / ncols) * NODE).min(rows - 1),
+                )
+            })
+            .collect();
+        let mapped = |c: usize, r: usize| -> Option<[f64; 2]> {
+            let (nc, nr) = (c / NODE, r / NODE);
+            let (c0, r0) = (nc * NODE, nr * NODE);
+            let (c1, r1) = (
+                ((nc + 1) * NODE).min(cols - 1),
+                ((nr + 1) * NODE).min(rows - 1),
+            );
+            let at = |i: usize, j: usize| nodes[(nr + j) * ncols + nc + i];
+            let (Some(a), Some(b), Some(d), Some(e)) = (at(0, 0), at(1, 0), at(0, 1), at(1, 1))
+            else {
+                return exact(c, r);
+            };
+            let tx = if c1 > c0 {
+                (c - c0) as f64 / (c1 - c0) as f64
+            } else {
+                0.0
+            };
+            let ty = if r1 > r0 {
+                (r - r0) as f64 / (r1 - r0) as f64
+            } else {
+                0.0
+            };
+            Some(std::array::from_fn(|k| {
+                (a[k] * (1.0 - tx) + b[k] * tx) * (1.0 - ty) + (d[k] * (1.0 - tx) + e[k] * tx) * ty
+            }))
+        };
         for r in 0..rows {
             for c in 0..cols {
-                let px =
-                    ImagePoint::new(c as f64 * step + step / 2.0, r as f64 * step + step / 2.0);
-                let d = new.ray(px);
-                let s = if d.z < -1e-9 {
-                    (-centre.z / d.z).min(60.0)
-                } else {
-                    60.0
-                };
-                let p = centre + d * s;
-                let Some(q) = old.project([p.x, p.y, p.z]) else {
+                let Some([qu, qv]) = mapped(c, r) else {
                     continue;
                 };
                 // Old cell coordinates of q (cell k's sample sits at k·STEP + STEP/2).
-                let (fx, fy) = (q.u / step - 0.5, q.v / step - 0.5);
+                let (fx, fy) = (qu / step - 0.5, qv / step - 0.5);
                 if fx < 0.0 || fy < 0.0 || fx > (cols - 1) as f64 || fy > (rows - 1) as f64 {
                     continue;
                 }
@@ -399,5 +441,33 @@ mod tests {
             "a person's shape"
         );
         assert!(bg.blobs(&fg, &cam).is_empty(), "cut off by the bottom");
+    }
+
+    /// A rendered court seen again by the camera turned 0.5° and zoomed 1 %: the model carried
+    /// over to the new view finds (next to) nothing moving in it, the old model finds the lines
+    /// and the surroundings moving (measured: 70 cells against 1,530).
+    #[test]
+    fn a_reprojected_model_follows_the_turn() {
+        use crate::sim::{render, RandomSceneOptions, Scene};
+        let mut scene = Scene::random(4, 960, 540, RandomSceneOptions::default());
+        let first = render(&scene);
+        let old = scene.camera;
+        scene.camera.pan_deg += 0.5;
+        scene.camera.focal_px *= 1.01;
+        let turned = render(&scene);
+        let moving = |reproject: bool| {
+            let mut bg = Background::new(960, 540);
+            bg.foreground(&first);
+            if reproject {
+                bg.reproject(&old, &scene.camera);
+            }
+            bg.foreground(&turned).iter().filter(|f| **f).count()
+        };
+        let (stale, carried) = (moving(false), moving(true));
+        assert!(stale > 300, "the turn moves {stale} cells in the old model");
+        assert!(
+            carried * 10 < stale,
+            "{carried} cells move in the carried model, {stale} in the old"
+        );
     }
 }
