@@ -177,9 +177,12 @@ pub fn run_live_observed<T: Read + Write>(
             number: run.frames(),
             image: &img,
             tracked: est,
-            phase: run
-                .mission()
-                .map_or("waiting to see the robot".into(), Mission::status),
+            phase: if run.camera_moved() {
+                "the camera moved off its calibration: the robot is stopped until it sees the court as calibrated again".into()
+            } else {
+                run.mission()
+                    .map_or("waiting to see the robot".into(), Mission::status)
+            },
             path: run.mission().map_or(&[], |m| m.path()),
             people: run.people(),
         };

@@ -10,9 +10,10 @@
 //! Pure: no threads and no clocks (time is the caller's `t_s`); the brick is any byte stream.
 
 use crate::backoff::Backoff;
+use crate::calibration::follow::line_support;
 use crate::calibration::{analyze, CalibrationError, CalibrationOptions};
 use crate::camera::Camera;
-use crate::court::CourtPoint;
+use crate::court::{Court, CourtPoint};
 use crate::robot::brick::{Brick, BrickError};
 use crate::robot::mission::{Action, Mission, MissionConfig, Observation};
 use crate::vision::ball::{ball_states_in, detect_balls, target_ball, BallOptions};
@@ -141,7 +142,18 @@ pub struct Retrieval {
     link_ok: bool,
     backoff: Backoff,
     frames: u64,
+    /// The camera against the court lines: the share of the court model's line probes on a
+    /// line in the first frame, and how many frames in a row it has been far below that.
+    view_reference: Option<f64>,
+    view_off_frames: u32,
 }
+
+/// The camera counts as moved (bumped, turned) when under this share of the first frame's line
+/// probes are on a line…
+const VIEW_OFF_BELOW: f64 = 0.5;
+
+/// …in this many frames in a row (a person or the robot hides a few lines, never half).
+const VIEW_OFF_FRAMES: u32 = 2;
 
 impl Retrieval {
     /// A retrieval whose mission is already planned from a known start (the simulator's).
@@ -176,6 +188,8 @@ impl Retrieval {
             link_ok: true,
             backoff: Backoff::new(0.25, 2.0),
             frames: 0,
+            view_reference: None,
+            view_off_frames: 0,
         }
     }
 
@@ -230,7 +244,31 @@ impl Retrieval {
             self.people_steps = self.people_steps.saturating_add(1);
         }
         self.frames += 1;
-        self.tracker.track(frame, dt_s)
+        let pose = self.tracker.track(frame, dt_s);
+        self.check_view(frame);
+        // A camera that moved places the robot wrongly: it is not seen (the mission stops it).
+        pose.filter(|_| !self.camera_moved())
+    }
+
+    /// Whether the camera no longer sees the court where it was calibrated (bumped, turned,
+    /// covered): nothing it places can be trusted until it does again.
+    pub fn camera_moved(&self) -> bool {
+        self.view_off_frames >= VIEW_OFF_FRAMES
+    }
+
+    /// Check the frame's court lines against the camera (a few hundred pixel probes).
+    fn check_view(&mut self, frame: &RgbImage) {
+        let support = line_support(frame, &self.camera, &Court::default());
+        match self.view_reference {
+            None => self.view_reference = support,
+            Some(r) => {
+                if support.is_some_and(|s| s >= VIEW_OFF_BELOW * r) {
+                    self.view_off_frames = 0;
+                } else {
+                    self.view_off_frames = self.view_off_frames.saturating_add(1);
+                }
+            }
+        }
     }
 
     /// Supervise the link at `t_s`: while it is up, a replied poll every few frames; once it is
@@ -329,5 +367,61 @@ impl Retrieval {
     /// Whether the retrieval is over (delivered or given up).
     pub fn finished(&self) -> bool {
         self.mission.as_ref().is_some_and(Mission::finished)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{render, RandomSceneOptions, Scene};
+
+    /// The camera bumped mid-retrieval (turned 1.5°): from the second frame so seen the robot is
+    /// not placed (the mission stops it for lost tracking) and the retrieval says the camera
+    /// moved; once the camera sees the court as calibrated again, the robot is placed again.
+    /// Frames with the camera as calibrated never count as moved.
+    #[test]
+    fn a_bumped_camera_places_no_robot() {
+        let opts = RandomSceneOptions {
+            robot: Some(true),
+            ..RandomSceneOptions::default()
+        };
+        let mut checked = 0;
+        for seed in 1..=40u64 {
+            let mut scene = Scene::random(seed, 960, 540, opts);
+            let still = render(&scene);
+            let camera = scene.camera;
+            let ball = CourtPoint::new(5.0, 2.0);
+            let mut run = Retrieval::waiting(camera, ball, None, RetrievalConfig::default());
+            let seen: Vec<bool> = (0..3).map(|_| run.track(&still, 0.1).is_some()).collect();
+            if !seen[2] {
+                continue;
+            }
+            assert!(
+                !run.camera_moved(),
+                "seed {seed}: moved on the calibrated view"
+            );
+            scene.camera.pan_deg += 1.5;
+            let bumped = render(&scene);
+            run.track(&bumped, 0.1);
+            let second = run.track(&bumped, 0.1);
+            assert!(run.camera_moved(), "seed {seed}: the bump was not seen");
+            assert!(
+                second.is_none(),
+                "seed {seed}: the robot placed through a moved camera"
+            );
+            assert!(
+                run.track(&still, 0.1).is_some(),
+                "seed {seed}: not seen again"
+            );
+            assert!(
+                !run.camera_moved(),
+                "seed {seed}: still moved after coming back"
+            );
+            checked += 1;
+            if checked == 4 {
+                break;
+            }
+        }
+        assert_eq!(checked, 4, "only {checked} scenes had the robot seen");
     }
 }
