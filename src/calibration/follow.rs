@@ -103,15 +103,11 @@ pub fn refit_camera(
     opts: &CalibrationOptions,
 ) -> Option<Camera> {
     let mask = white_line_mask(img, &opts.mask);
-    let max_run = ((opts.lines.max_run_frac * f64::from(mask.width)).ceil() as usize).max(3);
-    let all = centre_points(&mask, max_run);
     let lens = Lens::centred(mask.width, mask.height);
-    let kappa = prev.k1 / (prev.focal_px / lens.radius_px).powi(2);
-    let stride = (all.len() / 6000).max(1);
-    let straight: Vec<[f64; 2]> = all
-        .iter()
-        .step_by(stride)
-        .filter_map(|&p| lens.try_undistort(kappa, p))
+    let kappa = kappa_of_k1(prev.k1, prev.focal_px, lens);
+    let straight: Vec<[f64; 2]> = thinned(&line_centre_points(&mask, &opts.lines))
+        .into_iter()
+        .filter_map(|p| lens.try_undistort(kappa, p))
         .collect();
     let mut cam = *prev;
     cam.k1 = 0.0;
@@ -125,8 +121,9 @@ pub fn refit_camera(
         }
     }
     let (rms, assigned) = fit?;
-    let n_x = all_model_lines(court).iter().filter(|m| m.const_x).count();
-    let mut counts = vec![0usize; all_model_lines(court).len()];
+    let models = all_model_lines(court);
+    let n_x = models.iter().filter(|m| m.const_x).count();
+    let mut counts = vec![0usize; models.len()];
     for (k, _) in &assigned {
         counts[*k] += 1;
     }
@@ -135,7 +132,7 @@ pub fn refit_camera(
     if rms > MAX_REFIT_RMS_PX || used(0..n_x) < 2 || used(n_x..counts.len()) < 2 {
         return None;
     }
-    cam.k1 = kappa * (cam.focal_px / lens.radius_px).powi(2);
+    cam.k1 = k1_of_kappa(kappa, cam.focal_px, lens);
     Some(cam)
 }
 

@@ -46,7 +46,7 @@ use crate::court::{
     Court, CourtPoint, LineId, HALF_LENGTH_M, HALF_WIDTH_DOUBLES_M, HALF_WIDTH_SINGLES_M,
     NET_HEIGHT_CENTRE_M, NET_HEIGHT_POST_M, NET_POST_Y_M, SERVICE_LINE_X_M,
 };
-use crate::vision::lines::{centre_points, detect_lines_in_points, DetectedLine, LineOptions};
+use crate::vision::lines::{detect_lines_in_points, line_centre_points, DetectedLine, LineOptions};
 use crate::vision::mask::{surface_texture, white_line_mask, Mask, WhiteMaskOptions};
 use image::RgbImage;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
@@ -165,8 +165,7 @@ const TEXTURED: u8 = 8;
 fn analyze_mask(mask: Mask, opts: &CalibrationOptions) -> Analysis {
     // The centre points feed both the line detector and the refinement: compute them once.
     let (w, h) = (f64::from(mask.width), f64::from(mask.height));
-    let max_run = ((opts.lines.max_run_frac * w).ceil() as usize).max(3);
-    let pts = centre_points(&mask, max_run);
+    let pts = line_centre_points(&mask, &opts.lines);
     let lines = detect_lines_in_points(&pts, w, h, &opts.lines);
     let lens = Lens::centred(mask.width, mask.height);
     // A lens that bends the lines (plumb-line test): find them again on points straightened by

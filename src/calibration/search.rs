@@ -198,6 +198,25 @@ pub(super) const FLOOD_RESCORE: usize = 64;
 /// Hypotheses kept from the coarse scoring for the fine one.
 pub(super) const KEEP: usize = 1500;
 
+/// A few thousand points pin a fit's parameters: `pts` thinned evenly, every k-th kept, k the
+/// number of whole 6,000s in their count (at least 1).
+pub(super) fn thinned(pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let stride = (pts.len() / 6000).max(1);
+    pts.iter().copied().step_by(stride).collect()
+}
+
+/// The camera's k1 for distortion `kappa` of `lens` at focal length `focal_px`: κ is on radii
+/// over the half-diagonal, k1 on normalised coordinates.
+pub(super) fn k1_of_kappa(kappa: f64, focal_px: f64, lens: Lens) -> f64 {
+    kappa * (focal_px / lens.radius_px).powi(2)
+}
+
+/// The distortion κ of `lens` that a camera's `k1` at focal length `focal_px` is (the inverse
+/// of [`k1_of_kappa`]).
+pub(super) fn kappa_of_k1(k1: f64, focal_px: f64, lens: Lens) -> f64 {
+    k1 / (focal_px / lens.radius_px).powi(2)
+}
+
 /// Fit the court to the analysis's lines (found on points straightened by `kappa0` of `lens`)
 /// and the raw centre points `all_pts`.
 pub(super) fn fit_court(
@@ -243,9 +262,7 @@ pub(super) fn fit_court(
         )));
     }
     // Refine on centre points, then measure the baseline width and refine again.
-    // A few thousand points pin eight parameters; thin the rest for speed.
-    let stride = (all_pts.len() / 6000).max(1);
-    let raw: Vec<[f64; 2]> = all_pts.iter().copied().step_by(stride).collect();
+    let raw = thinned(all_pts);
     let pts: Vec<[f64; 2]> = if kappa0 == 0.0 {
         raw.clone()
     } else {
@@ -312,8 +329,7 @@ pub(super) fn fit_court(
     // How sure the last fit is, once, on the points it was fitted to.
     let covariance = assigned.and_then(|a| camera_covariance(&camera, &a, &court));
     let hm = camera.image_from_court().matrix();
-    // κ is on radii over the half-diagonal; the camera's k1 is on normalised coordinates.
-    camera.k1 = kappa * (camera.focal_px / lens.radius_px).powi(2);
+    camera.k1 = k1_of_kappa(kappa, camera.focal_px, lens);
     name_lines(a, &hm, &court);
     let final_score = front_sign(&hm, a.mask.width, a.mask.height)
         .and_then(|front| score(&hm, &fine, &dil, front, lens, kappa, true))

@@ -211,11 +211,17 @@ fn make_line(pts: &[[f64; 2]]) -> Option<DetectedLine> {
     })
 }
 
+/// The mask's centre points (see [`centre_points`]), runs longer than `opts.max_run_frac` of
+/// the width left out.
+pub fn line_centre_points(mask: &Mask, opts: &LineOptions) -> Vec<[f64; 2]> {
+    let max_run = ((opts.max_run_frac * f64::from(mask.width)).ceil() as usize).max(3);
+    centre_points(mask, max_run)
+}
+
 /// Detect straight lines in the mask.
 pub fn detect_lines(mask: &Mask, opts: &LineOptions) -> Vec<DetectedLine> {
     let (w, h) = (f64::from(mask.width), f64::from(mask.height));
-    let max_run = ((opts.max_run_frac * w).ceil() as usize).max(3);
-    let pts = centre_points(mask, max_run);
+    let pts = line_centre_points(mask, opts);
     detect_lines_in_points(&pts, w, h, opts)
 }
 
