@@ -34,11 +34,11 @@ impl BallboyApp {
 
     /// The live camera turned or zoomed: the overlays and the tracker's next frames use the
     /// camera followed from the court lines; when they no longer fit, the user is told.
-    fn on_view(&mut self, view: crate::app::workers::vision::View) {
-        use crate::app::workers::vision::View;
+    fn on_view(&mut self, view: crate::calibration::follow::Follow) {
+        use crate::calibration::follow::Follow;
         match view {
-            View::Still => {}
-            View::Moved(c) => {
+            Follow::Still => {}
+            Follow::Moved(c) => {
                 if let Some(f) = self.frame.as_mut() {
                     f.camera = Some(c);
                 }
@@ -47,7 +47,7 @@ impl BallboyApp {
                     c.pan_deg, c.tilt_deg, c.focal_px
                 );
             }
-            View::Lost => {
+            Follow::Lost => {
                 self.status =
                     "the camera moved and its court lines no longer fit: calibrate again".into();
             }

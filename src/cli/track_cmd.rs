@@ -111,7 +111,9 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
         if n == 0 && !a.fixed_camera {
             follower = CameraFollower::new(&frame, cam, court, CalibrationOptions::default());
         }
-        let view = follow_camera(follower.as_mut(), n, &frame, &mut camera, tracker.as_mut());
+        // The first frame is the follower's reference: it is checked from the next one.
+        let follower_now = follower.as_mut().filter(|_| n > 0);
+        let view = follow_camera(follower_now, &frame, &mut camera, tracker.as_mut());
         let cam = camera.unwrap_or(cam);
         let tr = tracker.get_or_insert_with(|| PlayerTracker::new(cam, TrackerConfig::default()));
         let people = tr.step(&frame, 1.0 / a.fps, &svm);
@@ -167,19 +169,15 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Check the camera against frame `n` (after the first) and follow it when it moved: the
-/// tracker and `camera` take the new one. What was found, for the JSON line.
+/// Check the camera against the frame and follow it when it moved: the tracker and `camera`
+/// take the new one. What was found, for the JSON line.
 fn follow_camera(
     follower: Option<&mut CameraFollower>,
-    n: u64,
     frame: &RgbImage,
     camera: &mut Option<Camera>,
     tracker: Option<&mut PlayerTracker>,
 ) -> &'static str {
-    let Some(f) = follower.filter(|_| n > 0) else {
-        return "still";
-    };
-    match f.update(frame) {
+    match follower.map_or(Follow::Still, |f| f.update(frame)) {
         Follow::Moved(c) => {
             *camera = Some(c);
             if let Some(tr) = tracker {

@@ -397,20 +397,15 @@ impl PlayerTracker {
             else {
                 continue;
             };
-            let moved = |b: [f64; 4]| {
-                [
-                    f1.u + (b[0] - f0.u) * zoom,
-                    f1.v + (b[1] - f0.v) * zoom,
-                    b[2] * zoom,
-                    b[3] * zoom,
-                ]
+            // A pixel's offset from the feet scales with the zoom.
+            let moved = |p: [f64; 2]| [f1.u + (p[0] - f0.u) * zoom, f1.v + (p[1] - f0.v) * zoom];
+            let moved_box = |b: [f64; 4]| {
+                let [x, y] = moved([b[0], b[1]]);
+                [x, y, b[2] * zoom, b[3] * zoom]
             };
-            t.last.bbox_px = moved(t.last.bbox_px);
-            t.last.window_px = moved(t.last.window_px);
-            t.last.feet_px = [
-                f1.u + (t.last.feet_px[0] - f0.u) * zoom,
-                f1.v + (t.last.feet_px[1] - f0.v) * zoom,
-            ];
+            t.last.bbox_px = moved_box(t.last.bbox_px);
+            t.last.window_px = moved_box(t.last.window_px);
+            t.last.feet_px = moved(t.last.feet_px);
         }
         if let Some(bg) = &mut self.background {
             bg.reproject(&old, &camera);

@@ -208,13 +208,9 @@ fn a_window_over_a_nearer_persons_head_places_nobody() {
 /// soon as nobody hides it.
 #[test]
 fn a_young_track_hidden_behind_someone_coasts() {
-    let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
-    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
-    let (near, behind) = (CourtPoint::new(14.0, 0.0), CourtPoint::new(8.0, 0.2));
-    let mut a = seen_at(&cam, near);
-    let f = cam.project_ground(near).unwrap();
-    a.bbox_px = [f.u - 40.0, f.v - 230.0, 80.0, 230.0];
-    tr.associate(vec![a, seen_at(&cam, behind)], true);
+    let (mut tr, _, _) = followed_near(80.0, 230.0);
+    let cam = tr.camera;
+    tr.associate(vec![seen_at(&cam, CourtPoint::new(8.0, 0.2))], true);
     assert_eq!(tr.tracks.len(), 2);
     tr.tracks[1].hits = 2;
     tr.tracks[1].unseen_s = YOUNG_UNSEEN_S + 0.05;

@@ -76,19 +76,8 @@ pub enum VisionEvent {
         /// Time taken, milliseconds.
         elapsed_ms: f64,
         /// Whether the camera still fits the court lines, and where it looks now.
-        view: View,
+        view: Follow,
     },
-}
-
-/// The live camera against the court lines of its frames.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum View {
-    /// As calibrated (or last followed).
-    Still,
-    /// It turned or zoomed: followed to this camera.
-    Moved(crate::camera::Camera),
-    /// Its lines no longer fit the frame and no re-fit explains them.
-    Lost,
 }
 
 /// Handle to the vision thread.
@@ -184,14 +173,13 @@ fn run(rx: &Receiver<VisionCmd>, tx: &Sender<VisionEvent>, wake: &Waker) {
             // The app adopts a followed camera and sends it back with the next frames.
             let (mut f, view) = match following.take() {
                 Some(mut f) if f.camera == camera || *f.tracker.camera() == camera => {
-                    let view = match f.follower.as_mut().map(|c| c.update(&image)) {
-                        Some(Follow::Moved(c)) => {
-                            f.tracker.set_camera(c);
-                            View::Moved(c)
-                        }
-                        Some(Follow::Lost) => View::Lost,
-                        _ => View::Still,
-                    };
+                    let view = f
+                        .follower
+                        .as_mut()
+                        .map_or(Follow::Still, |c| c.update(&image));
+                    if let Follow::Moved(c) = view {
+                        f.tracker.set_camera(c);
+                    }
                     (f, view)
                 }
                 _ => {
@@ -204,7 +192,7 @@ fn run(rx: &Receiver<VisionCmd>, tx: &Sender<VisionEvent>, wake: &Waker) {
                         follower,
                         last: at,
                     };
-                    (f, View::Still)
+                    (f, Follow::Still)
                 }
             };
             let dt = at.saturating_duration_since(f.last).as_secs_f64();
@@ -302,13 +290,13 @@ mod tests {
             else {
                 panic!("people were asked for");
             };
-            if let View::Moved(c) = view {
+            if let Follow::Moved(c) = view {
                 camera = c;
             }
             views.push(view);
         }
-        assert_eq!(views[0], View::Still);
-        let View::Moved(c) = views[1] else {
+        assert_eq!(views[0], Follow::Still);
+        let Follow::Moved(c) = views[1] else {
             panic!("the turn was not followed: {views:?}");
         };
         assert!(
@@ -318,7 +306,7 @@ mod tests {
         );
         assert_eq!(
             views[2],
-            View::Still,
+            Follow::Still,
             "the followed camera fits the next frame"
         );
     }
