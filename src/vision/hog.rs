@@ -160,24 +160,38 @@ fn gamma_row(px: &[u8], planes: &mut [Vec<f32>; 3]) {
 /// `bmag`, eight pixels at a time (on fixed-size arrays the arctangent, the bin arithmetic and
 /// its integer selects vectorise).
 fn bin_row(wrow: &mut [[f32; 2]], brow: &mut [[u8; 2]], bmag: &[f32], bdx: &[f32], bdy: &[f32]) {
+    // Floats only, no float-to-integer casts (Rust's saturating `as` stays scalar on SSE2):
+    // 2²³ added to a float below it rounds it to an integer, and an integer below 2²³ plus 2²³
+    // holds that integer in its low mantissa bits.
+    const TWO_23: f32 = 8_388_608.0;
     fn run(wr: &mut [[f32; 2]], br: &mut [[u8; 2]], bm: &[f32], dx: &[f32], dy: &[f32]) {
         let angle_scale = NBINS as f32 / 180.0;
+        let nbins = NBINS as f32;
         for k in 0..wr.len() {
             let mag = bm[k].max(0.0).sqrt();
             let a = atan2_deg(dy[k], dx[k]) * angle_scale - 0.5;
-            // floor() for a ≥ −0.5.
-            let t = if a < 0.0 { -1 } else { a as i32 };
-            let f = a - t as f32;
-            let h0 = if t < 0 {
-                t + NBINS as i32
-            } else if t >= NBINS as i32 {
-                t - NBINS as i32
+            // floor(a) for −0.5 ≤ a < 18: −1 below 0, else a rounded to the nearest integer (at
+            // and above 2²³ floats are whole), less one where that rounded up.
+            let r = (a + TWO_23) - TWO_23;
+            let t = if a < 0.0 {
+                -1.0
+            } else if r > a {
+                r - 1.0
+            } else {
+                r
+            };
+            let f = a - t;
+            let h0 = if t < 0.0 {
+                t + nbins
+            } else if t >= nbins {
+                t - nbins
             } else {
                 t
             };
-            let h1 = if h0 + 1 >= NBINS as i32 { 0 } else { h0 + 1 };
+            let h1 = if h0 + 1.0 >= nbins { 0.0 } else { h0 + 1.0 };
+            let bits = |h: f32| ((h + TWO_23).to_bits() & 0xff) as u8;
             wr[k] = [mag * (1.0 - f), mag * f];
-            br[k] = [h0 as u8, h1 as u8];
+            br[k] = [bits(h0), bits(h1)];
         }
     }
     let n = wrow.len() / 8 * 8;

@@ -14,7 +14,7 @@
 use super::background::{Background, Blob};
 use super::hog::{LinearSvm, WIN_H};
 use super::people::{
-    detect_players, detect_players_around, Around, Player, PlayerOptions, FEET_FRAC, HEAD_FRAC,
+    detect_players, detect_players_around_all, Around, Player, PlayerOptions, FEET_FRAC, HEAD_FRAC,
 };
 use crate::camera::{Camera, ImagePoint};
 use crate::court::CourtPoint;
@@ -76,11 +76,24 @@ pub struct TrackerConfig {
     pub detector_every: u64,
     /// Another track within this distance makes the detector look every frame, metres.
     pub crowd_m: f64,
-    /// A track slower than this, m/s, with next to nothing moving in its box (at most
-    /// `rest_moving` of its cells; a camera's noise moves a few) is at rest.
+    /// A track with next to nothing moving in its box (at most `rest_moving` of its cells; a
+    /// camera's noise moves a few) is at rest when it is slower than this, m/s, or when nothing
+    /// moved in its box for `quiet_s` and nothing moves where the filter predicts it either (a
+    /// seated person's windows jitter, and the filter reads that as speed; a person who walks
+    /// on is seen where they are predicted).
     pub rest_mps: f64,
     /// See `rest_mps`.
     pub rest_moving: f64,
+    /// A faster track counts as at rest only once nothing moved in its box for this long,
+    /// seconds (the first frames' background holds everyone who stood in them: someone walking
+    /// off leaves little motion at first).
+    pub quiet_s: f64,
+    /// A track at rest for this long, seconds, is looked at by the detector every
+    /// `rest_detector_every` frames instead of `detector_every` (whatever moves in its box
+    /// brings the detector back at once).
+    pub long_rest_s: f64,
+    /// See `long_rest_s`.
+    pub rest_detector_every: u64,
     /// Two tracks closer than this merge into the older, metres.
     pub merge_m: f64,
     /// A track started from motion alone (no detector window) counts once it has moved this
@@ -110,6 +123,9 @@ impl Default for TrackerConfig {
             crowd_m: 1.5,
             rest_mps: 0.6,
             rest_moving: 0.03,
+            quiet_s: 0.5,
+            long_rest_s: 1.0,
+            rest_detector_every: 9,
             merge_m: 0.4,
             motion_proof_m: 0.5,
             motion_proof_s: 1.5,
@@ -153,6 +169,10 @@ struct Track {
     detector_seen: bool,
     /// Seconds since the detector (not the motion) last confirmed it.
     since_detector_s: f64,
+    /// Seconds it has been at rest without a break (see `PlayerTracker::motion_vouches`).
+    rest_s: f64,
+    /// Seconds without anything moving in its box (see `TrackerConfig::rest_moving`).
+    quiet_s: f64,
 }
 
 impl Track {
@@ -300,6 +320,10 @@ impl PlayerTracker {
             .unwrap_or_else(|| Background::new(img.width(), img.height()));
         let fg = bg.foreground(img);
         let blobs = bg.blobs(&fg, &self.camera);
+        for t in &mut self.tracks {
+            let quiet = bg.moving_share(&fg, grown(t.last.bbox_px)) <= self.cfg.rest_moving;
+            t.quiet_s = if quiet { t.quiet_s + dt } else { 0.0 };
+        }
         self.crops_searched = 0;
         let mut at_rest: Vec<usize> = Vec::new();
         let detections: Vec<Player> = if full {
@@ -320,26 +344,33 @@ impl PlayerTracker {
             at_rest = (0..self.tracks.len())
                 .filter(|&k| vouched[k] == Vouch::AtRest)
                 .collect();
+            // A look of the detector's on its turn keeps the rest; anything else ends it.
+            for (t, v) in self.tracks.iter_mut().zip(&vouched) {
+                match v {
+                    Vouch::AtRest => t.rest_s += dt,
+                    Vouch::Due if t.rest_s > 0.0 => t.rest_s += dt,
+                    _ => t.rest_s = 0.0,
+                }
+            }
             let looked: Vec<usize> = (0..self.tracks.len())
-                .filter(|&k| vouched[k] == Vouch::No)
+                .filter(|&k| matches!(vouched[k], Vouch::No | Vouch::Due))
                 .collect();
             self.crops_searched = looked.len();
-            // The crops on all cores (each crop's own search then runs in its worker).
-            crate::par::map_ordered(looked.len(), |i| {
-                let k = looked[i];
-                let here = self.tracks[k].position();
-                self.search_near(img, k, svm)
-                    .into_iter()
-                    .filter_map(|d| {
-                        let g = d.feet_court_m?;
-                        Some((CourtPoint::new(g[0], g[1]).distance(here), d))
-                    })
-                    .min_by(|a, b| a.0.total_cmp(&b.0))
-                    .map(|(_, d)| d)
-            })
-            .into_iter()
-            .flatten()
-            .collect()
+            self.search_near(img, &looked, svm)
+                .into_iter()
+                .zip(&looked)
+                .filter_map(|(found, &k)| {
+                    let here = self.tracks[k].position();
+                    found
+                        .into_iter()
+                        .filter_map(|d| {
+                            let g = d.feet_court_m?;
+                            Some((CourtPoint::new(g[0], g[1]).distance(here), d))
+                        })
+                        .min_by(|a, b| a.0.total_cmp(&b.0))
+                        .map(|(_, d)| d)
+                })
+                .collect()
         };
         self.frames += 1;
         // A window on a part of a nearer person, or with its feet on them, places nobody.
@@ -442,15 +473,21 @@ impl PlayerTracker {
     }
 
     /// Whether the motion alone vouches for track `k` in this frame (`frame`, `dt` seconds after
-    /// the last), so that its crop need not be searched, and how. The detector confirmed it in the last
-    /// [`TrackerConfig::detector_every`] frames and it is not its turn (tracks take turns by
-    /// id), and either nothing moved where it stands (a person at rest who was there when the
-    /// background was first seen), or one blob and only one stands where it is predicted, with
+    /// the last), so that its crop need not be searched, and how. The detector confirmed it in
+    /// the last [`TrackerConfig::detector_every`] frames (`rest_detector_every` once it has been
+    /// at rest for `long_rest_s`) and it is not its turn (tracks take turns by id), and either
+    /// nothing moved where it stands and where it is predicted (a person at rest who was there
+    /// when the background was first seen), or one blob and only one stands where it is predicted, with
     /// the height and box it last had, and no other track is near (people crossing are told apart
     /// by the detector).
     fn motion_vouches(&self, k: usize, motion: &Motion, frame: u64, dt: f64) -> Vouch {
         let (t, cfg) = (&self.tracks[k], &self.cfg);
-        let every = cfg.detector_every.max(1);
+        let every = if cfg.detector_every > 1 && t.rest_s >= cfg.long_rest_s {
+            cfg.rest_detector_every
+        } else {
+            cfg.detector_every
+        }
+        .max(1);
         let turn = (frame + u64::from(t.id)).is_multiple_of(every);
         let box_now = grown(t.last.bbox_px);
         let here = t.position();
@@ -470,11 +507,14 @@ impl PlayerTracker {
         }
         if every == 1 || !t.detector_seen || t.since_detector_s >= (every as f64 - 0.5) * dt || turn
         {
-            return Vouch::No;
+            return Vouch::Due;
         }
         let speed = t.x[2].hypot(t.x[3]);
-        let moving = motion.background.moving_share(motion.fg, box_now);
-        if speed < cfg.rest_mps && moving <= cfg.rest_moving {
+        let still = |b: [f64; 4]| motion.background.moving_share(motion.fg, b) <= cfg.rest_moving;
+        let quiet_long = t.quiet_s >= cfg.quiet_s;
+        if still(box_now)
+            && (speed < cfg.rest_mps || (quiet_long && still(grown(self.predicted_box(t)))))
+        {
             return Vouch::AtRest;
         }
         if crowded {
@@ -557,38 +597,57 @@ impl PlayerTracker {
             })
     }
 
-    /// The detector on a crop round track `k`'s prediction: its people, in full-frame pixels.
-    fn search_near(&self, img: &RgbImage, k: usize, svm: &LinearSvm) -> Vec<Player> {
-        let t = &self.tracks[k];
-        let (Some(roi), Some(around)) = (
-            self.crop_round(t.position(), t.last.bbox_px[3]),
-            self.around(t),
-        ) else {
-            return Vec::new();
-        };
-        let [x0, y0, w, h] = roi;
-        let crop = image::imageops::crop_imm(img, x0, y0, w, h).to_image();
-        let mut cam = self.camera;
-        cam.width = w;
-        cam.height = h;
-        cam.principal_px = [
-            cam.principal_px[0] - f64::from(x0),
-            cam.principal_px[1] - f64::from(y0),
-        ];
-        let (dx, dy) = (f64::from(x0), f64::from(y0));
+    /// The detector on a crop round each of tracks `ks`' predictions: each one's people, in
+    /// full-frame pixels (the crops searched together, on all cores).
+    fn search_near(&self, img: &RgbImage, ks: &[usize], svm: &LinearSvm) -> Vec<Vec<Player>> {
+        // Each track's crop, its camera, where in the pyramid to look, and the crop's corner.
+        type Job = (RgbImage, Camera, Around, [u32; 2]);
+        let jobs: Vec<Option<Job>> = ks
+            .iter()
+            .map(|&k| {
+                let t = &self.tracks[k];
+                let roi = self.crop_round(t.position(), t.last.bbox_px[3])?;
+                let around = self.around(t)?;
+                let [x0, y0, w, h] = roi;
+                let crop = image::imageops::crop_imm(img, x0, y0, w, h).to_image();
+                let mut cam = self.camera;
+                cam.width = w;
+                cam.height = h;
+                cam.principal_px = [
+                    cam.principal_px[0] - f64::from(x0),
+                    cam.principal_px[1] - f64::from(y0),
+                ];
+                Some((crop, cam, around, [x0, y0]))
+            })
+            .collect();
+        let crops: Vec<(&RgbImage, &Camera, &Around)> = jobs
+            .iter()
+            .flatten()
+            .map(|(i, c, a, _)| (i, c, a))
+            .collect();
         let mut opts = self.cfg.detector;
         // Where a person was a moment ago, fewer windows need to agree that one is there.
         opts.min_support = (opts.min_support / 2).max(2);
-        detect_players_around(&crop, &cam, svm, &opts, &around)
-            .into_iter()
-            .map(|mut p| {
-                p.window_px[0] += dx;
-                p.window_px[1] += dy;
-                p.bbox_px[0] += dx;
-                p.bbox_px[1] += dy;
-                p.feet_px[0] += dx;
-                p.feet_px[1] += dy;
-                p
+        let mut found = detect_players_around_all(&crops, svm, &opts).into_iter();
+        jobs.iter()
+            .map(|job| {
+                let Some((_, _, _, [x0, y0])) = job else {
+                    return Vec::new();
+                };
+                let (dx, dy) = (f64::from(*x0), f64::from(*y0));
+                let players = found.next().unwrap_or_default();
+                players
+                    .into_iter()
+                    .map(|mut p| {
+                        p.window_px[0] += dx;
+                        p.window_px[1] += dy;
+                        p.bbox_px[0] += dx;
+                        p.bbox_px[1] += dy;
+                        p.feet_px[0] += dx;
+                        p.feet_px[1] += dy;
+                        p
+                    })
+                    .collect()
             })
             .collect()
     }
@@ -709,6 +768,8 @@ impl PlayerTracker {
                 age_s: 0.0,
                 detector_seen: from_detector,
                 since_detector_s: if from_detector { 0.0 } else { f64::INFINITY },
+                rest_s: 0.0,
+                quiet_s: 0.0,
             });
             self.next_id += 1;
         }
@@ -923,6 +984,8 @@ fn claim(
 enum Vouch {
     /// Nothing: the detector looks at its crop.
     No,
+    /// The detector looks at its crop: its turn, or it has not confirmed it for a turn.
+    Due,
     /// Nothing moved where it stands: it is where the detector last saw it.
     AtRest,
     /// One blob of its size stands where it is predicted: the motion places it.

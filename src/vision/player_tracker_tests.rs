@@ -318,7 +318,11 @@ fn a_track_from_motion_is_looked_at_at_once_unless_on_someone() {
         .find(|f| (0..2).all(|i| !(f + 2 + i).is_multiple_of(every)))
         .expect("a frame off both turns");
     let dt = 1.0 / 15.0;
-    assert_eq!(tr.motion_vouches(1, &motion, frame, dt), Vouch::No, "alone");
+    assert_eq!(
+        tr.motion_vouches(1, &motion, frame, dt),
+        Vouch::Due,
+        "alone"
+    );
     assert_eq!(
         tr.motion_vouches(2, &motion, frame, dt),
         Vouch::Later,
@@ -330,4 +334,97 @@ fn a_track_from_motion_is_looked_at_at_once_unless_on_someone() {
         Vouch::Later,
         "later"
     );
+}
+
+/// A seated person's windows jitter, and the filter reads that as speed: with nothing moving
+/// in their box for `quiet_s`, nor where the filter predicts them, they are at rest all the
+/// same; not before `quiet_s` (the first frames' background holds a walker who sets off), and
+/// not with something moving where they are predicted. Once at rest for `long_rest_s`, the
+/// detector looks at them on every `rest_detector_every`-th frame only, and anything moving in
+/// their box ends the rest.
+#[test]
+fn a_jittery_track_with_nothing_moving_rests() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    tr.associate(vec![seen_at(&cam, CourtPoint::new(10.0, 0.0))], true);
+    let cfg = tr.cfg;
+    let dt = 1.0 / 15.0;
+    let t = &mut tr.tracks[0];
+    // Confirmed by the detector a frame ago, its filter reading 1.2 m/s across the view.
+    t.since_detector_s = dt;
+    t.x[3] = 2.0 * cfg.rest_mps;
+    let bg = Background::new(1280, 720);
+    let step = f64::from(super::super::background::STEP);
+    let cols = (1280.0 / step) as usize;
+    let fg = vec![false; cols * (720.0 / step) as usize];
+    let motion = Motion {
+        background: &bg,
+        fg: &fg,
+        blobs: &[],
+    };
+    // A frame off its turn (id 1) for both periods.
+    let off = (1..100u64)
+        .find(|f| {
+            !(f + 1).is_multiple_of(cfg.detector_every)
+                && !(f + 1).is_multiple_of(cfg.rest_detector_every)
+        })
+        .expect("a frame off its turns");
+    assert_eq!(
+        tr.motion_vouches(0, &motion, off, dt),
+        Vouch::No,
+        "not quiet yet"
+    );
+    tr.tracks[0].quiet_s = cfg.quiet_s;
+    assert_eq!(
+        tr.motion_vouches(0, &motion, off, dt),
+        Vouch::AtRest,
+        "quiet"
+    );
+    // Something moves where the filter puts them now, a metre from where they were seen.
+    tr.tracks[0].x[1] = 1.0;
+    let pred = grown(tr.predicted_box(&tr.tracks[0]));
+    let last = grown(tr.tracks[0].last.bbox_px);
+    assert!(
+        overlap(&pred, &last) < 0.5,
+        "the prediction left the last box"
+    );
+    let mut moved = fg.clone();
+    let (c0, r0) = ((pred[0] / step) as usize + 1, (pred[1] / step) as usize + 1);
+    for r in r0..r0 + (pred[3] / step) as usize - 2 {
+        for c in c0..c0 + (pred[2] / step) as usize - 2 {
+            let cell = [c as f64 * step, r as f64 * step, step, step];
+            if overlap(&last, &cell) <= 0.0 {
+                moved[r * cols + c] = true;
+            }
+        }
+    }
+    assert!(bg.moving_share(&moved, last) <= cfg.rest_moving);
+    let motion = Motion {
+        background: &bg,
+        fg: &moved,
+        blobs: &[],
+    };
+    assert_ne!(
+        tr.motion_vouches(0, &motion, off, dt),
+        Vouch::AtRest,
+        "walked on"
+    );
+    // At rest for long: the old turn passes, the long one comes.
+    tr.tracks[0].x[1] = 0.0;
+    tr.tracks[0].rest_s = cfg.long_rest_s;
+    tr.tracks[0].since_detector_s = 3.0 * dt;
+    let motion = Motion {
+        background: &bg,
+        fg: &fg,
+        blobs: &[],
+    };
+    let old_turn = (1..100u64)
+        .find(|f| {
+            (f + 1).is_multiple_of(cfg.detector_every)
+                && !(f + 1).is_multiple_of(cfg.rest_detector_every)
+        })
+        .expect("an old turn");
+    assert_eq!(tr.motion_vouches(0, &motion, old_turn, dt), Vouch::AtRest);
+    let long_turn = cfg.rest_detector_every - 1;
+    assert_eq!(tr.motion_vouches(0, &motion, long_turn, dt), Vouch::Due);
 }

@@ -215,7 +215,24 @@ pub fn detect_players_around(
     opts: &PlayerOptions,
     around: &Around,
 ) -> Vec<Player> {
-    search(img, Some(camera), svm, opts, Some(around))
+    detect_players_around_all(&[(img, camera, around)], svm, opts)
+        .pop()
+        .unwrap_or_default()
+}
+
+/// [`detect_players_around`] for several crops at once (the tracker's, one per person), each
+/// crop's people in its own list: every crop's windows are scored in one queue on all cores, so
+/// that a large crop does not leave a core idle while it finishes.
+pub fn detect_players_around_all(
+    crops: &[(&RgbImage, &Camera, &Around)],
+    svm: &LinearSvm,
+    opts: &PlayerOptions,
+) -> Vec<Vec<Player>> {
+    let searches: Vec<Search> = crate::par::map_ordered(crops.len(), |i| {
+        let (img, cam, around) = crops[i];
+        Search::new(img, Some(cam), opts, Some(around))
+    });
+    run_searches(&searches, svm, opts)
 }
 
 fn search(
@@ -225,44 +242,104 @@ fn search(
     opts: &PlayerOptions,
     around: Option<&Around>,
 ) -> Vec<Player> {
-    let (w, h) = (f64::from(img.width()), f64::from(img.height()));
-    if w < WIN_W as f64 || h < WIN_H as f64 {
-        return Vec::new();
-    }
-    let geo = camera
-        .filter(|c| c.width == img.width() && c.height == img.height())
-        .map(|c| Geometry::new(c, opts));
-    let figure = geo
-        .as_ref()
-        .filter(|_| opts.min_figure_rows > 0.0)
-        .map(|_| FigureMask::new(img));
-    let max_scale = (w / WIN_W as f64).min(h / WIN_H as f64);
-    let mut scale = opts.min_scale.clamp(0.1, max_scale.max(1.0));
-    if geo.is_none() {
-        scale = 1.0;
-    }
-    // A hair of slack round `around`'s limits: they were computed on the same grid.
-    let (lo, hi) = around.map_or((0.0, max_scale), |a| {
-        (a.scales[0] * 0.999, (a.scales[1] * 1.001).min(max_scale))
-    });
-    let mut scales = Vec::new();
-    while scale <= hi {
-        if scale >= lo {
-            scales.push(scale);
+    run_searches(&[Search::new(img, camera, opts, around)], svm, opts)
+        .pop()
+        .unwrap_or_default()
+}
+
+/// One image's search, set up: its geometry and figure mask (with a camera), the pyramid scales
+/// it covers and the one lean of its windows (round a person).
+struct Search<'a> {
+    img: &'a RgbImage,
+    camera: Option<&'a Camera>,
+    geo: Option<Geometry>,
+    figure: Option<FigureMask>,
+    scales: Vec<f64>,
+    lean: Option<i32>,
+}
+
+impl<'a> Search<'a> {
+    fn new(
+        img: &'a RgbImage,
+        camera: Option<&'a Camera>,
+        opts: &PlayerOptions,
+        around: Option<&Around>,
+    ) -> Self {
+        let (w, h) = (f64::from(img.width()), f64::from(img.height()));
+        let mut scales = Vec::new();
+        if w < WIN_W as f64 || h < WIN_H as f64 {
+            return Self {
+                img,
+                camera,
+                geo: None,
+                figure: None,
+                scales,
+                lean: None,
+            };
         }
-        scale *= opts.scale_step;
+        let geo = camera
+            .filter(|c| c.width == img.width() && c.height == img.height())
+            .map(|c| Geometry::new(c, opts));
+        let figure = geo
+            .as_ref()
+            .filter(|_| opts.min_figure_rows > 0.0)
+            .map(|_| FigureMask::new(img));
+        let max_scale = (w / WIN_W as f64).min(h / WIN_H as f64);
+        let mut scale = opts.min_scale.clamp(0.1, max_scale.max(1.0));
+        if geo.is_none() {
+            scale = 1.0;
+        }
+        // A hair of slack round `around`'s limits: they were computed on the same grid.
+        let (lo, hi) = around.map_or((0.0, max_scale), |a| {
+            (a.scales[0] * 0.999, (a.scales[1] * 1.001).min(max_scale))
+        });
+        while scale <= hi {
+            if scale >= lo {
+                scales.push(scale);
+            }
+            scale *= opts.scale_step;
+        }
+        Self {
+            img,
+            camera,
+            geo,
+            figure,
+            scales,
+            lean: around.map(|a| lean_bucket(a.lean_rad)),
+        }
     }
-    let lean = around.map(|a| lean_bucket(a.lean_rad));
-    // The windows of every level, then the groups of windows scored on all cores, in order.
-    let passes: Vec<Pass> = crate::par::map_ordered(scales.len(), |i| {
-        level_passes(img, geo.as_ref(), figure.as_ref(), scales[i], lean, opts)
+}
+
+/// Each search's players: the windows of every level of every search, then the groups of
+/// windows scored on all cores, in order, then each search's windows made players.
+fn run_searches(searches: &[Search], svm: &LinearSvm, opts: &PlayerOptions) -> Vec<Vec<Player>> {
+    let levels: Vec<(usize, f64)> = searches
+        .iter()
+        .enumerate()
+        .flat_map(|(i, s)| s.scales.iter().map(move |&scale| (i, scale)))
+        .collect();
+    let passes: Vec<(usize, Pass)> = crate::par::map_ordered(levels.len(), |k| {
+        let (i, scale) = levels[k];
+        let s = &searches[i];
+        level_passes(
+            s.img,
+            s.geo.as_ref(),
+            s.figure.as_ref(),
+            scale,
+            s.lean,
+            opts,
+        )
+        .into_iter()
+        .map(|p| (i, p))
+        .collect::<Vec<_>>()
     })
     .into_iter()
     .flatten()
     .collect();
-    let found: Vec<Detection> = crate::par::map_ordered(passes.len(), |i| {
-        let p = &passes[i];
-        match p.lean {
+    let found: Vec<(usize, Vec<Detection>)> = crate::par::map_ordered(passes.len(), |k| {
+        let (i, p) = &passes[k];
+        let img = searches[*i].img;
+        let hits = match p.lean {
             0 => scan_upright(img, svm, p.scale, &p.windows, opts),
             k => scan_leaning(
                 img,
@@ -272,13 +349,20 @@ fn search(
                 &p.windows,
                 opts,
             ),
-        }
+        };
+        (*i, hits)
+    });
+    let mut per_search: Vec<Vec<Detection>> = vec![Vec::new(); searches.len()];
+    for (i, hits) in found {
+        per_search[i].extend(hits);
+    }
+    crate::par::map_ordered(searches.len(), |i| {
+        let s = &searches[i];
+        let cam = s.geo.as_ref().and(s.camera);
+        let mut players = keep_players(s.img, cam, &per_search[i], opts);
+        players.truncate(opts.max_players);
+        players
     })
-    .concat();
-    let cam = geo.as_ref().and(camera);
-    let mut players = keep_players(img, cam, &found, opts);
-    players.truncate(opts.max_players);
-    players
 }
 
 /// One group of windows of one pyramid level, scored together (on a copy of the image turned
