@@ -66,27 +66,28 @@ pub(super) fn contrast_balls(
         },
     ];
     let spots = grid.spots(&planes, search, thresholds);
-    let mut out: Vec<Ball> = Vec::new();
-    for (c, ks, which, faint) in spots {
+    // Each spot measured with every ring that passed, the best measurement standing (on all
+    // cores, in order), then kept unless a better one is near.
+    let measured = crate::par::map_ordered(spots.len(), |i| {
+        let (c, ks, which, faint) = &spots[i];
         let (u0, v0) = (2 * (c % grid.hw), 2 * (c / grid.hw));
-        // Measured with every ring that passed; the best measurement stands.
-        let ball = ks
-            .iter()
+        ks.iter()
             .filter_map(|&k| {
                 let ring_px = 2 * RING_RADII[k] as usize;
                 let spot = Spot {
                     u0,
                     v0,
                     ring_px,
-                    which,
-                    streak_only: faint,
+                    which: *which,
+                    streak_only: *faint,
                 };
                 measure_spot(img, camera, grounds, lines, spot)
             })
-            .max_by(|a, b| a.score.total_cmp(&b.score));
-        if let Some(ball) = ball {
-            keep_best(&mut out, found, ball);
-        }
+            .max_by(|a, b| a.score.total_cmp(&b.score))
+    });
+    let mut out: Vec<Ball> = Vec::new();
+    for ball in measured.into_iter().flatten() {
+        keep_best(&mut out, found, ball);
     }
     out
 }

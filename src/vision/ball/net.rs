@@ -20,13 +20,7 @@ pub(super) fn net_balls(
     };
     // The tape's offset from its projection, smoothed along it.
     let offs: Vec<i32> = samples.iter().map(|s| s.offset).collect();
-    let smooth: Vec<i32> = (0..offs.len())
-        .map(|i| {
-            let mut win: Vec<i32> = offs[i.saturating_sub(20)..(i + 21).min(offs.len())].to_vec();
-            win.sort_unstable();
-            win[win.len() / 2]
-        })
-        .collect();
+    let smooth = sliding_median(&offs, 20, i32::cmp);
     // Excess brightness just above the tape, and of the tape itself, over the ground behind it.
     let (excess, tape_contrast): (Vec<f64>, Vec<f64>) = samples
         .iter()
@@ -42,13 +36,10 @@ pub(super) fn net_balls(
     if median(&tape_contrast) < TAPE_CONTRAST_MIN {
         return Vec::new();
     }
-    let bump: Vec<f64> = (0..excess.len())
-        .map(|i| {
-            let mut win: Vec<f64> =
-                excess[i.saturating_sub(40)..(i + 41).min(excess.len())].to_vec();
-            win.sort_by(f64::total_cmp);
-            excess[i] - win[win.len() / 2]
-        })
+    let bump: Vec<f64> = excess
+        .iter()
+        .zip(sliding_median(&excess, 40, f64::total_cmp))
+        .map(|(e, m)| e - m)
         .collect();
     let mut tape = Tape {
         samples,
@@ -170,6 +161,36 @@ fn tape_samples(img: &RgbImage, cam: &Camera) -> Option<Vec<TapeSample>> {
 }
 
 /// Median of `v` (0 when empty).
+/// Per index `i` of `xs`, the median of `xs[i − half ..= i + half]` (cut at the ends; the upper
+/// of the two middle values of an even count), kept sorted as the window slides.
+fn sliding_median<T: Copy>(
+    xs: &[T],
+    half: usize,
+    cmp: impl Fn(&T, &T) -> std::cmp::Ordering,
+) -> Vec<T> {
+    let mut win: Vec<T> = Vec::with_capacity(2 * half + 1);
+    let insert = |win: &mut Vec<T>, x: T| {
+        let at = win.partition_point(|w| cmp(w, &x).is_lt());
+        win.insert(at, x);
+    };
+    for &x in xs.iter().take(half) {
+        insert(&mut win, x);
+    }
+    let mut out = Vec::with_capacity(xs.len());
+    for i in 0..xs.len() {
+        if let Some(&x) = xs.get(i + half) {
+            insert(&mut win, x);
+        }
+        if i > half {
+            let old = xs[i - half - 1];
+            let at = win.partition_point(|w| cmp(w, &old).is_lt());
+            win.remove(at);
+        }
+        out.push(win[win.len() / 2]);
+    }
+    out
+}
+
 fn median(v: &[f64]) -> f64 {
     let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
@@ -267,4 +288,38 @@ pub(super) fn is_ground_lit(p: [u8; 3], g: [f64; 3]) -> bool {
     );
     let chroma: f64 = (0..3).map(|c| (p[c] / psum - g[c] / gsum).abs()).sum();
     chroma < 0.06 && (0.75..=1.25).contains(&(psum / gsum))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sliding median is the median of each window, sorted afresh, at the ends too.
+    #[test]
+    fn sliding_median_is_each_windows_median() {
+        let mut state = 12_345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            (state >> 33) as i32 % 50
+        };
+        for n in [0usize, 1, 5, 30, 200] {
+            let xs: Vec<i32> = (0..n).map(|_| next()).collect();
+            for half in [0usize, 3, 20, 40] {
+                let want: Vec<i32> = (0..n)
+                    .map(|i| {
+                        let mut w = xs[i.saturating_sub(half)..(i + half + 1).min(n)].to_vec();
+                        w.sort_unstable();
+                        w[w.len() / 2]
+                    })
+                    .collect();
+                assert_eq!(
+                    sliding_median(&xs, half, i32::cmp),
+                    want,
+                    "n {n} half {half}"
+                );
+            }
+        }
+    }
 }
