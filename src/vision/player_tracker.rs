@@ -171,7 +171,8 @@ struct Track {
     since_detector_s: f64,
     /// Seconds it has been at rest without a break (see `PlayerTracker::motion_vouches`).
     rest_s: f64,
-    /// Seconds without anything moving in its box (see `TrackerConfig::rest_moving`).
+    /// Seconds without anything moving in its box (see `TrackerConfig::rest_moving`), counted
+    /// on each frame's motion before the tracks are looked at (0: something moves in it now).
     quiet_s: f64,
 }
 
@@ -510,10 +511,14 @@ impl PlayerTracker {
             return Vouch::Due;
         }
         let speed = t.x[2].hypot(t.x[3]);
-        let still = |b: [f64; 4]| motion.background.moving_share(motion.fg, b) <= cfg.rest_moving;
-        let quiet_long = t.quiet_s >= cfg.quiet_s;
-        if still(box_now)
-            && (speed < cfg.rest_mps || (quiet_long && still(grown(self.predicted_box(t)))))
+        // `quiet_s` was counted on this frame's motion: above 0, nothing moves in its box now.
+        let quiet_now = t.quiet_s > 0.0;
+        let still_where_predicted = || {
+            let predicted = grown(self.predicted_box(t));
+            motion.background.moving_share(motion.fg, predicted) <= cfg.rest_moving
+        };
+        if quiet_now
+            && (speed < cfg.rest_mps || (t.quiet_s >= cfg.quiet_s && still_where_predicted()))
         {
             return Vouch::AtRest;
         }

@@ -206,23 +206,10 @@ pub fn detect_players(
     search(img, camera, svm, opts, None)
 }
 
-/// The geometry-aware search round one person (an image cropped round where they are, and its
-/// camera): only the pyramid levels and the lean of [`Around`].
-pub fn detect_players_around(
-    img: &RgbImage,
-    camera: &Camera,
-    svm: &LinearSvm,
-    opts: &PlayerOptions,
-    around: &Around,
-) -> Vec<Player> {
-    detect_players_around_all(&[(img, camera, around)], svm, opts)
-        .pop()
-        .unwrap_or_default()
-}
-
-/// [`detect_players_around`] for several crops at once (the tracker's, one per person), each
-/// crop's people in its own list: every crop's windows are scored in one queue on all cores, so
-/// that a large crop does not leave a core idle while it finishes.
+/// The geometry-aware search round people (each an image cropped round where they are, and its
+/// camera): only the pyramid levels and the lean of each one's [`Around`]. Each crop's people
+/// in its own list (the tracker's crops, one per person): every crop's windows are scored in one
+/// queue on all cores, so that a large crop does not leave a core idle while it finishes.
 pub fn detect_players_around_all(
     crops: &[(&RgbImage, &Camera, &Around)],
     svm: &LinearSvm,
@@ -266,19 +253,10 @@ impl<'a> Search<'a> {
         around: Option<&Around>,
     ) -> Self {
         let (w, h) = (f64::from(img.width()), f64::from(img.height()));
-        let mut scales = Vec::new();
-        if w < WIN_W as f64 || h < WIN_H as f64 {
-            return Self {
-                img,
-                camera,
-                geo: None,
-                figure: None,
-                scales,
-                lean: None,
-            };
-        }
+        // An image smaller than a window has no level (no geometry, and no scale up to 1).
+        let fits = w >= WIN_W as f64 && h >= WIN_H as f64;
         let geo = camera
-            .filter(|c| c.width == img.width() && c.height == img.height())
+            .filter(|c| fits && c.width == img.width() && c.height == img.height())
             .map(|c| Geometry::new(c, opts));
         let figure = geo
             .as_ref()
@@ -293,6 +271,7 @@ impl<'a> Search<'a> {
         let (lo, hi) = around.map_or((0.0, max_scale), |a| {
             (a.scales[0] * 0.999, (a.scales[1] * 1.001).min(max_scale))
         });
+        let mut scales = Vec::new();
         while scale <= hi {
             if scale >= lo {
                 scales.push(scale);
