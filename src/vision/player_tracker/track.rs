@@ -1,0 +1,86 @@
+//! One person's constant-velocity Kalman filter on the court and its bookkeeping.
+
+use super::*;
+
+/// A track's filter and bookkeeping.
+#[derive(Debug, Clone)]
+pub(super) struct Track {
+    pub(super) id: u32,
+    pub(super) x: Vector4<f64>,
+    pub(super) p: Matrix4<f64>,
+    pub(super) last: Player,
+    pub(super) hits: u32,
+    pub(super) unseen_s: f64,
+    /// Where it started, and whether the detector has confirmed it (else it came from motion).
+    pub(super) born: CourtPoint,
+    pub(super) age_s: f64,
+    pub(super) detector_seen: bool,
+    /// Seconds since the detector (not the motion) last confirmed it.
+    pub(super) since_detector_s: f64,
+    /// Seconds it has been at rest without a break (see `PlayerTracker::motion_vouches`).
+    pub(super) rest_s: f64,
+    /// Seconds without anything moving in its box (see `TrackerConfig::rest_moving`), counted
+    /// on each frame's motion before the tracks are looked at (0: something moves in it now).
+    pub(super) quiet_s: f64,
+}
+
+impl Track {
+    /// Whether it is a person: found by the detector, or moved like one.
+    pub(super) fn proven(&self, cfg: &TrackerConfig) -> bool {
+        self.detector_seen || self.position().distance(self.born) >= cfg.motion_proof_m
+    }
+
+    pub(super) fn position(&self) -> CourtPoint {
+        CourtPoint::new(self.x[0], self.x[1])
+    }
+
+    pub(super) fn sigma_m(&self) -> f64 {
+        let m = self.p.fixed_view::<2, 2>(0, 0).into_owned();
+        m.symmetric_eigenvalues().max().max(0.0).sqrt()
+    }
+
+    pub(super) fn predict(&mut self, dt: f64, accel: f64) {
+        let f = Matrix4::new(
+            1.0, 0.0, dt, 0.0, //
+            0.0, 1.0, 0.0, dt, //
+            0.0, 0.0, 1.0, 0.0, //
+            0.0, 0.0, 0.0, 1.0,
+        );
+        let q2 = accel * accel;
+        let (a, b, c) = (dt.powi(4) / 4.0, dt.powi(3) / 2.0, dt * dt);
+        let q = Matrix4::new(
+            a, 0.0, b, 0.0, //
+            0.0, a, 0.0, b, //
+            b, 0.0, c, 0.0, //
+            0.0, b, 0.0, c,
+        ) * q2;
+        self.x = f * self.x;
+        self.p = f * self.p * f.transpose() + q;
+        self.unseen_s += dt;
+        self.age_s += dt;
+        self.since_detector_s += dt;
+    }
+
+    pub(super) fn update(&mut self, z: CourtPoint, sigma_m: f64, det: Player) {
+        let r = Matrix2::identity() * (sigma_m * sigma_m);
+        let s = self.p.fixed_view::<2, 2>(0, 0).into_owned() + r;
+        let Some(s_inv) = s.try_inverse() else {
+            return;
+        };
+        let k = self.p.fixed_view::<4, 2>(0, 0).into_owned() * s_inv;
+        let y = Vector2::new(z.x - self.x[0], z.y - self.x[1]);
+        self.x += k * y;
+        let mut kh = Matrix4::zeros();
+        kh.fixed_view_mut::<4, 2>(0, 0).copy_from(&k);
+        self.p = (Matrix4::identity() - kh) * self.p;
+        // Nobody on a court runs faster: a larger velocity is a measurement of someone else.
+        let speed = self.x[2].hypot(self.x[3]);
+        if speed > MAX_SPEED_MPS {
+            self.x[2] *= MAX_SPEED_MPS / speed;
+            self.x[3] *= MAX_SPEED_MPS / speed;
+        }
+        self.last = det;
+        self.hits += 1;
+        self.unseen_s = 0.0;
+    }
+}
