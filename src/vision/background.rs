@@ -109,9 +109,11 @@ impl Background {
     /// Learn `img` into the model: fast where nothing moved, slowly where something did, not at
     /// all inside `protect` (the boxes of the people followed, `[x, y, w, h]` pixels).
     pub fn learn(&mut self, img: &RgbImage, fg: &[bool], protect: &[[f64; 4]]) {
+        let mut covered = vec![false; self.cols];
         for r in 0..self.rows {
+            centres_in_row(r, protect, &mut covered);
             for c in 0..self.cols {
-                if centre_in(c, r, protect) {
+                if covered[c] {
                     continue;
                 }
                 let i = r * self.cols + c;
@@ -250,11 +252,15 @@ impl Background {
     /// are in it. Those cells are no foreground until they are learnt again, afresh, the first
     /// time [`Background::learn`] finds them uncovered.
     pub fn forget(&mut self, boxes: &[[f64; 4]]) {
+        let mut covered = vec![false; self.cols];
         for r in 0..self.rows {
-            for c in 0..self.cols {
-                if centre_in(c, r, boxes) {
-                    self.known[r * self.cols + c] = false;
-                }
+            centres_in_row(r, boxes, &mut covered);
+            for (k, _) in self.known[r * self.cols..(r + 1) * self.cols]
+                .iter_mut()
+                .zip(&covered)
+                .filter(|(_, c)| **c)
+            {
+                *k = false;
             }
         }
     }
@@ -344,13 +350,28 @@ impl Background {
     }
 }
 
-/// Whether the centre of cell (`c`, `r`) lies in any of `boxes` (`[x, y, w, h]`, pixels).
-fn centre_in(c: usize, r: usize, boxes: &[[f64; 4]]) -> bool {
+/// Which cells of row `r` have their centre in any of `boxes` (`[x, y, w, h]`, pixels), into
+/// `covered` (one flag a column): each box crossing the row tests the columns round its own span
+/// only.
+fn centres_in_row(r: usize, boxes: &[[f64; 4]], covered: &mut [bool]) {
+    covered.fill(false);
+    let n = covered.len();
+    if n == 0 {
+        return;
+    }
     let step = f64::from(STEP);
-    let (u, v) = ((c as f64 + 0.5) * step, (r as f64 + 0.5) * step);
-    boxes
-        .iter()
-        .any(|b| u >= b[0] && u <= b[0] + b[2] && v >= b[1] && v <= b[1] + b[3])
+    let v = (r as f64 + 0.5) * step;
+    for b in boxes.iter().filter(|b| v >= b[1] && v <= b[1] + b[3]) {
+        // A column of slack each side (centres lie half a cell in): the exact test decides.
+        let lo = ((b[0] / step - 1.5).floor().max(0.0) as usize).min(n);
+        let hi = (((b[0] + b[2]) / step + 0.5).ceil().max(0.0) as usize).min(n - 1);
+        for (c, cov) in covered.iter_mut().enumerate().take(hi + 1).skip(lo) {
+            let u = (c as f64 + 0.5) * step;
+            if u >= b[0] && u <= b[0] + b[2] {
+                *cov = true;
+            }
+        }
+    }
 }
 
 /// The blob `bbox` with its feet at `feet`, if a standing person could be it.
@@ -377,6 +398,37 @@ fn person_blob(cam: &Camera, bbox: [f64; 4], feet: [f64; 2], cells: usize) -> Op
 mod tests {
     use super::*;
     use image::Rgb;
+
+    #[test]
+    fn a_row_s_covered_cells_are_those_whose_centre_a_box_holds() {
+        // Boxes on, between and beyond the cell centres (2, 6, 10, … px), and off the grid.
+        let boxes = [
+            [2.0, 2.0, 8.0, 8.0],
+            [13.9, 0.0, 0.2, 40.0],
+            [-30.0, 5.0, 40.5, 3.0],
+            [70.0, 1.0, 50.0, 20.0],
+            [22.0, 30.0, 0.0, 0.0],
+            [f64::NAN, 0.0, 5.0, 5.0],
+        ];
+        let cols = 20;
+        let mut covered = vec![false; cols];
+        let mut seen = 0;
+        for r in 0..12 {
+            centres_in_row(r, &boxes, &mut covered);
+            seen += covered.iter().filter(|c| **c).count();
+            let step = f64::from(STEP);
+            let v = (r as f64 + 0.5) * step;
+            for (c, &got) in covered.iter().enumerate() {
+                let u = (c as f64 + 0.5) * step;
+                let want = boxes
+                    .iter()
+                    .any(|b| u >= b[0] && u <= b[0] + b[2] && v >= b[1] && v <= b[1] + b[3]);
+                assert_eq!(got, want, "row {r}, column {c}");
+            }
+        }
+        // Some cells are covered, and far from all.
+        assert!(seen > 10 && seen < 12 * cols / 2, "{seen} covered");
+    }
 
     /// A green view with a dark `[x, y, w, h]` rectangle.
     fn view(person: Option<[u32; 4]>) -> RgbImage {
