@@ -112,10 +112,7 @@ impl Background {
         let mut covered = vec![false; self.cols];
         for r in 0..self.rows {
             centres_in_row(r, protect, &mut covered);
-            for c in 0..self.cols {
-                if covered[c] {
-                    continue;
-                }
+            for c in (0..self.cols).filter(|&c| !covered[c]) {
                 let i = r * self.cols + c;
                 let p = Self::sample(img, c, r);
                 if !self.known[i] {
