@@ -125,7 +125,7 @@ impl Default for TrackerConfig {
             max_unseen_s: 1.0,
             min_hits: 2,
             crop_widths: 0.6,
-            around_scale: [0.87, 1.15],
+            around_scale: [0.8, 1.25],
             detector_every: 3,
             crowd_m: 1.5,
             rest_mps: 0.6,
