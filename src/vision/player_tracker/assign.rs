@@ -2,6 +2,16 @@
 //! tracks started, and tracks dropped.
 
 use super::*;
+use crate::camera::ImagePoint;
+use crate::vision::background::Blob;
+use nalgebra::{Matrix4, Vector4};
+
+/// A track confirmed this often is a person followed for a while (see `PlayerTracker::prune`).
+pub(super) const ESTABLISHED_HITS: u32 = 6;
+
+/// A track confirmed fewer than [`ESTABLISHED_HITS`] times is dropped once unseen this long,
+/// seconds.
+pub(super) const YOUNG_UNSEEN_S: f64 = 0.25;
 
 impl PlayerTracker {
     /// Give each detection to the nearest free track within its gate, nearest pairs first; the
@@ -282,4 +292,26 @@ fn claim(
         }
     }
     taken
+}
+
+/// Whether two boxes are one person seen twice: they cover each other, and their feet are
+/// within a quarter of the taller's height in the image (one person hiding another stands
+/// further back, their feet higher in the picture).
+pub(super) fn same_pixels(a: &Player, b: &Player) -> bool {
+    let feet = (a.feet_px[0] - b.feet_px[0]).hypot(a.feet_px[1] - b.feet_px[1]);
+    overlap(&a.bbox_px, &b.bbox_px) > 0.5 && feet < 0.25 * a.bbox_px[3].max(b.bbox_px[3])
+}
+
+/// The ground distance a few pixels span at `feet`, metres: the measurement's σ.
+fn measurement_sigma(cam: &Camera, cfg: &TrackerConfig, det: &Player, feet: CourtPoint) -> f64 {
+    let [u, v] = det.feet_px;
+    let s = cfg.feet_sigma_px;
+    let d = [(s, 0.0), (0.0, s)]
+        .iter()
+        .filter_map(|&(du, dv)| {
+            cam.court_from_image(ImagePoint::new(u + du, v + dv))
+                .map(|q| q.distance(feet))
+        })
+        .fold(0.0, f64::max);
+    d.max(cfg.min_sigma_m)
 }

@@ -3,6 +3,20 @@
 //! detections a nearer person hides.
 
 use super::*;
+use crate::vision::background::Blob;
+use crate::vision::hog::WIN_H;
+use crate::vision::people::{detect_players_around_all, Around, FEET_FRAC, HEAD_FRAC};
+
+/// A track the motion started is looked at by the detector on every frame until it was
+/// confirmed this many times (see `PlayerTracker::motion_vouches`).
+pub(super) const EARLY_LOOKS: u32 = 3;
+
+/// A window inside a followed person's box who looks this much taller is part of them.
+pub(super) const NEARER_TALLER: f64 = 1.3;
+
+/// A detector window whose top is above a nearer followed person's by this share of their
+/// height reaches over their head (see `PlayerTracker::hidden_by_nearer`).
+const OVER_HEAD: f64 = 0.15;
 
 impl PlayerTracker {
     /// Whether the motion alone vouches for track `k` in this frame (`frame`, `dt` seconds after

@@ -11,15 +11,12 @@
 //! Detections are given to tracks nearest first within a gate that grows with the track's
 //! uncertainty; a track not confirmed for a while is dropped.
 
-use super::background::{Background, Blob};
-use super::hog::{LinearSvm, WIN_H};
-use super::people::{
-    detect_players, detect_players_around_all, Around, Player, PlayerOptions, FEET_FRAC, HEAD_FRAC,
-};
-use crate::camera::{Camera, ImagePoint};
+use super::background::Background;
+use super::hog::LinearSvm;
+use super::people::{detect_players, Player, PlayerOptions};
+use crate::camera::Camera;
 use crate::court::CourtPoint;
 use image::RgbImage;
-use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
 use serde::Serialize;
 
 mod assign;
@@ -32,17 +29,6 @@ use track::Track;
 /// A person newly found with at most this share of their box moving stood in the background
 /// model.
 const GHOST_MOVING: f64 = 0.1;
-
-/// A window inside a followed person's box who looks this much taller is part of them.
-const NEARER_TALLER: f64 = 1.3;
-
-/// A detector window whose top is above a nearer followed person's by this share of their
-/// height reaches over their head (see `PlayerTracker::hidden_by_nearer`).
-const OVER_HEAD: f64 = 0.15;
-
-/// A track confirmed fewer than [`ESTABLISHED_HITS`] times is dropped once unseen this long,
-/// seconds.
-const YOUNG_UNSEEN_S: f64 = 0.25;
 
 /// Knobs of the [`PlayerTracker`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -160,16 +146,6 @@ pub struct TrackedPerson {
     /// Seconds since it was last confirmed (0 when confirmed in this frame).
     pub unseen_s: f64,
 }
-
-/// The fastest a person runs on a court, m/s (a sprinting player reaches about 8).
-const MAX_SPEED_MPS: f64 = 9.0;
-
-/// A track the motion started is looked at by the detector on every frame until it was
-/// confirmed this many times (see `PlayerTracker::motion_vouches`).
-const EARLY_LOOKS: u32 = 3;
-
-/// A track confirmed this often is a person followed for a while (see `PlayerTracker::prune`).
-const ESTABLISHED_HITS: u32 = 6;
 
 /// Follows every person in view of a calibrated, still camera.
 #[derive(Debug, Clone)]
@@ -407,28 +383,6 @@ fn overlap(a: &[f64; 4], b: &[f64; 4]) -> f64 {
     }
     let smaller = (a[2] * a[3]).min(b[2] * b[3]).max(1e-9);
     ix * iy / smaller
-}
-
-/// Whether two boxes are one person seen twice: they cover each other, and their feet are
-/// within a quarter of the taller's height in the image (one person hiding another stands
-/// further back, their feet higher in the picture).
-fn same_pixels(a: &Player, b: &Player) -> bool {
-    let feet = (a.feet_px[0] - b.feet_px[0]).hypot(a.feet_px[1] - b.feet_px[1]);
-    overlap(&a.bbox_px, &b.bbox_px) > 0.5 && feet < 0.25 * a.bbox_px[3].max(b.bbox_px[3])
-}
-
-/// The ground distance a few pixels span at `feet`, metres: the measurement's σ.
-fn measurement_sigma(cam: &Camera, cfg: &TrackerConfig, det: &Player, feet: CourtPoint) -> f64 {
-    let [u, v] = det.feet_px;
-    let s = cfg.feet_sigma_px;
-    let d = [(s, 0.0), (0.0, s)]
-        .iter()
-        .filter_map(|&(du, dv)| {
-            cam.court_from_image(ImagePoint::new(u + du, v + dv))
-                .map(|q| q.distance(feet))
-        })
-        .fold(0.0, f64::max);
-    d.max(cfg.min_sigma_m)
 }
 
 /// A box `[x, y, w, h]` grown by a quarter of its size on every side.

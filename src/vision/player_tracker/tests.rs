@@ -1,6 +1,11 @@
 //! Tests of the people tracker: the search schedule and the association rules.
 
+use super::assign::{same_pixels, ESTABLISHED_HITS, YOUNG_UNSEEN_S};
+use super::looks::{EARLY_LOOKS, NEARER_TALLER};
+use super::track::MAX_SPEED_MPS;
 use super::*;
+use crate::camera::ImagePoint;
+use crate::vision::background::Blob;
 
 /// While nobody is followed the whole frame is searched at least every
 /// `search_when_empty_s` (a camera that was covered finds everyone again at once), not

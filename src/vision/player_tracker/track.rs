@@ -1,6 +1,10 @@
 //! One person's constant-velocity Kalman filter on the court and its bookkeeping.
 
 use super::*;
+use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
+
+/// The fastest a person runs on a court, m/s (a sprinting player reaches about 8).
+pub(super) const MAX_SPEED_MPS: f64 = 9.0;
 
 /// A track's filter and bookkeeping.
 #[derive(Debug, Clone)]
