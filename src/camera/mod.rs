@@ -175,21 +175,7 @@ impl Camera {
 
     /// Project a court-frame point (metres) to a pixel, or `None` when it lies behind the camera.
     pub fn project(&self, p_m: [f64; 3]) -> Option<ImagePoint> {
-        let pc = self.world_from_camera().transpose() * (Vector3::from(p_m) - self.centre());
-        if pc.z <= 1e-9 {
-            return None;
-        }
-        let (xn, yn) = (pc.x / pc.z, pc.y / pc.z);
-        // Past the fold of a barrel lens (where the distorted radius stops growing with the
-        // undistorted one) the model folds far-off points back into view: none is seen there.
-        if 1.0 + 3.0 * self.k1 * (xn * xn + yn * yn) <= 0.0 {
-            return None;
-        }
-        let (xd, yd) = self.distort(xn, yn);
-        Some(ImagePoint::new(
-            self.principal_px[0] + self.focal_px * xd,
-            self.principal_px[1] + self.focal_px * yd,
-        ))
+        self.posed().project(p_m)
     }
 
     /// Project a ground point.
@@ -199,31 +185,29 @@ impl Camera {
 
     /// The viewing ray through a pixel, as a unit direction in the court frame.
     pub fn ray(&self, px: ImagePoint) -> Vector3<f64> {
-        let xd = (px.u - self.principal_px[0]) / self.focal_px;
-        let yd = (px.v - self.principal_px[1]) / self.focal_px;
-        let (x, y) = self.undistort(xd, yd);
-        (self.world_from_camera() * Vector3::new(x, y, 1.0)).normalize()
+        self.posed().ray(px)
     }
 
     /// Back-project a pixel onto the horizontal plane at height `z_m`, or `None` when the ray
     /// does not reach that plane in front of the camera.
     pub fn back_project(&self, px: ImagePoint, z_m: f64) -> Option<[f64; 3]> {
-        let d = self.ray(px);
-        let c = self.centre();
-        if d.z.abs() < 1e-12 {
-            return None;
-        }
-        let s = (z_m - c.z) / d.z;
-        (s > 0.0).then(|| {
-            let p = c + d * s;
-            [p.x, p.y, z_m]
-        })
+        self.posed().back_project(px, z_m)
     }
 
     /// Back-project a pixel onto the ground.
     pub fn court_from_image(&self, px: ImagePoint) -> Option<CourtPoint> {
         self.back_project(px, 0.0)
             .map(|p| CourtPoint::new(p[0], p[1]))
+    }
+
+    /// The camera with its rotation worked out once, for many projections.
+    pub fn posed(&self) -> Posed {
+        let world_from_camera = self.world_from_camera();
+        Posed {
+            camera: *self,
+            world_from_camera,
+            camera_from_world: world_from_camera.transpose(),
+        }
     }
 
     /// The ground-plane homography `image_from_court` (ignores lens distortion):
@@ -251,6 +235,73 @@ impl Camera {
             && px.v >= -0.5
             && px.u <= f64::from(self.width) - 0.5
             && px.v <= f64::from(self.height) - 0.5
+    }
+}
+
+/// A camera with its rotation worked out once: the projections of [`Camera`] (which are these)
+/// without the rotation's three sines and cosines on every call, for loops over many points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Posed {
+    /// The camera.
+    pub camera: Camera,
+    world_from_camera: Matrix3<f64>,
+    camera_from_world: Matrix3<f64>,
+}
+
+impl Posed {
+    /// Project a court-frame point (metres) to a pixel, or `None` when it lies behind the camera.
+    pub fn project(&self, p_m: [f64; 3]) -> Option<ImagePoint> {
+        let cam = &self.camera;
+        let pc = self.camera_from_world * (Vector3::from(p_m) - cam.centre());
+        if pc.z <= 1e-9 {
+            return None;
+        }
+        let (xn, yn) = (pc.x / pc.z, pc.y / pc.z);
+        // Past the fold of a barrel lens (where the distorted radius stops growing with the
+        // undistorted one) the model folds far-off points back into view: none is seen there.
+        if 1.0 + 3.0 * cam.k1 * (xn * xn + yn * yn) <= 0.0 {
+            return None;
+        }
+        let (xd, yd) = cam.distort(xn, yn);
+        Some(ImagePoint::new(
+            cam.principal_px[0] + cam.focal_px * xd,
+            cam.principal_px[1] + cam.focal_px * yd,
+        ))
+    }
+
+    /// Project a ground point.
+    pub fn project_ground(&self, p: CourtPoint) -> Option<ImagePoint> {
+        self.project([p.x, p.y, 0.0])
+    }
+
+    /// The viewing ray through a pixel, as a unit direction in the court frame.
+    pub fn ray(&self, px: ImagePoint) -> Vector3<f64> {
+        let cam = &self.camera;
+        let xd = (px.u - cam.principal_px[0]) / cam.focal_px;
+        let yd = (px.v - cam.principal_px[1]) / cam.focal_px;
+        let (x, y) = cam.undistort(xd, yd);
+        (self.world_from_camera * Vector3::new(x, y, 1.0)).normalize()
+    }
+
+    /// Back-project a pixel onto the horizontal plane at height `z_m`, or `None` when the ray
+    /// does not reach that plane in front of the camera.
+    pub fn back_project(&self, px: ImagePoint, z_m: f64) -> Option<[f64; 3]> {
+        let d = self.ray(px);
+        let c = self.camera.centre();
+        if d.z.abs() < 1e-12 {
+            return None;
+        }
+        let s = (z_m - c.z) / d.z;
+        (s > 0.0).then(|| {
+            let p = c + d * s;
+            [p.x, p.y, z_m]
+        })
+    }
+
+    /// Back-project a pixel onto the ground.
+    pub fn court_from_image(&self, px: ImagePoint) -> Option<CourtPoint> {
+        self.back_project(px, 0.0)
+            .map(|p| CourtPoint::new(p[0], p[1]))
     }
 }
 

@@ -13,8 +13,11 @@ pub fn channel_median(pixels: impl Iterator<Item = [u8; 3]>, buf: &mut [Vec<u8>;
     }
     let mut out = [0.0; 3];
     for c in 0..3 {
-        buf[c].sort_unstable();
-        out[c] = f64::from(buf[c].get(buf[c].len() / 2).copied().unwrap_or(0));
+        // The middle of the sorted values, without sorting the rest.
+        let mid = buf[c].len() / 2;
+        if mid < buf[c].len() {
+            out[c] = f64::from(*buf[c].select_nth_unstable(mid).1);
+        }
     }
     out
 }
@@ -38,4 +41,38 @@ pub fn is_paint(p: [u8; 3], g: [f64; 3]) -> bool {
     let spread = hi.unwrap_or(0) - lo.unwrap_or(0);
     let psum: f64 = p.iter().map(|&x| f64::from(x)).sum();
     spread < 40 && psum > g.iter().sum::<f64>() + 60.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The median is the middle of the sorted values (the upper one of an even count), per
+    /// channel, whatever the order the pixels come in.
+    #[test]
+    fn channel_median_is_the_middle_of_the_sorted_values() {
+        let mut buf: [Vec<u8>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        assert_eq!(channel_median(std::iter::empty(), &mut buf), [0.0; 3]);
+        let mut seed = 7u32;
+        for n in [1usize, 2, 3, 10, 57, 200] {
+            let px: Vec<[u8; 3]> = (0..n)
+                .map(|_| {
+                    std::array::from_fn(|_| {
+                        seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                        (seed >> 24) as u8
+                    })
+                })
+                .collect();
+            let want: [f64; 3] = std::array::from_fn(|c| {
+                let mut v: Vec<u8> = px.iter().map(|p| p[c]).collect();
+                v.sort_unstable();
+                f64::from(v[n / 2])
+            });
+            assert_eq!(
+                channel_median(px.iter().copied(), &mut buf),
+                want,
+                "{n} pixels"
+            );
+        }
+    }
 }

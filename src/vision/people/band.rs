@@ -2,6 +2,7 @@
 //! run-off, the rows each pyramid level scans and the person height that fits each cell.
 
 use super::*;
+use crate::camera::Posed;
 
 /// What the geometry says about one cell of [`Geometry`].
 #[derive(Debug, Clone, Copy)]
@@ -24,9 +25,10 @@ pub(super) struct Geometry {
 }
 
 impl Geometry {
-    pub(super) fn new(cam: &Camera, opts: &PlayerOptions) -> Self {
+    pub(super) fn new(camera: &Camera, opts: &PlayerOptions) -> Self {
+        let cam = &camera.posed();
         let cell_px = 16.0;
-        let (w, h) = (f64::from(cam.width), f64::from(cam.height));
+        let (w, h) = (f64::from(camera.width), f64::from(camera.height));
         let cols = (w / cell_px).ceil() as usize + 1;
         let rows = (h / cell_px).ceil() as usize + 1;
         let mut span = Vec::with_capacity(cols * rows);
@@ -89,7 +91,7 @@ impl Geometry {
 
 /// Image height in pixels of a person `height_m` tall standing at `g` (feet at pixel `feet`).
 pub(super) fn pixel_height(
-    cam: &Camera,
+    cam: &Posed,
     g: CourtPoint,
     feet: ImagePoint,
     height_m: f64,
@@ -101,7 +103,7 @@ pub(super) fn pixel_height(
 
 /// Standing height of a person whose feet are at `g` and whose top is at image row `top_v`,
 /// metres (the height whose projection reaches that row).
-pub(super) fn standing_height(cam: &Camera, g: CourtPoint, top_v: f64) -> Option<f64> {
+pub(super) fn standing_height(cam: &Posed, g: CourtPoint, top_v: f64) -> Option<f64> {
     let feet = cam.project_ground(g)?;
     let (mut lo, mut hi) = (0.2, 4.0);
     let v_at = |h: f64| cam.project([g.x, g.y, h]).map(|p| p.v);

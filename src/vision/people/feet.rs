@@ -2,11 +2,12 @@
 //! placed on the court.
 
 use super::*;
+use crate::camera::Posed;
 
 /// Refine the feet of a detection and place it on the court.
 ///
 /// None when no legs are found below the window's person.
-pub(super) fn place(img: &RgbImage, camera: Option<&Camera>, d: Detection) -> Option<Player> {
+pub(super) fn place(img: &RgbImage, camera: Option<&Posed>, d: Detection) -> Option<Player> {
     let [x, y, bw, bh] = d.bbox_px;
     let top_v = y + HEAD_FRAC * bh;
     let (fu, fv) = refine_feet(img, [x, y, bw, bh], camera)?;
@@ -49,7 +50,7 @@ pub(super) fn row_median(
 pub(super) fn refine_feet(
     img: &RgbImage,
     b: [f64; 4],
-    camera: Option<&Camera>,
+    camera: Option<&Posed>,
 ) -> Option<(f64, f64)> {
     let court = crate::court::Court::default();
     let court_lines = court.lines();
@@ -281,7 +282,7 @@ mod tests {
     fn the_fringe_of_a_line_below_the_feet_is_not_a_leg() {
         for fringe in [false, true] {
             let (img, cam, b) = legs_beside_a_line(fringe);
-            let (_, v) = refine_feet(&img, b, Some(&cam)).expect("legs found");
+            let (_, v) = refine_feet(&img, b, Some(&cam.posed())).expect("legs found");
             assert!((v - 300.5).abs() < 1.5, "fringe {fringe}: feet at row {v}");
         }
     }

@@ -496,6 +496,8 @@ fn keep_players(
     opts: &PlayerOptions,
 ) -> Vec<Player> {
     let mut players: Vec<Player> = Vec::new();
+    let posed = cam.map(Camera::posed);
+    let cam = posed.as_ref();
     let kept = non_max_suppression(found.to_vec(), opts.nms_iou);
     for d in kept {
         // Support first: it needs only the windows, and placing the feet costs far more.
