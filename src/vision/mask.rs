@@ -111,6 +111,9 @@ impl Mask {
     }
 }
 
+/// Bands of rows the mask is computed in, on all cores.
+const MASK_BANDS: usize = 8;
+
 /// White-line mask: HSV `S < s_max`, `V > v_min` (the paper's 0.55 and 0.78), and brighter by
 /// `contrast_min` than the pixels `r` away on both sides horizontally or vertically, for some `r`
 /// up to the widest line; or, for thin far lines that blur below `v_min`, `V > ridge_v_min` with
@@ -131,32 +134,50 @@ pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
         steps(opts.ridge_contrast_min.max(opts.contrast_min)),
     );
     // Per pixel, V's byte and the limit a neighbour must stay below for the contrast test
-    // (V − c; 0 for pixels that fail the colour test, so nothing passes there).
-    let mut val = vec![0u8; w * h];
-    let mut lim = vec![0u8; w * h];
-    let mut row_has = vec![false; h];
-    for (y, ((vrow, lrow), has)) in val
-        .chunks_exact_mut(w)
-        .zip(lim.chunks_exact_mut(w))
-        .zip(&mut row_has)
-        .enumerate()
-    {
-        let prow = &raw[3 * y * w..3 * (y + 1) * w];
-        for ((px, v), l) in prow.chunks_exact(3).zip(vrow).zip(lrow.iter_mut()) {
-            let mx = px[0].max(px[1]).max(px[2]);
-            let mn = px[0].min(px[1]).min(px[2]);
-            *v = mx;
-            // S = (max − min) / max < s_max, without the division.
-            if i16::from(mx) > v_floor && f32::from(mx - mn) < opts.s_max * f32::from(mx) {
-                let c = if i16::from(mx) > v_line {
-                    c_line
-                } else {
-                    c_ridge
-                };
-                *l = mx.saturating_sub(c);
-                *has = true;
+    // (V − c; 0 for pixels that fail the colour test, so nothing passes there). Both passes in
+    // bands of rows on all cores.
+    let bands: Vec<std::ops::Range<usize>> = (0..MASK_BANDS)
+        .map(|b| b * h / MASK_BANDS..(b + 1) * h / MASK_BANDS)
+        .collect();
+    let parts = crate::par::map_ordered(bands.len(), |b| {
+        let rows = bands[b].clone();
+        let n = rows.len();
+        let (mut val, mut lim, mut row_has) = (vec![0u8; n * w], vec![0u8; n * w], vec![false; n]);
+        for (y, ((vrow, lrow), has)) in val
+            .chunks_exact_mut(w)
+            .zip(lim.chunks_exact_mut(w))
+            .zip(&mut row_has)
+            .enumerate()
+        {
+            let y = rows.start + y;
+            let prow = &raw[3 * y * w..3 * (y + 1) * w];
+            for ((px, v), l) in prow.chunks_exact(3).zip(vrow).zip(lrow.iter_mut()) {
+                let mx = px[0].max(px[1]).max(px[2]);
+                let mn = px[0].min(px[1]).min(px[2]);
+                *v = mx;
+                // S = (max − min) / max < s_max, without the division.
+                if i16::from(mx) > v_floor && f32::from(mx - mn) < opts.s_max * f32::from(mx) {
+                    let c = if i16::from(mx) > v_line {
+                        c_line
+                    } else {
+                        c_ridge
+                    };
+                    *l = mx.saturating_sub(c);
+                    *has = true;
+                }
             }
         }
+        (val, lim, row_has)
+    });
+    let (mut val, mut lim, mut row_has) = (
+        Vec::with_capacity(w * h),
+        Vec::with_capacity(w * h),
+        Vec::with_capacity(h),
+    );
+    for (v, l, r) in parts {
+        val.extend_from_slice(&v);
+        lim.extend_from_slice(&l);
+        row_has.extend_from_slice(&r);
     }
     let max_r = ((opts.max_line_width_frac * w as f32).ceil() as usize).max(3);
     let mut radii = Vec::new();
@@ -168,30 +189,38 @@ pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
     radii.push(max_r);
     // A pixel passes at radius r when both neighbours r away, left and right or above and
     // below, are darker than its limit: whole rows at a time, which the compiler vectorises.
-    let mut data = vec![0u8; w * h];
-    for y in (0..h).filter(|&y| row_has[y]) {
-        let (vrow, lrow) = (&val[y * w..(y + 1) * w], &lim[y * w..(y + 1) * w]);
-        let out = &mut data[y * w..(y + 1) * w];
-        for &r in &radii {
-            if 2 * r < w {
-                let inner = r..w - r;
-                for (((o, &l), &a), &b) in out[inner.clone()]
-                    .iter_mut()
-                    .zip(&lrow[inner])
-                    .zip(&vrow[..w - 2 * r])
-                    .zip(&vrow[2 * r..])
-                {
-                    *o |= u8::from(a < l) & u8::from(b < l);
+    let parts = crate::par::map_ordered(bands.len(), |b| {
+        let rows = bands[b].clone();
+        let mut data = vec![0u8; rows.len() * w];
+        for y in rows.clone().filter(|&y| row_has[y]) {
+            let (vrow, lrow) = (&val[y * w..(y + 1) * w], &lim[y * w..(y + 1) * w]);
+            let out = &mut data[(y - rows.start) * w..(y - rows.start + 1) * w];
+            for &r in &radii {
+                if 2 * r < w {
+                    let inner = r..w - r;
+                    for (((o, &l), &a), &b) in out[inner.clone()]
+                        .iter_mut()
+                        .zip(&lrow[inner])
+                        .zip(&vrow[..w - 2 * r])
+                        .zip(&vrow[2 * r..])
+                    {
+                        *o |= u8::from(a < l) & u8::from(b < l);
+                    }
                 }
-            }
-            if y >= r && y + r < h {
-                let up = &val[(y - r) * w..(y - r + 1) * w];
-                let down = &val[(y + r) * w..(y + r + 1) * w];
-                for (((o, &l), &a), &b) in out.iter_mut().zip(lrow).zip(up).zip(down) {
-                    *o |= u8::from(a < l) & u8::from(b < l);
+                if y >= r && y + r < h {
+                    let up = &val[(y - r) * w..(y - r + 1) * w];
+                    let down = &val[(y + r) * w..(y + r + 1) * w];
+                    for (((o, &l), &a), &b) in out.iter_mut().zip(lrow).zip(up).zip(down) {
+                        *o |= u8::from(a < l) & u8::from(b < l);
+                    }
                 }
             }
         }
+        data
+    });
+    let mut data = Vec::with_capacity(w * h);
+    for d in parts {
+        data.extend_from_slice(&d);
     }
     Mask {
         width: w as u32,
@@ -247,6 +276,71 @@ pub fn surface_texture(img: &RgbImage, opts: &WhiteMaskOptions) -> (u8, u8) {
 mod tests {
     use super::*;
     use image::Rgb;
+
+    /// The mask computed in bands of rows is the mask pixel by pixel: colour test on V's byte,
+    /// then both neighbours `r` away (left and right, or above and below) darker than V − c, on
+    /// a noisy image with lines of several widths crossing the bands' edges.
+    #[test]
+    fn banded_mask_is_the_pixelwise_mask() {
+        let (w, h) = (173usize, 131usize);
+        let mut seed = 11u32;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 24) as u8
+        };
+        let img = RgbImage::from_fn(w as u32, h as u32, |x, y| {
+            let line = x % 37 < 2 + (y as usize % 3) as u32 || (y % 29) < 3;
+            let base = if line { 200 } else { 90 };
+            Rgb([base + rnd() / 8, base + rnd() / 8, base + rnd() / 9])
+        });
+        let opts = WhiteMaskOptions::default();
+        let got = white_line_mask(&img, &opts);
+        let on = got.data.iter().filter(|&&d| d == 1).count();
+        assert!(on > 500 && on < w * h / 2, "{on} line pixels");
+        let byte = |t: f32| {
+            (0..=255u8)
+                .rev()
+                .find(|&m| f32::from(m) / 255.0 <= t)
+                .map_or(-1, i16::from)
+        };
+        let (v_line, v_floor) = (byte(opts.v_min), byte(opts.ridge_v_min.min(opts.v_min)));
+        let c_of = |c: f32| ((c * 255.0).floor() as i16).clamp(0, 255) as u8;
+        let v = |x: usize, y: usize| {
+            *img.get_pixel(x as u32, y as u32)
+                .0
+                .iter()
+                .max()
+                .unwrap_or(&0)
+        };
+        let max_r = ((opts.max_line_width_frac * w as f32).ceil() as usize).max(3);
+        let mut radii = vec![];
+        let mut r = 2usize;
+        while r < max_r {
+            radii.push(r);
+            r = (r * 3).div_ceil(2);
+        }
+        radii.push(max_r);
+        for y in 0..h {
+            for x in 0..w {
+                let p = img.get_pixel(x as u32, y as u32).0;
+                let (mx, mn) = (v(x, y), *p.iter().min().unwrap_or(&0));
+                let colour =
+                    i16::from(mx) > v_floor && f32::from(mx - mn) < opts.s_max * f32::from(mx);
+                let c = if i16::from(mx) > v_line {
+                    c_of(opts.contrast_min)
+                } else {
+                    c_of(opts.ridge_contrast_min.max(opts.contrast_min))
+                };
+                let l = if colour { mx.saturating_sub(c) } else { 0 };
+                let want = colour
+                    && radii.iter().any(|&r| {
+                        (x >= r && x + r < w && v(x - r, y) < l && v(x + r, y) < l)
+                            || (y >= r && y + r < h && v(x, y - r) < l && v(x, y + r) < l)
+                    });
+                assert_eq!(got.data[y * w + x] == 1, want, "pixel ({x}, {y})");
+            }
+        }
+    }
 
     /// A white stripe on a blue surface is in the mask; a white sky region is not.
     #[test]
