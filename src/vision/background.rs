@@ -24,6 +24,9 @@ const LEARN_FOREGROUND: f32 = 0.01;
 /// [`Background::reproject`] maps every this many cells exactly, the cells between bilinearly.
 const NODE: usize = 8;
 
+/// Bands of rows a camera's turn carries the model over in, on all cores.
+const REPROJECT_BANDS: usize = 8;
+
 /// The background model.
 #[derive(Debug, Clone)]
 pub struct Background {
@@ -134,8 +137,6 @@ impl Background {
     /// out); a cell the old view did not see, or saw only partly known, is learnt afresh.
     pub fn reproject(&mut self, old: &Camera, new: &Camera) {
         let (cols, rows) = (self.cols, self.rows);
-        let mut mean = vec![[0.0f32; 3]; cols * rows];
-        let mut known = vec![false; cols * rows];
         let step = f64::from(STEP);
         let centre = new.centre();
         // Where the old view saw the direction of new cell (c, r)'s sample.
@@ -186,40 +187,59 @@ impl Background {
                 (a[k] * (1.0 - tx) + b[k] * tx) * (1.0 - ty) + (d[k] * (1.0 - tx) + e[k] * tx) * ty
             }))
         };
-        for r in 0..rows {
-            for c in 0..cols {
-                let Some([qu, qv]) = mapped(c, r) else {
-                    continue;
-                };
-                // Old cell coordinates of q (cell k's sample sits at k·STEP + STEP/2).
-                let (fx, fy) = (qu / step - 0.5, qv / step - 0.5);
-                if fx < 0.0 || fy < 0.0 || fx > (cols - 1) as f64 || fy > (rows - 1) as f64 {
-                    continue;
+        // Each cell from the old model's four round where the old view saw it, in bands of
+        // rows on all cores.
+        let bands: Vec<std::ops::Range<usize>> = (0..REPROJECT_BANDS)
+            .map(|b| b * rows / REPROJECT_BANDS..(b + 1) * rows / REPROJECT_BANDS)
+            .collect();
+        let parts = crate::par::map_ordered(bands.len(), |b| {
+            let band = bands[b].clone();
+            let mut mean = vec![[0.0f32; 3]; band.len() * cols];
+            let mut known = vec![false; band.len() * cols];
+            for r in band.clone() {
+                for c in 0..cols {
+                    let Some([qu, qv]) = mapped(c, r) else {
+                        continue;
+                    };
+                    // Old cell coordinates of q (cell k's sample sits at k·STEP + STEP/2).
+                    let (fx, fy) = (qu / step - 0.5, qv / step - 0.5);
+                    if fx < 0.0 || fy < 0.0 || fx > (cols - 1) as f64 || fy > (rows - 1) as f64 {
+                        continue;
+                    }
+                    let (c0, r0) = (fx as usize, fy as usize);
+                    let (c1, r1) = ((c0 + 1).min(cols - 1), (r0 + 1).min(rows - 1));
+                    let (ax, ay) = ((fx - c0 as f64) as f32, (fy - r0 as f64) as f32);
+                    let idx = [
+                        r0 * cols + c0,
+                        r0 * cols + c1,
+                        r1 * cols + c0,
+                        r1 * cols + c1,
+                    ];
+                    if !idx.iter().all(|&i| self.known[i]) {
+                        continue;
+                    }
+                    let wts = [
+                        (1.0 - ax) * (1.0 - ay),
+                        ax * (1.0 - ay),
+                        (1.0 - ax) * ay,
+                        ax * ay,
+                    ];
+                    let i = (r - band.start) * cols + c;
+                    for (k, m) in mean[i].iter_mut().enumerate() {
+                        *m = idx.iter().zip(wts).map(|(&j, w)| self.mean[j][k] * w).sum();
+                    }
+                    known[i] = true;
                 }
-                let (c0, r0) = (fx as usize, fy as usize);
-                let (c1, r1) = ((c0 + 1).min(cols - 1), (r0 + 1).min(rows - 1));
-                let (ax, ay) = ((fx - c0 as f64) as f32, (fy - r0 as f64) as f32);
-                let idx = [
-                    r0 * cols + c0,
-                    r0 * cols + c1,
-                    r1 * cols + c0,
-                    r1 * cols + c1,
-                ];
-                if !idx.iter().all(|&i| self.known[i]) {
-                    continue;
-                }
-                let wts = [
-                    (1.0 - ax) * (1.0 - ay),
-                    ax * (1.0 - ay),
-                    (1.0 - ax) * ay,
-                    ax * ay,
-                ];
-                let i = r * cols + c;
-                for (k, m) in mean[i].iter_mut().enumerate() {
-                    *m = idx.iter().zip(wts).map(|(&j, w)| self.mean[j][k] * w).sum();
-                }
-                known[i] = true;
             }
+            (mean, known)
+        });
+        let (mut mean, mut known) = (
+            Vec::with_capacity(cols * rows),
+            Vec::with_capacity(cols * rows),
+        );
+        for (m, k) in parts {
+            mean.extend_from_slice(&m);
+            known.extend_from_slice(&k);
         }
         // Where the view is textured (a line's edge, a board's letters) the new camera's small
         // error alone makes a difference: those cells are learnt afresh from the next frame.
