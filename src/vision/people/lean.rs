@@ -79,8 +79,8 @@ pub(super) fn scan_leaning(
     let wanted = |x: usize, y: usize| {
         x >= gx0
             && y >= gy0
-            && (x - gx0) % 8 == 0
-            && (y - gy0) % 8 == 0
+            && (x - gx0).is_multiple_of(8)
+            && (y - gy0).is_multiple_of(8)
             && (x - gx0) / 8 < cols
             && (y - gy0) / 8 < rows
             && grid[(y - gy0) / 8 * cols + (x - gx0) / 8]
