@@ -51,9 +51,37 @@ pub fn map_ordered<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> 
     parts.into_iter().map(|p| p.1).collect()
 }
 
+/// Bands [`map_row_bands`] cuts its rows into (at most).
+const ROW_BANDS: usize = 8;
+
+/// `f` over the rows `0..rows` cut into up to eight bands of consecutive rows (none empty), on
+/// all cores as [`map_ordered`]: each band's result, top band first. For work on an image whose
+/// rows are independent, put back together in order.
+pub fn map_row_bands<T: Send, F: Fn(std::ops::Range<usize>) -> T + Sync>(
+    rows: usize,
+    f: F,
+) -> Vec<T> {
+    let band = rows.div_ceil(ROW_BANDS).max(1);
+    map_ordered(rows.div_ceil(band), |b| {
+        f(b * band..((b + 1) * band).min(rows))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bands cover every row once, in order, none empty, at most eight of them.
+    #[test]
+    fn row_bands_cover_the_rows_in_order() {
+        for rows in [0usize, 1, 7, 8, 9, 131, 1080] {
+            let bands = map_row_bands(rows, |r| r);
+            assert!(bands.len() <= ROW_BANDS, "{rows}: {} bands", bands.len());
+            assert!(bands.iter().all(|b| !b.is_empty()), "{rows}: {bands:?}");
+            let all: Vec<usize> = bands.into_iter().flatten().collect();
+            assert_eq!(all, (0..rows).collect::<Vec<_>>(), "{rows} rows");
+        }
+    }
 
     /// In order, every index once, whatever the cost of each.
     #[test]

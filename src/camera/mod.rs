@@ -196,8 +196,7 @@ impl Camera {
 
     /// Back-project a pixel onto the ground.
     pub fn court_from_image(&self, px: ImagePoint) -> Option<CourtPoint> {
-        self.back_project(px, 0.0)
-            .map(|p| CourtPoint::new(p[0], p[1]))
+        self.posed().court_from_image(px)
     }
 
     /// The camera with its rotation worked out once, for many projections.
@@ -242,8 +241,8 @@ impl Camera {
 /// without the rotation's three sines and cosines on every call, for loops over many points.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Posed {
-    /// The camera.
-    pub camera: Camera,
+    /// The camera (private: the rotations below are worked out from it).
+    camera: Camera,
     world_from_camera: Matrix3<f64>,
     camera_from_world: Matrix3<f64>,
 }

@@ -24,9 +24,6 @@ const LEARN_FOREGROUND: f32 = 0.01;
 /// [`Background::reproject`] maps every this many cells exactly, the cells between bilinearly.
 const NODE: usize = 8;
 
-/// Bands of rows a camera's turn carries the model over in, on all cores.
-const REPROJECT_BANDS: usize = 8;
-
 /// The background model.
 #[derive(Debug, Clone)]
 pub struct Background {
@@ -189,11 +186,7 @@ impl Background {
         };
         // Each cell from the old model's four round where the old view saw it, in bands of
         // rows on all cores.
-        let bands: Vec<std::ops::Range<usize>> = (0..REPROJECT_BANDS)
-            .map(|b| b * rows / REPROJECT_BANDS..(b + 1) * rows / REPROJECT_BANDS)
-            .collect();
-        let parts = crate::par::map_ordered(bands.len(), |b| {
-            let band = bands[b].clone();
+        let parts = crate::par::map_row_bands(rows, |band| {
             let mut mean = vec![[0.0f32; 3]; band.len() * cols];
             let mut known = vec![false; band.len() * cols];
             for r in band.clone() {

@@ -111,9 +111,6 @@ impl Mask {
     }
 }
 
-/// Bands of rows the mask is computed in, on all cores.
-const MASK_BANDS: usize = 8;
-
 /// White-line mask: HSV `S < s_max`, `V > v_min` (the paper's 0.55 and 0.78), and brighter by
 /// `contrast_min` than the pixels `r` away on both sides horizontally or vertically, for some `r`
 /// up to the widest line; or, for thin far lines that blur below `v_min`, `V > ridge_v_min` with
@@ -136,11 +133,7 @@ pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
     // Per pixel, V's byte and the limit a neighbour must stay below for the contrast test
     // (V − c; 0 for pixels that fail the colour test, so nothing passes there). Both passes in
     // bands of rows on all cores.
-    let bands: Vec<std::ops::Range<usize>> = (0..MASK_BANDS)
-        .map(|b| b * h / MASK_BANDS..(b + 1) * h / MASK_BANDS)
-        .collect();
-    let parts = crate::par::map_ordered(bands.len(), |b| {
-        let rows = bands[b].clone();
+    let parts = crate::par::map_row_bands(h, |rows| {
         let n = rows.len();
         let (mut val, mut lim, mut row_has) = (vec![0u8; n * w], vec![0u8; n * w], vec![false; n]);
         for (y, ((vrow, lrow), has)) in val
@@ -189,8 +182,7 @@ pub fn white_line_mask(img: &RgbImage, opts: &WhiteMaskOptions) -> Mask {
     radii.push(max_r);
     // A pixel passes at radius r when both neighbours r away, left and right or above and
     // below, are darker than its limit: whole rows at a time, which the compiler vectorises.
-    let parts = crate::par::map_ordered(bands.len(), |b| {
-        let rows = bands[b].clone();
+    let parts = crate::par::map_row_bands(h, |rows| {
         let mut data = vec![0u8; rows.len() * w];
         for y in rows.clone().filter(|&y| row_has[y]) {
             let (vrow, lrow) = (&val[y * w..(y + 1) * w], &lim[y * w..(y + 1) * w]);

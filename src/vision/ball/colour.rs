@@ -67,11 +67,7 @@ pub(super) fn classify_pixels(
 ) -> (Vec<u8>, Vec<usize>) {
     let (w, h) = (img.width() as usize, img.height() as usize);
     // Bands of rows on all cores, put together in order.
-    let band_rows = h.div_ceil(8).max(1);
-    let bands = crate::par::map_ordered(h.div_ceil(band_rows), |b| {
-        let rows = b * band_rows..((b + 1) * band_rows).min(h);
-        classify_rows(img, rows, spans, opts)
-    });
+    let bands = crate::par::map_row_bands(h, |rows| classify_rows(img, rows, spans, opts));
     let mut class = Vec::with_capacity(w * h);
     let mut seeds = Vec::new();
     for (c, s) in bands {

@@ -145,9 +145,8 @@ impl HalfGrid<'_> {
     fn planes(&self, img: &RgbImage) -> [Vec<i16>; 2] {
         let (w, hw, hh) = (img.width() as usize, self.hw, self.hh);
         let raw = img.as_raw();
-        let band = hh.div_ceil(8).max(1);
-        let parts = crate::par::map_ordered(hh.div_ceil(band), |b| {
-            let (r0, r1) = (b * band, ((b + 1) * band).min(hh));
+        let parts = crate::par::map_row_bands(hh, |rows| {
+            let (r0, r1) = (rows.start, rows.end);
             let mut part = [vec![0i16; hw * (r1 - r0)], vec![0i16; hw * (r1 - r0)]];
             for y in 2 * r0..2 * r1 {
                 let (x0, x1) = self.span(y / 2, self.margin);
