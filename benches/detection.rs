@@ -48,6 +48,17 @@ fn bench_detection(c: &mut Criterion) {
     g.bench_function("players_whole_image_2304x1536", |b| {
         b.iter(|| detect_players(black_box(&img), None, &svm, &PlayerOptions::default()));
     });
+    // The HOG stages on a crop the size the tracker scans round a person (a 256×256 patch of
+    // the scene's player).
+    let patch = image::imageops::crop_imm(&img, 1024, 640, 256, 256).to_image();
+    g.bench_function("hog_gradients_256x256", |b| {
+        b.iter(|| ballboy::vision::hog::gradients(black_box(&patch)));
+    });
+    g.bench_function("hog_scan_256x256", |b| {
+        b.iter(|| {
+            ballboy::vision::hog::scan_windows(black_box(&patch), &svm, 8, 0.0, &mut |_, _| true)
+        });
+    });
     g.finish();
 }
 

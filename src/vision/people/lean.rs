@@ -126,28 +126,197 @@ pub(super) fn sample_rotated(
     let (o, ex, ey) = (at(0.0, 0.0), at(1.0, 0.0), at(0.0, 1.0));
     let (dxi, dyi) = (ex[0] - o[0], ex[1] - o[1]);
     let (dxj, dyj) = (ey[0] - o[0], ey[1] - o[1]);
-    // Fixed point, 16 fractional bits: coordinates stepped along each row, 8-bit weights.
-    const ONE: f64 = 65536.0;
     let (umax, vmax) = (((iw - 1) << 16) as i64, ((ih - 1) << 16) as i64);
     let (sxi, syi) = ((dxi * ONE).round() as i64, (dyi * ONE).round() as i64);
     for (j, row) in out.chunks_exact_mut(w * 3).enumerate() {
-        let mut u = ((o[0] + dxj * j as f64) * ONE).round() as i64;
-        let mut v = ((o[1] + dyj * j as f64) * ONE).round() as i64;
-        for px in row.chunks_exact_mut(3) {
-            let (fx, fy) = (u.clamp(0, umax), v.clamp(0, vmax));
-            let (x, y) = ((fx >> 16) as usize, (fy >> 16) as usize);
-            let (x1, y1) = ((x + 1).min(iw - 1), (y + 1).min(ih - 1));
-            let (tx, ty) = (((fx >> 8) & 255) as u32, ((fy >> 8) & 255) as u32);
-            let (i00, i10) = ((y * iw + x) * 3, (y * iw + x1) * 3);
-            let (i01, i11) = ((y1 * iw + x) * 3, (y1 * iw + x1) * 3);
-            for (c, out) in px.iter_mut().enumerate() {
-                let a = u32::from(raw[i00 + c]) * (256 - tx) + u32::from(raw[i10 + c]) * tx;
-                let b = u32::from(raw[i01 + c]) * (256 - tx) + u32::from(raw[i11 + c]) * tx;
-                *out = ((a * (256 - ty) + b * ty + (1 << 15)) >> 16) as u8;
-            }
-            u += sxi;
-            v += syi;
-        }
+        let u = ((o[0] + dxj * j as f64) * ONE).round() as i64;
+        let v = ((o[1] + dyj * j as f64) * ONE).round() as i64;
+        // The samples of a row that have a right and a lower neighbour inside the image (one
+        // run: the coordinates are linear along it) need no clamping.
+        let (lo, hi) = inside_run([u, v], [sxi, syi], [umax, vmax], w);
+        let at = |i: usize| [u + sxi * i as i64, v + syi * i as i64];
+        let (head, rest) = row.split_at_mut(lo * 3);
+        let (mid, tail) = rest.split_at_mut((hi - lo) * 3);
+        sample_row_clamped(raw, [iw, ih], head, at(0), [sxi, syi]);
+        sample_row_inside(raw, iw, mid, at(lo), [sxi, syi]);
+        sample_row_clamped(raw, [iw, ih], tail, at(hi), [sxi, syi]);
     }
     RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
+}
+
+/// The run `lo..hi` of a row's `n` samples, from `(u, v)` in steps of `(su, sv)` (fixed point),
+/// whose coordinates lie in `[0, umax) × [0, vmax)`; empty (`lo == hi`) when none do. Estimated
+/// in floating point, then trimmed until both ends are inside (so the whole run is, the
+/// coordinates being linear); a sample the estimate leaves out is sampled clamped, which is
+/// the same inside the image.
+fn inside_run(
+    [u, v]: [i64; 2],
+    [su, sv]: [i64; 2],
+    [umax, vmax]: [i64; 2],
+    n: usize,
+) -> (usize, usize) {
+    let inside = |i: usize| {
+        let (x, y) = (u + su * i as i64, v + sv * i as i64);
+        x >= 0 && x < umax && y >= 0 && y < vmax
+    };
+    // Where `c + s·i` lies in [0, max): an interval of reals, intersected for both coordinates.
+    let (mut a, mut b) = (0.0f64, n as f64);
+    for (c, s, max) in [(u, su, umax), (v, sv, vmax)] {
+        let (c, s, max) = (c as f64, s as f64, max as f64);
+        if s == 0.0 {
+            if c < 0.0 || c >= max {
+                return (0, 0);
+            }
+        } else {
+            let (t0, t1) = ((0.0 - c) / s, (max - c) / s);
+            a = a.max(t0.min(t1));
+            b = b.min(t0.max(t1));
+        }
+    }
+    if a.partial_cmp(&b) != Some(std::cmp::Ordering::Less) {
+        return (0, 0);
+    }
+    let mut lo = (a.ceil().max(0.0) as usize).min(n);
+    let mut hi = (b.floor().max(0.0) as usize + 1).min(n);
+    while lo < hi && !inside(lo) {
+        lo += 1;
+    }
+    while hi > lo && !inside(hi - 1) {
+        hi -= 1;
+    }
+    (lo, hi)
+}
+
+/// Fixed point of [`sample_rotated`]'s coordinates: 16 fractional bits (8-bit weights).
+const ONE: f64 = 65536.0;
+
+/// The bilinear blend of two pixels' rows: `top` and `bottom` each hold a pixel and its right
+/// neighbour (6 bytes); `tx`, `ty` are 8-bit weights.
+fn blend(top: &[u8], bottom: &[u8], tx: u32, ty: u32, out: &mut [u8]) {
+    for (c, o) in out.iter_mut().enumerate().take(3) {
+        let a = u32::from(top[c]) * (256 - tx) + u32::from(top[c + 3]) * tx;
+        let b = u32::from(bottom[c]) * (256 - tx) + u32::from(bottom[c + 3]) * tx;
+        *o = ((a * (256 - ty) + b * ty + (1 << 15)) >> 16) as u8;
+    }
+}
+
+/// One output row of [`sample_rotated`] whose samples all lie inside the image, their right and
+/// lower neighbours too: from `(u, v)` (fixed point) in steps of `(su, sv)`.
+fn sample_row_inside(
+    raw: &[u8],
+    iw: usize,
+    row: &mut [u8],
+    [mut u, mut v]: [i64; 2],
+    [su, sv]: [i64; 2],
+) {
+    let stride = iw * 3;
+    for px in row.chunks_exact_mut(3) {
+        let (x, y) = ((u >> 16) as usize, (v >> 16) as usize);
+        let (tx, ty) = (((u >> 8) & 255) as u32, ((v >> 8) & 255) as u32);
+        let i = (y * iw + x) * 3;
+        blend(&raw[i..i + 6], &raw[i + stride..i + stride + 6], tx, ty, px);
+        u += su;
+        v += sv;
+    }
+}
+
+/// One output row of [`sample_rotated`] with its coordinates clamped to the image (a border
+/// pixel's missing neighbour is itself).
+fn sample_row_clamped(
+    raw: &[u8],
+    [iw, ih]: [usize; 2],
+    row: &mut [u8],
+    [mut u, mut v]: [i64; 2],
+    [su, sv]: [i64; 2],
+) {
+    let (umax, vmax) = (((iw - 1) << 16) as i64, ((ih - 1) << 16) as i64);
+    for px in row.chunks_exact_mut(3) {
+        let (fx, fy) = (u.clamp(0, umax), v.clamp(0, vmax));
+        let (x, y) = ((fx >> 16) as usize, (fy >> 16) as usize);
+        let (x1, y1) = ((x + 1).min(iw - 1), (y + 1).min(ih - 1));
+        let (tx, ty) = (((fx >> 8) & 255) as u32, ((fy >> 8) & 255) as u32);
+        let pixel = |x: usize, y: usize| {
+            let i = (y * iw + x) * 3;
+            [raw[i], raw[i + 1], raw[i + 2]]
+        };
+        let (p00, p10, p01, p11) = (pixel(x, y), pixel(x1, y), pixel(x, y1), pixel(x1, y1));
+        let top = [p00[0], p00[1], p00[2], p10[0], p10[1], p10[2]];
+        let bottom = [p01[0], p01[1], p01[2], p11[0], p11[1], p11[2]];
+        blend(&top, &bottom, tx, ty, px);
+        u += su;
+        v += sv;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each row sampled clamped where it leaves the image and unclamped inside is the row
+    /// sampled clamped throughout, at several leans and scales across the borders, and the
+    /// unclamped runs are most of the samples.
+    #[test]
+    fn inside_runs_sample_as_clamping_does() {
+        let img = RgbImage::from_fn(53, 41, |x, y| {
+            image::Rgb([(x * 7 + y) as u8, ((y * 13) ^ x) as u8, (x * y + 5) as u8])
+        });
+        let (iw, ih) = (53usize, 41usize);
+        let (umax, vmax) = (((iw - 1) << 16) as i64, ((ih - 1) << 16) as i64);
+        let (mut inside, mut all) = (0, 0);
+        for (angle, scale) in [
+            (0.0f64, 1.0f64),
+            (0.12, 0.7),
+            (-0.3, 0.8),
+            (1.57, 0.5),
+            (2.9, 0.9),
+        ] {
+            let (c, s) = (angle.cos() * scale, angle.sin() * scale);
+            let at = |i: f64, j: f64| [-9.3 + c * i - s * j, -6.1 + s * i + c * j];
+            let (w, h) = (61, 47);
+            let got = sample_rotated(&img, at, w, h);
+            let (o, ex, ey) = (at(0.0, 0.0), at(1.0, 0.0), at(0.0, 1.0));
+            let step = [
+                ((ex[0] - o[0]) * ONE).round() as i64,
+                ((ex[1] - o[1]) * ONE).round() as i64,
+            ];
+            for j in 0..h {
+                let start = [
+                    ((o[0] + (ey[0] - o[0]) * j as f64) * ONE).round() as i64,
+                    ((o[1] + (ey[1] - o[1]) * j as f64) * ONE).round() as i64,
+                ];
+                let mut want = vec![0u8; w * 3];
+                sample_row_clamped(img.as_raw(), [iw, ih], &mut want, start, step);
+                let row = &got.as_raw()[j * w * 3..(j + 1) * w * 3];
+                assert_eq!(row, &want[..], "angle {angle}, row {j}");
+                let (lo, hi) = inside_run(start, step, [umax, vmax], w);
+                inside += hi - lo;
+                all += w;
+            }
+        }
+        assert!(inside * 3 > all, "{inside} of {all} samples inside");
+    }
+
+    /// The run is exactly the samples inside, and empty when none are.
+    #[test]
+    fn inside_run_is_the_samples_inside() {
+        let max = [10 << 16, 8 << 16];
+        let cases = [
+            ([-3 << 16, 2 << 16], [1 << 15, 0]),
+            ([12 << 16, 1 << 16], [-(1 << 16), 1 << 13]),
+            ([0, 0], [0, 0]),
+            ([-1, 0], [0, 0]),
+            ([5 << 16, 20 << 16], [1 << 14, 0]),
+            ([2 << 16, -(1 << 16)], [3 << 12, 5 << 13]),
+        ];
+        for (start, step) in cases {
+            let n = 40;
+            let (lo, hi) = inside_run(start, step, max, n);
+            let inside = |i: usize| {
+                let (x, y) = (start[0] + step[0] * i as i64, start[1] + step[1] * i as i64);
+                x >= 0 && x < max[0] && y >= 0 && y < max[1]
+            };
+            let want: Vec<usize> = (0..n).filter(|&i| inside(i)).collect();
+            assert_eq!((lo..hi).collect::<Vec<_>>(), want, "{start:?} {step:?}");
+        }
+    }
 }
