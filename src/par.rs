@@ -1,54 +1,19 @@
 //! Data parallelism for the pure core: a map over `0..n` spread over the machine's cores, the
-//! results in index order (so the outcome is the same on any number of cores). Scoped threads
-//! that end before the call returns: no worker outlives it, nothing is shared but `f`.
+//! results in index order (so the outcome is the same on any number of cores). The work runs on
+//! rayon's pool of one thread a core, started once for the process (starting threads for every
+//! call cost their start and left each new thread's heap to be faulted in again, on a Rome
+//! frame about ten calls); nothing is shared but `f`, and a call returns when all its items are
+//! done.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-thread_local! {
-    /// Whether this thread is one of `map_ordered`'s workers.
-    static IN_WORKER: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// `f(0), f(1), …, f(n−1)`, computed on up to as many threads as the machine has cores; each
-/// thread takes the next index when it is done with one, so uneven items balance out. Called
-/// from inside another `map_ordered`'s `f`, it runs in that worker's thread (the outer map
-/// already keeps every core busy).
+/// `f(0), f(1), …, f(n−1)`, computed on the machine's cores (rayon's pool, whose workers live
+/// as long as the process: no thread is started per call); idle cores take items from busy
+/// ones, so uneven items balance out, and a map inside another's `f` shares the same cores.
 pub fn map_ordered<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> {
-    let threads = if IN_WORKER.with(std::cell::Cell::get) {
-        1
-    } else {
-        std::thread::available_parallelism()
-            .map_or(1, std::num::NonZeroUsize::get)
-            .min(n)
-    };
-    if threads <= 1 {
+    use rayon::prelude::*;
+    if n <= 1 {
         return (0..n).map(f).collect();
     }
-    let next = AtomicUsize::new(0);
-    let mut parts: Vec<(usize, T)> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| {
-                    IN_WORKER.with(|w| w.set(true));
-                    let mut out = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        if i >= n {
-                            break out;
-                        }
-                        out.push((i, f(i)));
-                    }
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            // A panic in `f` is a panic of the caller's.
-            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-            .collect()
-    });
-    parts.sort_by_key(|p| p.0);
-    parts.into_iter().map(|p| p.1).collect()
+    (0..n).into_par_iter().with_max_len(1).map(&f).collect()
 }
 
 /// Bands [`map_row_bands`] cuts its rows into (at most).
@@ -95,14 +60,13 @@ mod tests {
         assert_eq!(map_ordered(1, |i| i + 5), vec![5]);
     }
 
-    /// A map inside a map runs in its worker's thread, in order, complete.
+    /// A map inside a map (on the same cores), in order, complete.
     #[test]
-    fn nested_maps_stay_in_their_worker() {
+    fn nested_maps_in_order() {
         let v = map_ordered(5, |i| {
-            let here = std::thread::current().id();
-            let inner = map_ordered(4, |j| (std::thread::current().id(), i * 10 + j));
-            assert!(inner.iter().all(|(t, _)| *t == here));
-            inner.into_iter().map(|p| p.1).sum::<usize>()
+            let inner = map_ordered(4, |j| i * 10 + j);
+            assert_eq!(inner, (0..4).map(|j| i * 10 + j).collect::<Vec<_>>());
+            inner.into_iter().sum::<usize>()
         });
         assert_eq!(v, (0..5).map(|i| 40 * i + 6).collect::<Vec<_>>());
     }
