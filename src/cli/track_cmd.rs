@@ -116,16 +116,12 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
         let view = follow_camera(follower_now, &frame, &mut camera, tracker.as_mut());
         let cam = camera.unwrap_or(cam);
         let tr = tracker.get_or_insert_with(|| PlayerTracker::new(cam, TrackerConfig::default()));
-        // The balls on a second thread while the people are followed (each keeps a core busy
-        // where the other waits on its last piece).
-        let (people, balls) = std::thread::scope(|s| {
-            let balls = s.spawn(|| detect_balls(&frame, Some(&cam), &BallOptions::default()));
-            let people = tr.step(&frame, 1.0 / a.fps, &svm);
-            let balls = balls
-                .join()
-                .unwrap_or_else(|e| std::panic::resume_unwind(e));
-            (people, balls)
-        });
+        // The balls beside the people, both on the cores' pool (each keeps a core busy where
+        // the other waits on its last piece).
+        let (balls, people) = rayon::join(
+            || detect_balls(&frame, Some(&cam), &BallOptions::default()),
+            || tr.step(&frame, 1.0 / a.fps, &svm),
+        );
         let boxes: Vec<[f64; 4]> = people.iter().map(|p| p.bbox_px).collect();
         let states = ball_states_in(&frame, &cam, &balls, &boxes);
         let ms = t0.elapsed().as_secs_f64() * 1e3;
