@@ -208,18 +208,18 @@ pub fn detect_players(
 
 /// The geometry-aware search round people (each an image cropped round where they are, and its
 /// camera): only the pyramid levels and the lean of each one's [`Around`]. Each crop's people
-/// in its own list (the tracker's crops, one per person): every crop's windows are scored in one
-/// queue on all cores, so that a large crop does not leave a core idle while it finishes.
+/// in its own list (the tracker's crops, one per person): the crops, their levels and each
+/// level's groups of windows are all shared out over the cores (a core that is done with one
+/// crop helps with another's levels, so a large crop does not leave a core idle).
 pub fn detect_players_around_all(
     crops: &[(&RgbImage, &Camera, &Around)],
     svm: &LinearSvm,
     opts: &PlayerOptions,
 ) -> Vec<Vec<Player>> {
-    let searches: Vec<Search> = crate::par::map_ordered(crops.len(), |i| {
+    crate::par::map_ordered(crops.len(), |i| {
         let (img, cam, around) = crops[i];
-        Search::new(img, Some(cam), opts, Some(around))
-    });
-    run_searches(&searches, svm, opts)
+        run_search(&Search::new(img, Some(cam), opts, Some(around)), svm, opts)
+    })
 }
 
 fn search(
@@ -229,9 +229,7 @@ fn search(
     opts: &PlayerOptions,
     around: Option<&Around>,
 ) -> Vec<Player> {
-    run_searches(&[Search::new(img, camera, opts, around)], svm, opts)
-        .pop()
-        .unwrap_or_default()
+    run_search(&Search::new(img, camera, opts, around), svm, opts)
 }
 
 /// One image's search, set up: its geometry and figure mask (with a camera), the pyramid scales
@@ -289,59 +287,42 @@ impl<'a> Search<'a> {
     }
 }
 
-/// Each search's players: the windows of every level of every search, then the groups of
-/// windows scored on all cores, in order, then each search's windows made players.
-fn run_searches(searches: &[Search], svm: &LinearSvm, opts: &PlayerOptions) -> Vec<Vec<Player>> {
-    let levels: Vec<(usize, f64)> = searches
-        .iter()
-        .enumerate()
-        .flat_map(|(i, s)| s.scales.iter().map(move |&scale| (i, scale)))
-        .collect();
-    let passes: Vec<(usize, Pass)> = crate::par::map_ordered(levels.len(), |k| {
-        let (i, scale) = levels[k];
-        let s = &searches[i];
-        level_passes(
+/// A search's players: the windows of each level, in groups, scored on all cores (the levels
+/// and each level's groups shared out), in order, then made players.
+fn run_search(s: &Search, svm: &LinearSvm, opts: &PlayerOptions) -> Vec<Player> {
+    let per_level: Vec<Vec<Detection>> = crate::par::map_ordered(s.scales.len(), |k| {
+        let scale = s.scales[k];
+        let passes = level_passes(
             s.img,
             s.geo.as_ref(),
             s.figure.as_ref(),
             scale,
             s.lean,
             opts,
-        )
+        );
+        crate::par::map_ordered(passes.len(), |j| {
+            let p = &passes[j];
+            match p.lean {
+                0 => scan_upright(s.img, svm, p.scale, &p.windows, opts),
+                k => scan_leaning(
+                    s.img,
+                    svm,
+                    p.scale,
+                    f64::from(k) * LEAN_STEP_RAD,
+                    &p.windows,
+                    opts,
+                ),
+            }
+        })
         .into_iter()
-        .map(|p| (i, p))
-        .collect::<Vec<_>>()
-    })
-    .into_iter()
-    .flatten()
-    .collect();
-    let found: Vec<(usize, Vec<Detection>)> = crate::par::map_ordered(passes.len(), |k| {
-        let (i, p) = &passes[k];
-        let img = searches[*i].img;
-        let hits = match p.lean {
-            0 => scan_upright(img, svm, p.scale, &p.windows, opts),
-            k => scan_leaning(
-                img,
-                svm,
-                p.scale,
-                f64::from(k) * LEAN_STEP_RAD,
-                &p.windows,
-                opts,
-            ),
-        };
-        (*i, hits)
+        .flatten()
+        .collect()
     });
-    let mut per_search: Vec<Vec<Detection>> = vec![Vec::new(); searches.len()];
-    for (i, hits) in found {
-        per_search[i].extend(hits);
-    }
-    crate::par::map_ordered(searches.len(), |i| {
-        let s = &searches[i];
-        let cam = s.geo.as_ref().and(s.camera);
-        let mut players = keep_players(s.img, cam, &per_search[i], opts);
-        players.truncate(opts.max_players);
-        players
-    })
+    let found: Vec<Detection> = per_level.into_iter().flatten().collect();
+    let cam = s.geo.as_ref().and(s.camera);
+    let mut players = keep_players(s.img, cam, &found, opts);
+    players.truncate(opts.max_players);
+    players
 }
 
 /// One group of windows of one pyramid level, scored together (on a copy of the image turned
