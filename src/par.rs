@@ -5,15 +5,44 @@
 //! frame about ten calls); nothing is shared but `f`, and a call returns when all its items are
 //! done.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
 /// `f(0), f(1), …, f(n−1)`, computed on the machine's cores (rayon's pool, whose workers live
-/// as long as the process: no thread is started per call); idle cores take items from busy
-/// ones, so uneven items balance out, and a map inside another's `f` shares the same cores.
+/// as long as the process: no thread is started per call). One job a core takes the next index
+/// whenever it is done with one, in index order, so uneven items balance out (put the largest
+/// first and no core is left with a large one at the end); a map inside another's `f` shares
+/// the same cores.
 pub fn map_ordered<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> {
-    use rayon::prelude::*;
-    if n <= 1 {
+    let jobs = rayon::current_num_threads().min(n);
+    if jobs <= 1 {
         return (0..n).map(f).collect();
     }
-    (0..n).into_par_iter().with_max_len(1).map(&f).collect()
+    let next = AtomicUsize::new(0);
+    let done: Mutex<Vec<(usize, T)>> = Mutex::new(Vec::with_capacity(n));
+    rayon::scope(|s| {
+        for _ in 0..jobs {
+            s.spawn(|_| {
+                let mut mine = Vec::new();
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= n {
+                        break;
+                    }
+                    mine.push((i, f(i)));
+                }
+                // A poisoned lock only means another job panicked: the scope re-raises that.
+                done.lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner)
+                    .extend(mine);
+            });
+        }
+    });
+    let mut parts = done
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    parts.sort_by_key(|p| p.0);
+    parts.into_iter().map(|p| p.1).collect()
 }
 
 /// Bands [`map_row_bands`] cuts its rows into (at most).
