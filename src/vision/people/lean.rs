@@ -67,30 +67,13 @@ pub(super) fn scan_leaning(
     let y1 = ls.iter().map(|l| l[1]).fold(f64::NEG_INFINITY, f64::max) + hh + 8.0;
     let (w, h) = ((x1 - x0).ceil() as usize, (y1 - y0).ceil() as usize);
     let region = sample_rotated(img, |i, j| to_image([x0 + i, y0 + j]), w, h);
-    // The group's windows on the level's 8-pixel grid, as a dense grid over their extent.
-    let gx0 = group.iter().map(|p| p.0).min().unwrap_or(0);
-    let gy0 = group.iter().map(|p| p.1).min().unwrap_or(0);
-    let cols = (group.iter().map(|p| p.0).max().unwrap_or(0) - gx0) / 8 + 1;
-    let rows = (group.iter().map(|p| p.1).max().unwrap_or(0) - gy0) / 8 + 1;
-    let mut grid = vec![false; cols * rows];
-    for &(x, y) in group {
-        grid[(y - gy0) / 8 * cols + (x - gx0) / 8] = true;
-    }
-    let wanted = |x: usize, y: usize| {
-        x >= gx0
-            && y >= gy0
-            && (x - gx0).is_multiple_of(8)
-            && (y - gy0).is_multiple_of(8)
-            && (x - gx0) / 8 < cols
-            && (y - gy0) / 8 < rows
-            && grid[(y - gy0) / 8 * cols + (x - gx0) / 8]
-    };
+    let wanted = WindowGrid::new(group);
     let centre_of = |x: usize, y: usize| to_image([x0 + x as f64 + hw, y0 + y as f64 + hh]);
     let mut accept = |x: usize, y: usize| {
         let c = centre_of(x, y);
         let gx = ((c[0] / scale - hw) / 8.0).round() * 8.0;
         let gy = ((c[1] / scale - hh) / 8.0).round() * 8.0;
-        gx >= 0.0 && gy >= 0.0 && wanted(gx as usize, gy as usize)
+        gx >= 0.0 && gy >= 0.0 && wanted.contains(gx as usize, gy as usize)
     };
     scan_windows(&region, svm, 8, opts.threshold, &mut accept)
         .into_iter()
@@ -134,12 +117,12 @@ pub(super) fn sample_rotated(
         // The samples of a row that have a right and a lower neighbour inside the image (one
         // run: the coordinates are linear along it) need no clamping.
         let (lo, hi) = inside_run([u, v], [sxi, syi], [umax, vmax], w);
-        let at = |i: usize| [u + sxi * i as i64, v + syi * i as i64];
+        let sample = |i: usize| [u + sxi * i as i64, v + syi * i as i64];
         let (head, rest) = row.split_at_mut(lo * 3);
         let (mid, tail) = rest.split_at_mut((hi - lo) * 3);
-        sample_row_clamped(raw, [iw, ih], head, at(0), [sxi, syi]);
-        sample_row_inside(raw, iw, mid, at(lo), [sxi, syi]);
-        sample_row_clamped(raw, [iw, ih], tail, at(hi), [sxi, syi]);
+        sample_row_clamped(raw, [iw, ih], head, sample(0), [sxi, syi]);
+        sample_row_inside(raw, iw, mid, sample(lo), [sxi, syi]);
+        sample_row_clamped(raw, [iw, ih], tail, sample(hi), [sxi, syi]);
     }
     RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
 }

@@ -422,6 +422,48 @@ fn column_bands(group: Vec<(usize, usize)>) -> Vec<Vec<(usize, usize)>> {
     bands
 }
 
+/// A group's windows (top-left corners, level pixels, on the 8-pixel grid) as a dense grid over
+/// their extent, for the scan to look each window up in.
+struct WindowGrid {
+    x0: usize,
+    y0: usize,
+    cols: usize,
+    rows: usize,
+    on: Vec<bool>,
+}
+
+impl WindowGrid {
+    fn new(group: &[(usize, usize)]) -> Self {
+        let x0 = group.iter().map(|p| p.0).min().unwrap_or(0);
+        let y0 = group.iter().map(|p| p.1).min().unwrap_or(0);
+        let cols = (group.iter().map(|p| p.0).max().unwrap_or(0) - x0) / 8 + 1;
+        let rows = (group.iter().map(|p| p.1).max().unwrap_or(0) - y0) / 8 + 1;
+        let mut on = vec![false; cols * rows];
+        for &(x, y) in group {
+            on[(y - y0) / 8 * cols + (x - x0) / 8] = true;
+        }
+        Self {
+            x0,
+            y0,
+            cols,
+            rows,
+            on,
+        }
+    }
+
+    /// Whether the window at `(x, y)` is one of the group's.
+    fn contains(&self, x: usize, y: usize) -> bool {
+        let (Some(dx), Some(dy)) = (x.checked_sub(self.x0), y.checked_sub(self.y0)) else {
+            return false;
+        };
+        dx.is_multiple_of(8)
+            && dy.is_multiple_of(8)
+            && dx / 8 < self.cols
+            && dy / 8 < self.rows
+            && self.on[dy / 8 * self.cols + dx / 8]
+    }
+}
+
 /// One group of upright windows at pyramid level `scale`: the part of the level they cover,
 /// resized on its own and scanned at the stride's grid.
 fn scan_upright(
@@ -432,10 +474,12 @@ fn scan_upright(
     opts: &PlayerOptions,
 ) -> Vec<Detection> {
     // The part of the level these windows cover, resized on its own.
-    let x0 = group.iter().map(|p| p.0).min().unwrap_or(0);
-    let y0 = group.iter().map(|p| p.1).min().unwrap_or(0);
-    let x1 = group.iter().map(|p| p.0).max().unwrap_or(0) + WIN_W;
-    let y1 = group.iter().map(|p| p.1).max().unwrap_or(0) + WIN_H;
+    let grid = WindowGrid::new(group);
+    let (x0, y0) = (grid.x0, grid.y0);
+    let (x1, y1) = (
+        x0 + (grid.cols - 1) * 8 + WIN_W,
+        y0 + (grid.rows - 1) * 8 + WIN_H,
+    );
     let region = resize_region(
         img,
         x0 as f64 * scale,
@@ -444,15 +488,8 @@ fn scan_upright(
         x1 - x0,
         y1 - y0,
     );
-    let cols = (x1 - x0 - WIN_W) / 8 + 1;
-    let rows = (y1 - y0 - WIN_H) / 8 + 1;
-    let mut wanted = vec![false; cols * rows];
-    for &(x, y) in group {
-        wanted[(y - y0) / 8 * cols + (x - x0) / 8] = true;
-    }
-    // `wanted` holds only the windows on the stride's grid.
     let hits = scan_windows(&region, svm, 8, opts.threshold, &mut |x, y| {
-        wanted.get(y / 8 * cols + x / 8).copied().unwrap_or(false)
+        grid.contains(x0 + x, y0 + y)
     });
     hits.into_iter()
         .map(|(x, y, score)| Detection {
@@ -579,6 +616,18 @@ mod tests {
             assert_eq!(p, img.get_pixel(u, v), "({i}, {j})");
         }
         assert_eq!(sample_rotated(&img, |i, j| [i, j], 0, 5).width(), 0);
+    }
+
+    /// The grid holds the group's windows and no other position, on or off the 8-pixel grid.
+    #[test]
+    fn window_grid_holds_the_group() {
+        let group = [(16, 40), (24, 40), (40, 56), (16, 72)];
+        let grid = WindowGrid::new(&group);
+        for x in 0..80 {
+            for y in 0..100 {
+                assert_eq!(grid.contains(x, y), group.contains(&(x, y)), "({x}, {y})");
+            }
+        }
     }
 
     #[test]
