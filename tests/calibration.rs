@@ -352,15 +352,15 @@ fn real_photos_with_keypoints() {
         medians.insert(file[..2].to_string(), med);
         sigmas.insert(file[..2].to_string(), s50);
     }
-    // Measured (BENCHMARKS.md): 06 2.6 px, 07 4.6, 08 3.3, 09 2.8, 10 3.9, 02 4.5.
+    // Measured (BENCHMARKS.md): 06 2.3 px, 07 3.9, 08 3.1, 09 2.3, 10 4.2, 02 4.0.
     for k in ["06", "07", "08", "09", "10", "02"] {
         let limit = 5.0;
         let m = medians.get(k).copied().unwrap_or(f64::INFINITY);
         assert!(m <= limit, "image {k}: keypoint median {m:.1} px");
-        // The fit's own σ sees only what the line points show: measured 2.1-5.2× under the
+        // The fit's own σ sees only what the paint's centres show: measured 1.8-8.1× under the
         // annotated error (the annotations' conventions and the court's real size are not in
         // it). A σ far from that range means the propagation broke.
         let s = sigmas.get(k).copied().unwrap_or(f64::NAN);
-        assert!(s > 0.1 && s < 5.0 && m / s < 8.0, "image {k}: σ {s:.2} px");
+        assert!(s > 0.1 && s < 5.0 && m / s < 12.0, "image {k}: σ {s:.2} px");
     }
 }

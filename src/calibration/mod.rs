@@ -7,8 +7,10 @@
 //! homography, scored by how many projected model-line samples land on line pixels; the best is
 //! refined by Gauss–Newton on the distances of every line centre point to its model line, the
 //! baseline width is measured and the fit repeated, and the camera (focal length, pose, position)
-//! is recovered from the homography. The court's 180° symmetry is resolved by the convention
-//! that the camera stands at x ≥ 0.
+//! is recovered from the homography and refined on the centre points; last, the camera is fitted
+//! to the paint itself: the centre of each line's painted stripe measured across it in the image
+//! (see `paint`). The court's 180° symmetry is resolved by the convention that the camera stands
+//! at x ≥ 0.
 //!
 //! The paper's route (vanishing points → levelled horizon → eqs 3–8) is computed from the same
 //! identified lines and reported beside it.
@@ -20,6 +22,7 @@ mod lens_test;
 pub mod manual;
 mod model;
 mod net_tape;
+mod paint;
 mod paper_route;
 pub mod plumb_line;
 mod refine;
@@ -31,6 +34,7 @@ pub use families::{least_squares_vp, line_families};
 use lens_test::*;
 use model::*;
 use net_tape::*;
+use paint::*;
 use paper_route::*;
 use refine::*;
 pub use search::placement_score;
@@ -94,7 +98,8 @@ pub struct Calibration {
     pub image_from_court: Homography,
     /// The recovered camera.
     pub camera: Camera,
-    /// RMS distance of the line centre points to their model lines, pixels.
+    /// RMS distance of the points of the last fit (the paint's centres, or the mask's centre
+    /// points where the paint shows too few lines) to their model lines, pixels.
     pub reprojection_rms_px: f64,
     /// Court lines that had points in the final fit.
     pub lines_used: usize,
@@ -143,13 +148,13 @@ pub fn analyze(img: &RgbImage, opts: &CalibrationOptions) -> Analysis {
             let mut raised = *opts;
             raised.mask.contrast_min = contrast;
             raised.mask.ridge_contrast_min = raised.mask.ridge_contrast_min.max(contrast);
-            let a = analyze_mask(white_line_mask(img, &raised.mask), &raised);
+            let a = analyze_mask(img, white_line_mask(img, &raised.mask), &raised);
             if a.calibration.is_ok() {
                 return a;
             }
         }
     }
-    analyze_mask(mask, opts)
+    analyze_mask(img, mask, opts)
 }
 
 /// The plumb-line κ times these are tried (see [`analyze_mask`]).
@@ -162,7 +167,7 @@ const FLOODED: f64 = 0.2;
 const TEXTURED: u8 = 8;
 
 /// [`analyze`] on a white-line mask already made with `opts.mask`.
-fn analyze_mask(mask: Mask, opts: &CalibrationOptions) -> Analysis {
+fn analyze_mask(img: &RgbImage, mask: Mask, opts: &CalibrationOptions) -> Analysis {
     // The centre points feed both the line detector and the refinement: compute them once.
     let (w, h) = (f64::from(mask.width), f64::from(mask.height));
     let pts = line_centre_points(&mask, &opts.lines);
@@ -180,7 +185,7 @@ fn analyze_mask(mask: Mask, opts: &CalibrationOptions) -> Analysis {
         // judge them in the same order as one after the other.
         let trials = crate::par::map_ordered(1 + PLUMB_FACTORS.len(), |i| {
             if i == 0 {
-                return analyze_lines(mask.clone(), lines.clone(), &pts, lens, 0.0);
+                return analyze_lines(img, mask.clone(), lines.clone(), &pts, lens, 0.0);
             }
             let kappa = kappa0 * PLUMB_FACTORS[i - 1];
             let straight: Vec<[f64; 2]> = pts
@@ -188,7 +193,7 @@ fn analyze_mask(mask: Mask, opts: &CalibrationOptions) -> Analysis {
                 .filter_map(|&p| lens.try_undistort(kappa, p))
                 .collect();
             let bent_lines = detect_lines_in_points(&straight, w, h, &opts.lines);
-            analyze_lines(mask.clone(), bent_lines, &pts, lens, kappa)
+            analyze_lines(img, mask.clone(), bent_lines, &pts, lens, kappa)
         });
         let mut trials = trials.into_iter();
         let mut best = trials.next().expect("the straight trial");
@@ -204,12 +209,13 @@ fn analyze_mask(mask: Mask, opts: &CalibrationOptions) -> Analysis {
         }
         return best;
     }
-    analyze_lines(mask, lines, &pts, lens, 0.0)
+    analyze_lines(img, mask, lines, &pts, lens, 0.0)
 }
 
 /// The analysis from lines found on the centre points `pts` straightened by distortion `kappa`
 /// of `lens` (0: as they are); the lines are reported in image pixels.
 fn analyze_lines(
+    img: &RgbImage,
     mask: Mask,
     lines: Vec<DetectedLine>,
     pts: &[[f64; 2]],
@@ -228,7 +234,7 @@ fn analyze_lines(
         paper: None,
         calibration: Err(CalibrationError::TooFewLines { found: 0 }),
     };
-    a.calibration = fit_court(&mut a, pts, lens, kappa);
+    a.calibration = fit_court(&mut a, img, pts, lens, kappa);
     if let Ok(cal) = &a.calibration {
         a.paper = paper_route(&a, cal);
     }

@@ -376,7 +376,15 @@ pub(super) fn refine_camera(
     if assigned.len() < 12 {
         return None;
     }
-    let moments = line_moments(&assigned, models.len());
+    let (camera, rms) = fit_camera(cam, &assigned, court);
+    Some((camera, rms, assigned))
+}
+
+/// The camera's 7 parameters, from `cam`, fitted to the `assigned` points (indices into
+/// [`all_model_lines`]): the camera and the points' RMS distance to their model lines.
+pub(super) fn fit_camera(cam: &Camera, assigned: &[Assigned], court: &Court) -> (Camera, f64) {
+    let models = all_model_lines(court);
+    let moments = line_moments(assigned, models.len());
     let camera_of =
         |p: &DVector<f64>| uncertainty::with_params(cam, &std::array::from_fn(|i| p[i]));
     let p0 = DVector::<f64>::from_row_slice(&uncertainty::params_of(cam));
@@ -387,8 +395,8 @@ pub(super) fn refine_camera(
         &models,
         &moments,
     );
-    let rms = (cost / assigned.len() as f64).sqrt();
-    Some((camera_of(&p), rms, assigned))
+    let rms = (cost / assigned.len().max(1) as f64).sqrt();
+    (camera_of(&p), rms)
 }
 
 /// The numeric derivative's step for a camera parameter of value `v`.

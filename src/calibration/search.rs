@@ -221,6 +221,7 @@ pub(super) fn kappa_of_k1(k1: f64, focal_px: f64, lens: Lens) -> f64 {
 /// and the raw centre points `all_pts`.
 pub(super) fn fit_court(
     a: &mut Analysis,
+    img: &RgbImage,
     all_pts: &[[f64; 2]],
     lens: Lens,
     kappa0: f64,
@@ -325,6 +326,13 @@ pub(super) fn fit_court(
             rms = r;
             assigned = Some(a);
         }
+    }
+    // The paint's own centres have the last word where the camera's lines find them.
+    if let Some(fit) = refine_on_paint(img, &camera, &court, lens, kappa) {
+        camera = fit.camera;
+        rms = fit.rms_px;
+        assigned = Some(fit.centres);
+        court.baseline_width_m = fit.baseline_width_m;
     }
     // How sure the last fit is, once, on the points it was fitted to.
     let covariance = assigned.and_then(|a| camera_covariance(&camera, &a, &court));
