@@ -352,12 +352,12 @@ fn real_photos_with_keypoints() {
         medians.insert(file[..2].to_string(), med);
         sigmas.insert(file[..2].to_string(), s50);
     }
-    // Measured (BENCHMARKS.md): 06 2.3 px, 07 3.9, 08 3.1, 09 2.3, 10 4.2, 02 4.0.
+    // Measured (BENCHMARKS.md): 06 2.5 px, 07 3.8, 08 3.2, 09 2.4, 10 4.1, 02 3.8.
     for k in ["06", "07", "08", "09", "10", "02"] {
         let limit = 5.0;
         let m = medians.get(k).copied().unwrap_or(f64::INFINITY);
         assert!(m <= limit, "image {k}: keypoint median {m:.1} px");
-        // The fit's own σ sees only what the paint's centres show: measured 1.8-8.1× under the
+        // The fit's own σ sees only what the paint's centres show: measured 2.1-7.6× under the
         // annotated error (the annotations' conventions and the court's real size are not in
         // it). A σ far from that range means the propagation broke.
         let s = sigmas.get(k).copied().unwrap_or(f64::NAN);

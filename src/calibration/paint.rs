@@ -26,10 +26,13 @@ const MAX_REACH_PX: f64 = 16.0;
 const KEEP_PX: f64 = 2.5;
 
 /// Steps along a line's length in which its samples in view are looked for.
-const FINE_STEPS: usize = 2000;
+const FINE_STEPS: usize = 1000;
 
-/// Spacing of the samples along a line's image, pixels.
-const SPACING_PX: f64 = 3.0;
+/// Most samples across a line, spaced evenly along its image.
+const MAX_SAMPLES: usize = 150;
+
+/// Least spacing of the samples along a line's image, pixels.
+const MIN_SPACING_PX: f64 = 3.0;
 
 /// Narrowest image of a baseline whose width is measured, pixels (a thinner stripe's blur
 /// widens it).
@@ -41,22 +44,27 @@ const MIN_WIDTHS: usize = 10;
 /// Fewest measured centres for a line to count.
 const MIN_PER_LINE: usize = 8;
 
+/// The distance between two pixels (without `hypot`'s care for overflow, which costs).
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
 /// The brightness (largest channel) of `img` at `p`, bilinear; None outside.
 fn brightness(img: &RgbImage, p: [f64; 2]) -> Option<f64> {
-    let (w, h) = (f64::from(img.width()), f64::from(img.height()));
-    if !(p[0] >= 0.0 && p[1] >= 0.0 && p[0] <= w - 1.0 && p[1] <= h - 1.0) {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    if !(p[0] >= 0.0 && p[1] >= 0.0 && p[0] <= (w - 1) as f64 && p[1] <= (h - 1) as f64) {
         return None;
     }
-    let (x0, y0) = (p[0].floor(), p[1].floor());
-    let (fx, fy) = (p[0] - x0, p[1] - y0);
-    let (x0, y0) = (x0 as u32, y0 as u32);
-    let (x1, y1) = (
-        (x0 + 1).min(img.width() - 1),
-        (y0 + 1).min(img.height() - 1),
-    );
-    let v = |x: u32, y: u32| f64::from(*img.get_pixel(x, y).0.iter().max().unwrap_or(&0));
-    let top = v(x0, y0) * (1.0 - fx) + v(x1, y0) * fx;
-    let bottom = v(x0, y1) * (1.0 - fx) + v(x1, y1) * fx;
+    let (x0, y0) = (p[0] as usize, p[1] as usize);
+    let (fx, fy) = (p[0] - x0 as f64, p[1] - y0 as f64);
+    let (dx, dy) = (usize::from(x0 + 1 < w), usize::from(y0 + 1 < h));
+    let raw = img.as_raw();
+    let v = |x: usize, y: usize| {
+        let i = 3 * (y * w + x);
+        f64::from(raw[i].max(raw[i + 1]).max(raw[i + 2]))
+    };
+    let top = v(x0, y0) * (1.0 - fx) + v(x0 + dx, y0) * fx;
+    let bottom = v(x0, y0 + dy) * (1.0 - fx) + v(x0 + dx, y0 + dy) * fx;
     Some(top * (1.0 - fy) + bottom * fy)
 }
 
@@ -142,7 +150,7 @@ fn across(view: View, c: CourtPoint, dir: [f64; 2], half_w: f64) -> Option<Acros
     // The normal comes from the tangent: the segment between the edges is only roughly across
     // the line's image.
     let f = view.px(CourtPoint::new(c.x + 0.01 * dir[0], c.y + 0.01 * dir[1]))?;
-    let len = (f[0] - q[0]).hypot(f[1] - q[1]);
+    let len = dist(f, q);
     if len < 1e-9 {
         return None;
     }
@@ -185,8 +193,8 @@ struct Measured {
     baseline_widths_m: Vec<f64>,
 }
 
-/// The paint's centres across every model line the view sees, about every [`SPACING_PX`] along
-/// its image, clear of the lines it crosses and of the net's tape. After the first round
+/// The paint's centres across every model line the view sees, evenly along its image (at most
+/// [`MAX_SAMPLES`], at least [`MIN_SPACING_PX`] apart), clear of the lines it crosses and of the net's tape. After the first round
 /// (`strict`) a centre further than [`KEEP_PX`] from the view's line is left out.
 fn measure(
     img: &RgbImage,
@@ -220,17 +228,22 @@ fn measure(
         let half_w = 0.5 * (line.max.x - line.min.x).min(line.max.y - line.min.y);
         let baseline = matches!(line.id, LineId::NearBaseline | LineId::FarBaseline);
         let (mut found, mut widths) = (Vec::new(), Vec::new());
-        // The part of the line in view (a line may run behind the camera or out of the image).
+        // The part of the line in view (a line may run behind the camera or out of the image),
+        // its length in the image, and the samples' spacing along it.
+        let in_view: Vec<(CourtPoint, [f64; 2])> = (0..=FINE_STEPS)
+            .filter_map(|i| {
+                let t = i as f64 / FINE_STEPS as f64;
+                let c = CourtPoint::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+                view.px(c)
+                    .filter(|q| q[0] >= 0.0 && q[1] >= 0.0 && q[0] <= iw - 1.0 && q[1] <= ih - 1.0)
+                    .map(|q| (c, q))
+            })
+            .collect();
+        let seen_px: f64 = in_view.windows(2).map(|w| dist(w[1].1, w[0].1)).sum();
+        let spacing = (seen_px / MAX_SAMPLES as f64).max(MIN_SPACING_PX);
         let mut last: Option<[f64; 2]> = None;
-        for i in 0..=FINE_STEPS {
-            let t = i as f64 / FINE_STEPS as f64;
-            let c = CourtPoint::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
-            let Some(q) = view.px(c) else {
-                continue;
-            };
-            if !(q[0] >= 0.0 && q[1] >= 0.0 && q[0] <= iw - 1.0 && q[1] <= ih - 1.0)
-                || last.is_some_and(|l| (l[0] - q[0]).hypot(l[1] - q[1]) < SPACING_PX)
-            {
+        for &(c, q) in &in_view {
+            if last.is_some_and(|l| dist(l, q) < spacing) {
                 continue;
             }
             last = Some(q);
@@ -239,9 +252,7 @@ fn measure(
             };
             let reach = (at.stripe_px + 3.0).min(MAX_REACH_PX);
             let clear = reach + at.stripe_px + 3.0;
-            if cross
-                .iter()
-                .any(|p| (p[0] - q[0]).hypot(p[1] - q[1]) < clear)
+            if cross.iter().any(|&p| dist(p, q) < clear)
                 || tape
                     .iter()
                     .any(|s| crate::geometry::point_segment_distance(q, s[0], s[1]) < reach + 3.0)
