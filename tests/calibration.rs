@@ -49,13 +49,14 @@ fn errors(cal: &Calibration, truth: &Homography, w: u32, h: u32) -> (Vec<f64>, V
 }
 
 /// 60 rendered scenes (1280×720 to 2304×1536, every viewpoint and surface, half with net and
-/// player): court found ≥ 98 %, keypoints median ≤ 1 px and 95th percentile ≤ 3 px, camera
-/// position median ≤ 10 cm, ground error in the near half median ≤ 3 cm.
+/// player): court found ≥ 98 % and right (its keypoints' median ≤ 5 px) in ≥ 58, keypoints
+/// median ≤ 1 px and 95th percentile ≤ 3 px, camera position median ≤ 10 cm, ground error in the
+/// near half median ≤ 3 cm.
 #[test]
 fn rendered_scenes_60() {
     let sizes = [(1280, 720), (1600, 900), (1920, 1080), (2304, 1536)];
     let (mut kp, mut ground, mut cam) = (Vec::new(), Vec::new(), Vec::new());
-    let mut found = 0;
+    let (mut found, mut right) = (0, 0);
     for k in 0..60u32 {
         let (w, h) = sizes[(k % 4) as usize];
         let scene = Scene::random(u64::from(k) + 101, w, h, RandomSceneOptions::default());
@@ -67,6 +68,13 @@ fn rendered_scenes_60() {
         };
         found += 1;
         let (e, g) = errors(cal, &scene.camera.image_from_court(), w, h);
+        // A court found in the wrong place (its keypoints metres off) is found but not right.
+        let mut own = e.clone();
+        if !own.is_empty() && pct(&mut own, 0.5) <= 5.0 {
+            right += 1;
+        } else {
+            eprintln!("scene {k}: found in the wrong place");
+        }
         let p = cal.camera.position_m;
         let t = scene.camera.position_m;
         cam.push(((p[0] - t[0]).powi(2) + (p[1] - t[1]).powi(2) + (p[2] - t[2]).powi(2)).sqrt());
@@ -75,8 +83,11 @@ fn rendered_scenes_60() {
     }
     let (k50, k95) = (pct(&mut kp, 0.5), pct(&mut kp, 0.95));
     let (c50, g50) = (pct(&mut cam, 0.5), pct(&mut ground, 0.5));
-    eprintln!("60 scenes: found {found}; keypoints median {k50:.2} px, 95th {k95:.2} px; camera median {:.1} cm; ground median {:.2} cm", c50 * 100.0, g50 * 100.0);
-    assert!(found >= 59, "court found in {found}/60");
+    eprintln!("60 scenes: found {found}, right {right}; keypoints median {k50:.2} px, 95th {k95:.2} px; camera median {:.1} cm; ground median {:.2} cm", c50 * 100.0, g50 * 100.0);
+    assert!(
+        found >= 59 && right >= 58,
+        "court found in {found}/60, right in {right}"
+    );
     assert!(k50 <= 1.0 && k95 <= 3.0, "keypoints {k50} / {k95}");
     assert!(c50 <= 0.10, "camera {c50}");
     assert!(g50 <= 0.03, "ground {g50}");
