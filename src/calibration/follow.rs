@@ -121,15 +121,8 @@ pub fn refit_camera(
         }
     }
     let (rms, assigned) = fit?;
-    let models = all_model_lines(court);
-    let n_x = models.iter().filter(|m| m.const_x).count();
-    let mut counts = vec![0usize; models.len()];
-    for (k, _) in &assigned {
-        counts[*k] += 1;
-    }
-    let used =
-        |r: std::ops::Range<usize>| counts[r].iter().filter(|&&c| c >= MIN_LINE_POINTS).count();
-    if rms > MAX_REFIT_RMS_PX || used(0..n_x) < 2 || used(n_x..counts.len()) < 2 {
+    let per_direction = lines_per_direction(&all_model_lines(court), &assigned, MIN_LINE_POINTS);
+    if rms > MAX_REFIT_RMS_PX || per_direction.iter().any(|&n| n < 2) {
         return None;
     }
     cam.k1 = k1_of_kappa(kappa, cam.focal_px, lens);

@@ -120,6 +120,26 @@ pub(super) fn image_lines(h: &Matrix3<f64>, models: &[ModelLine]) -> Vec<[f64; 3
         .collect()
 }
 
+/// How many of `models` have at least `min_points` of the `assigned` points, in each direction:
+/// `[constant x, constant y]` (a fit from lines needs two of each).
+pub(super) fn lines_per_direction(
+    models: &[ModelLine],
+    assigned: &[Assigned],
+    min_points: usize,
+) -> [usize; 2] {
+    let mut counts = vec![0usize; models.len()];
+    for (k, _) in assigned {
+        counts[*k] += 1;
+    }
+    let mut per = [0, 0];
+    for (m, &c) in models.iter().zip(&counts) {
+        if c >= min_points {
+            per[usize::from(!m.const_x)] += 1;
+        }
+    }
+    per
+}
+
 pub(super) fn dist_line(l: [f64; 3], p: [f64; 2]) -> f64 {
     l[0] * p[0] + l[1] * p[1] + l[2]
 }

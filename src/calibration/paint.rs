@@ -1,6 +1,7 @@
 //! The camera's last refinement, on the paint itself: across every court line the camera sees,
-//! the centre of the painted stripe is measured in the image (the half-maximum centroid of its
-//! brightness profile, to a fraction of a pixel), and the camera is fitted to those centres.
+//! the centre of the painted stripe is measured in the image (the midpoint of its two edges, each
+//! at half the stripe's height over the surface on its side, to a fraction of a pixel), and the
+//! camera is fitted to those centres.
 //!
 //! The mask's centre points are the middles of runs of mask pixels: whole or half pixels, and
 //! where the surface is textured the mask's speckle beside a thin far line falls in the same
@@ -77,13 +78,13 @@ fn brightness(img: &RgbImage, p: [f64; 2]) -> Option<f64> {
 /// larger than a line), or when the stripe is wider than `max_width_px`.
 fn stripe_centre(profile: &[f64], reach: f64, max_width_px: f64) -> Option<(f64, f64)> {
     let n = profile.len();
-    let side = 3.min(n / 4).max(1);
-    let median = |v: &[f64]| {
-        let mut v = v.to_vec();
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    let (left, right) = (median(&profile[..side]), median(&profile[n - side..]));
+    // Each side's surface: the median of its outermost three samples (a pixel and a half).
+    let side = 3;
+    if n < 2 * side + 1 {
+        return None;
+    }
+    let median3 = |v: &[f64]| v[0].min(v[1]).max(v[0].max(v[1]).min(v[2]));
+    let (left, right) = (median3(&profile[..side]), median3(&profile[n - side..]));
     // The peak: the brightest sample between the sides.
     let (top, peak) = profile[side..n - side]
         .iter()
@@ -140,11 +141,15 @@ struct Across {
     stripe_px: f64,
 }
 
-/// [`Across`] at court point `c` of a line running along unit vector `dir`, `half_w` metres
-/// either side of its centre.
-fn across(view: View, c: CourtPoint, dir: [f64; 2], half_w: f64) -> Option<Across> {
+/// [`Across`] at court point `c` (its pixel `q`) of a line running along unit vector `dir`,
+/// `half_w` metres either side of its centre.
+fn across(
+    view: View,
+    (c, q): (CourtPoint, [f64; 2]),
+    dir: [f64; 2],
+    half_w: f64,
+) -> Option<Across> {
     let side = [-dir[1] * half_w, dir[0] * half_w];
-    let q = view.px(c)?;
     let e0 = view.px(CourtPoint::new(c.x - side[0], c.y - side[1]))?;
     let e1 = view.px(CourtPoint::new(c.x + side[0], c.y + side[1]))?;
     // The normal comes from the tangent: the segment between the edges is only roughly across
@@ -194,8 +199,9 @@ struct Measured {
 }
 
 /// The paint's centres across every model line the view sees, evenly along its image (at most
-/// [`MAX_SAMPLES`], at least [`MIN_SPACING_PX`] apart), clear of the lines it crosses and of the net's tape. After the first round
-/// (`strict`) a centre further than [`KEEP_PX`] from the view's line is left out.
+/// [`MAX_SAMPLES`], at least [`MIN_SPACING_PX`] apart), clear of the lines it crosses and of the
+/// net's tape. After the first round (`strict`) a centre further than [`KEEP_PX`] from the view's
+/// line is left out.
 fn measure(
     img: &RgbImage,
     view: View,
@@ -247,7 +253,7 @@ fn measure(
                 continue;
             }
             last = Some(q);
-            let Some(at) = across(view, c, dir, half_w) else {
+            let Some(at) = across(view, (c, q), dir, half_w) else {
                 continue;
             };
             let reach = (at.stripe_px + 3.0).min(MAX_REACH_PX);
@@ -321,18 +327,10 @@ pub(super) fn refine_on_paint(
         let h = cam.image_from_court().matrix();
         let view = View { h: &h, lens, kappa };
         let found = measure(img, view, &court, &models, round > 0);
-        let mut used = vec![false; models.len()];
-        for (k, _) in &found.centres {
-            used[*k] = true;
-        }
-        let per = |const_x: bool| {
-            models
-                .iter()
-                .zip(&used)
-                .filter(|(m, &u)| u && m.const_x == const_x)
-                .count()
-        };
-        if per(true) < 2 || per(false) < 2 {
+        if lines_per_direction(&models, &found.centres, 1)
+            .iter()
+            .any(|&n| n < 2)
+        {
             return last;
         }
         // The baselines' paint centres do not depend on their width; the model's do.

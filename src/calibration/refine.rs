@@ -132,20 +132,10 @@ pub(super) fn refine(
     let Some(assigned) = assign(&h0, pts, &models, tol) else {
         return (h0, f64::INFINITY, 0, 0);
     };
-    let mut used_lines = vec![false; models.len()];
-    for (k, _) in &assigned {
-        used_lines[*k] = true;
-    }
-    let used = used_lines.iter().filter(|&&u| u).count();
+    let per_direction = lines_per_direction(&models, &assigned, 1);
+    let used = per_direction[0] + per_direction[1];
     // A homography from lines needs two in each direction.
-    let per_direction = |const_x: bool| {
-        models
-            .iter()
-            .zip(&used_lines)
-            .filter(|(m, &u)| u && m.const_x == const_x)
-            .count()
-    };
-    if assigned.len() < 12 || per_direction(true) < 2 || per_direction(false) < 2 {
+    if assigned.len() < 12 || per_direction.iter().any(|&n| n < 2) {
         return (h0, f64::INFINITY, used, 0);
     }
     let moments = line_moments(&assigned, models.len());
