@@ -7,6 +7,8 @@
 //! Layout (as OpenCV's): blocks column by column (x outer, y inner), in each block the four cells
 //! column by column, in each cell the 9 bins.
 
+mod cells;
+
 use image::RgbImage;
 
 /// Window width, pixels.
@@ -80,59 +82,112 @@ fn reflect101(i: isize, n: usize) -> usize {
 /// Gradients of the whole image (borders reflected as OpenCV's `BORDER_REFLECT_101`).
 pub fn gradients(img: &RgbImage) -> Gradients {
     let (w, h) = (img.width() as usize, img.height() as usize);
-    let raw = img.as_raw();
     let mut weights = vec![[0f32; 2]; w * h];
     let mut bins = vec![[0u8; 2]; w * h];
-    let (mut dxs, mut dys) = (vec![0f32; w], vec![0f32; w]);
-    let (mut bdx, mut bdy, mut bmag) = (vec![0f32; w], vec![0f32; w], vec![0f32; w]);
-    // The gamma-corrected planes of the three rows a row's gradient reads, each row computed
-    // once (slots keyed by row; a slot no longer needed is reused).
-    let mut slots: [(usize, [Vec<f32>; 3]); 3] =
-        std::array::from_fn(|_| (usize::MAX, std::array::from_fn(|_| vec![0f32; w])));
-    for y in 0..h {
-        let (ym, yp) = (reflect101(y as isize - 1, h), reflect101(y as isize + 1, h));
-        let needed = [ym, y, yp];
-        for &j in &needed {
-            if slots.iter().all(|s| s.0 != j) {
-                if let Some(slot) = slots.iter_mut().find(|s| !needed.contains(&s.0)) {
-                    gamma_row(&raw[j * w * 3..(j + 1) * w * 3], &mut slot.1);
-                    slot.0 = j;
-                }
-            }
-        }
-        let row_of = |j: usize| slots.iter().position(|s| s.0 == j).unwrap_or(0);
-        let (sy, sm, sp) = (row_of(y), row_of(ym), row_of(yp));
-        bmag.fill(-1.0);
-        for c in (0..3).filter(|_| w > 0) {
-            let (row, up, down) = (&slots[sy].1[c], &slots[sm].1[c], &slots[sp].1[c]);
-            // Reflect-101 makes both neighbours of a border pixel the same pixel: dx = 0 there.
-            // (Zipped slices, not indices, so the compiler vectorises these loops.)
-            dxs[0] = 0.0;
-            dxs[w - 1] = 0.0;
-            if w > 2 {
-                for (d, (a, b)) in dxs[1..w - 1]
-                    .iter_mut()
-                    .zip(row[2..].iter().zip(&row[..w - 2]))
-                {
-                    *d = a - b;
-                }
-            }
-            for (d, (a, b)) in dys.iter_mut().zip(down.iter().zip(up)) {
-                *d = a - b;
-            }
-            keep_larger(&mut bmag, &mut bdx, &mut bdy, &dxs, &dys);
-        }
-        let (wrow, brow) = (
-            &mut weights[y * w..(y + 1) * w],
-            &mut bins[y * w..(y + 1) * w],
-        );
-        bin_row(wrow, brow, &bmag, &bdx, &bdy);
-    }
+    let mut scratch = Scratch::default();
+    gradients_of(img, 0..h, 0..w, &mut weights, &mut bins, &mut scratch);
     Gradients {
         width: w,
         height: h,
         weights,
         bins,
+    }
+}
+
+/// The buffers [`gradients_of`] works in, kept from one call to the next: a row's gamma planes
+/// are used again by a call that reads the same row over the same columns.
+#[derive(Default)]
+struct Scratch {
+    dxs: Vec<f32>,
+    dys: Vec<f32>,
+    bdx: Vec<f32>,
+    bdy: Vec<f32>,
+    bmag: Vec<f32>,
+    /// The gamma-corrected planes of three rows, each with its row and columns.
+    slots: [(Option<RowKey>, [Vec<f32>; 3]); 3],
+}
+
+/// A row of gamma planes: the image row, and the first and one past the last column.
+type RowKey = (usize, usize, usize);
+
+/// The gradients of the pixels `cols` of the rows `rows` of an image (its borders reflected as
+/// OpenCV's `BORDER_REFLECT_101`, so each pixel's gradient is the one [`gradients`] gives it),
+/// row by row into `weights` and `bins` (`rows.len() × cols.len()` each).
+fn gradients_of(
+    img: &RgbImage,
+    rows: std::ops::Range<usize>,
+    cols: std::ops::Range<usize>,
+    weights: &mut [[f32; 2]],
+    bins: &mut [[u8; 2]],
+    scratch: &mut Scratch,
+) {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let raw = img.as_raw();
+    let n = cols.len();
+    if n == 0 {
+        return;
+    }
+    // The gamma planes hold the columns `g0..g1`: `cols` and their neighbours in the image.
+    let (g0, g1) = (cols.start.saturating_sub(1), (cols.end + 1).min(w));
+    let off = cols.start - g0;
+    // dx is 0 in the image's first and last columns (reflect-101 makes both neighbours of a
+    // border pixel the same pixel); `lo..hi` are the output columns in between.
+    let lo = usize::from(cols.start == 0);
+    let hi = if cols.end == w { n - 1 } else { n }.max(lo);
+    let Scratch {
+        dxs,
+        dys,
+        bdx,
+        bdy,
+        bmag,
+        slots,
+    } = scratch;
+    for v in [&mut *dxs, &mut *dys, &mut *bdx, &mut *bdy, &mut *bmag] {
+        v.resize(n, 0.0);
+    }
+    for (r, y) in rows.enumerate() {
+        let (ym, yp) = (reflect101(y as isize - 1, h), reflect101(y as isize + 1, h));
+        let needed = [ym, y, yp].map(|j| Some((j, g0, g1)));
+        // Each row's planes computed once: a slot no longer needed takes the next row.
+        for key in needed {
+            if slots.iter().all(|s| s.0 != key) {
+                if let Some(slot) = slots.iter_mut().find(|s| !needed.contains(&s.0)) {
+                    let j = key.map_or(0, |k| k.0);
+                    for p in &mut slot.1 {
+                        p.resize(g1 - g0, 0.0);
+                    }
+                    gamma_row(&raw[(j * w + g0) * 3..(j * w + g1) * 3], &mut slot.1);
+                    slot.0 = key;
+                }
+            }
+        }
+        let row_of =
+            |k: Option<(usize, usize, usize)>| slots.iter().position(|s| s.0 == k).unwrap_or(0);
+        let (sy, sm, sp) = (row_of(needed[1]), row_of(needed[0]), row_of(needed[2]));
+        bmag.fill(-1.0);
+        for c in 0..3 {
+            let (row, up, down) = (&slots[sy].1[c], &slots[sm].1[c], &slots[sp].1[c]);
+            // (Zipped slices, not indices, so the compiler vectorises these loops.)
+            dxs[..lo].fill(0.0);
+            dxs[hi..].fill(0.0);
+            if hi > lo {
+                for (d, (a, b)) in dxs[lo..hi]
+                    .iter_mut()
+                    .zip(row[lo + off + 1..].iter().zip(&row[lo + off - 1..]))
+                {
+                    *d = a - b;
+                }
+            }
+            for (d, (a, b)) in dys.iter_mut().zip(down[off..].iter().zip(&up[off..])) {
+                *d = a - b;
+            }
+            keep_larger(bmag, bdx, bdy, dxs, dys);
+        }
+        let (wrow, brow) = (
+            &mut weights[r * n..(r + 1) * n],
+            &mut bins[r * n..(r + 1) * n],
+        );
+        bin_row(wrow, brow, bmag, bdx, bdy);
     }
 }
 
@@ -164,6 +219,7 @@ fn bin_row(wrow: &mut [[f32; 2]], brow: &mut [[u8; 2]], bmag: &[f32], bdx: &[f32
     // 2²³ added to a float below it rounds it to an integer, and an integer below 2²³ plus 2²³
     // holds that integer in its low mantissa bits.
     const TWO_23: f32 = 8_388_608.0;
+    #[inline(always)]
     fn run(wr: &mut [[f32; 2]], br: &mut [[u8; 2]], bm: &[f32], dx: &[f32], dy: &[f32]) {
         let angle_scale = NBINS as f32 / 180.0;
         let nbins = NBINS as f32;
@@ -219,6 +275,7 @@ fn bin_row(wrow: &mut [[f32; 2]], brow: &mut [[u8; 2]], bmag: &[f32], bdx: &[f32
 /// where that is strictly larger (ties keep the earlier channel), eight pixels at a time (the
 /// selects vectorise on fixed-size arrays; on slices the compiler branches per pixel).
 fn keep_larger(bm: &mut [f32], bx: &mut [f32], by: &mut [f32], dx: &[f32], dy: &[f32]) {
+    #[inline(always)]
     fn run(bm: &mut [f32], bx: &mut [f32], by: &mut [f32], dx: &[f32], dy: &[f32]) {
         for k in 0..bm.len() {
             let m = dx[k] * dx[k] + dy[k] * dy[k];
@@ -251,103 +308,12 @@ fn keep_larger(bm: &mut [f32], bx: &mut [f32], by: &mut [f32], dx: &[f32], dy: &
     run(&mut bm[n..], &mut bx[n..], &mut by[n..], &dx[n..], &dy[n..]);
 }
 
-/// Per-pixel weights of a 16×16 block: for each pixel up to four (cell, weight) pairs, the
-/// Gaussian window times the bilinear cell weights.
-fn block_weights() -> &'static [[(u8, f32); 4]; 256] {
-    use std::sync::OnceLock;
-    static W: OnceLock<[[(u8, f32); 4]; 256]> = OnceLock::new();
-    W.get_or_init(|| {
-        let sigma = 4.0f32;
-        let scale = 1.0 / (sigma * sigma * 2.0);
-        let mut out = [[(0u8, 0f32); 4]; 256];
-        for i in 0..16 {
-            for j in 0..16 {
-                let di = i as f32 - 8.0;
-                let dj = j as f32 - 8.0;
-                let g = (-(di * di + dj * dj) * scale).exp();
-                let cx = (j as f32 + 0.5) / 8.0 - 0.5;
-                let cy = (i as f32 + 0.5) / 8.0 - 0.5;
-                let (x0, y0) = (cx.floor() as i32, cy.floor() as i32);
-                let (fx, fy) = (cx - x0 as f32, cy - y0 as f32);
-                let mut k = 0;
-                for (xi, wx) in [(x0, 1.0 - fx), (x0 + 1, fx)] {
-                    for (yi, wy) in [(y0, 1.0 - fy), (y0 + 1, fy)] {
-                        if (0..2).contains(&xi) && (0..2).contains(&yi) {
-                            // Cells column by column: index x·2 + y.
-                            out[i * 16 + j][k] = ((xi * 2 + yi) as u8, g * wx * wy);
-                            k += 1;
-                        }
-                    }
-                }
-            }
-        }
-        out
-    })
-}
-
-/// The block weights as four dense per-cell weights per pixel (zeros where a cell gets none).
-fn dense_block_weights() -> &'static [[f32; 4]; 256] {
-    use std::sync::OnceLock;
-    static W: OnceLock<[[f32; 4]; 256]> = OnceLock::new();
-    W.get_or_init(|| {
-        let mut out = [[0f32; 4]; 256];
-        for (o, pairs) in out.iter_mut().zip(block_weights().iter()) {
-            for &(cell, w) in pairs {
-                o[usize::from(cell)] += w;
-            }
-        }
-        out
-    })
-}
-
 /// The normalised histogram of the 16×16 block whose top-left pixel is `(bx, by)`.
 fn block(g: &Gradients, bx: usize, by: usize, out: &mut [f32]) {
-    let weights = dense_block_weights();
-    // Bin-major while summing (each pixel adds one 4-wide row per bin it votes for, which
-    // vectorises), in two sets, the even columns' and the odd columns' (neighbours often vote
-    // for the same bin: one set would make each vote wait for the one before).
-    // 16 rows, not NBINS: a bin masked with 15 needs no bounds check.
-    let mut acc = [[[0f32; 4]; 16]; 2];
-    for i in 0..16 {
-        let p0 = (by + i) * g.width + bx;
-        let (wrow, brow) = (&g.weights[p0..p0 + 16], &g.bins[p0..p0 + 16]);
-        for j in 0..16 {
-            let [a0, a1] = wrow[j];
-            let cw = &weights[i * 16 + j];
-            let (r0, r1) = (usize::from(brow[j][0]) & 15, usize::from(brow[j][1]) & 15);
-            let set = &mut acc[j & 1];
-            for (h, &w) in set[r0].iter_mut().zip(cw) {
-                *h += a0 * w;
-            }
-            for (h, &w) in set[r1].iter_mut().zip(cw) {
-                *h += a1 * w;
-            }
-        }
-    }
-    let [even, odd] = acc;
-    let mut acc = even;
-    for (a, b) in acc.iter_mut().flatten().zip(odd.iter().flatten()) {
-        *a += b;
-    }
-    let mut hist = [0f32; BLOCK_LEN];
-    for (bin, row) in acc.iter().take(NBINS).enumerate() {
-        for (cell, &v) in row.iter().enumerate() {
-            hist[cell * NBINS + bin] = v;
-        }
-    }
-    out.copy_from_slice(&hist);
-    // L2-Hys: normalise, clip at 0.2, normalise again (OpenCV's epsilons).
-    let sum: f32 = out.iter().map(|v| v * v).sum();
-    let s = 1.0 / (sum.sqrt() + 0.1 * out.len() as f32);
-    let mut sum2 = 0.0;
-    for v in out.iter_mut() {
-        *v = (*v * s).min(0.2);
-        sum2 += *v * *v;
-    }
-    let s2 = 1.0 / (sum2.sqrt() + 1e-3);
-    for v in out.iter_mut() {
-        *v *= s2;
-    }
+    let cell = |x: usize, y: usize| cells::cell_quarters(&g.weights, &g.bins, g.width, x, y);
+    let (tl, tr) = (cell(bx, by), cell(bx + 8, by));
+    let (bl, br) = (cell(bx, by + 8), cell(bx + 8, by + 8));
+    cells::block_of([&tl, &tr, &bl, &br], out);
 }
 
 /// The 3780-value descriptor of the 64×128 window at `(x, y)` of precomputed gradients.
@@ -384,7 +350,7 @@ pub struct LinearSvm {
 }
 
 /// OpenCV's default people detector (Dalal–Triggs, INRIA), shipped in `assets/` (Apache-2.0).
-const PEOPLE_DETECTOR: &str = include_str!("../../assets/opencv_default_people_detector.txt");
+const PEOPLE_DETECTOR: &str = include_str!("../../../assets/opencv_default_people_detector.txt");
 
 impl LinearSvm {
     /// Parse one coefficient per line: the weights, then the bias.
@@ -482,6 +448,54 @@ mod tests {
             let g = gradients(&RgbImage::from_pixel(w, h, image::Rgb([9, 200, 40])));
             assert_eq!(g.weights.len(), (w * h) as usize);
             assert!(g.weights.iter().all(|p| p[0] == 0.0 && p[1] == 0.0));
+        }
+    }
+
+    /// A test image with texture and edges everywhere (no two rows or columns alike).
+    fn textured(w: u32, h: u32) -> RgbImage {
+        RgbImage::from_fn(w, h, |x, y| {
+            let v = |k: u32| ((x * 37 + y * 91 + k * 53) % 251 ^ (x * y + k) % 7) as u8;
+            image::Rgb([v(0), v(1), v(2)])
+        })
+    }
+
+    /// The gradients of part of an image are those of the whole image there, at its borders
+    /// too.
+    #[test]
+    fn gradients_of_a_part_are_the_whole_images() {
+        let img = textured(45, 30);
+        let whole = gradients(&img);
+        let mut scratch = Scratch::default();
+        for (rows, cols) in [(0..30, 0..45), (3..11, 8..24), (0..1, 0..1), (22..30, 40..45)] {
+            let n = rows.len() * cols.len();
+            let (mut wts, mut bins) = (vec![[0f32; 2]; n], vec![[0u8; 2]; n]);
+            gradients_of(&img, rows.clone(), cols.clone(), &mut wts, &mut bins, &mut scratch);
+            for (r, y) in rows.clone().enumerate() {
+                for (c, x) in cols.clone().enumerate() {
+                    let (k, i) = (r * cols.len() + c, y * 45 + x);
+                    assert_eq!(wts[k], whole.weights[i], "({x}, {y})");
+                    assert_eq!(bins[k], whole.bins[i], "({x}, {y})");
+                }
+            }
+        }
+    }
+
+    /// The scan's scores (blocks from shared cells, gradients only where windows need them)
+    /// are the scores of each window's own descriptor.
+    #[test]
+    fn scan_scores_are_the_descriptors_scores() {
+        let img = textured(150, 190);
+        let svm = LinearSvm::default_people();
+        let g = gradients(&img);
+        // Every second window on the grid, so that some cells are needed and some not.
+        let hits = scan_windows(&img, &svm, 8, f32::NEG_INFINITY, &mut |x, y| {
+            (x / 8 + y / 8) % 2 == 0
+        });
+        assert!(hits.len() > 20, "{} windows", hits.len());
+        for (x, y, score) in hits {
+            assert_eq!((x / 8 + y / 8) % 2, 0);
+            let want = svm.score(&window_descriptor(&g, x, y));
+            assert!((score - want).abs() < 1e-4, "({x}, {y}): {score} vs {want}");
         }
     }
 
@@ -590,48 +604,58 @@ pub fn scan_windows(
     if lw < WIN_W || lh < WIN_H {
         return out;
     }
-    let g = gradients(level);
     let (nbx, nby) = ((lw - 16) / 8 + 1, (lh - 16) / 8 + 1);
-    let mut blocks = vec![0f32; nbx * nby * BLOCK_LEN];
-    let mut computed = vec![false; nbx * nby];
     let step = (stride / 8).max(1);
+    // The windows to score (top-left blocks), then the cells their blocks need.
+    let mut windows = Vec::new();
     let mut by0 = 0;
     while by0 * 8 + WIN_H <= lh {
         let mut bx0 = 0;
         while bx0 * 8 + WIN_W <= lw {
-            let (x, y) = (bx0 * 8, by0 * 8);
-            if accept(x, y) {
-                // A window's blocks of one column are consecutive in `blocks`, as its weights
-                // are in the detector: one dot product of 15 blocks per column.
-                let mut sc = svm.bias;
-                for bxi in 0..BLOCKS.0 {
-                    let b0 = (bx0 + bxi) * nby + by0;
-                    for byi in 0..BLOCKS.1 {
-                        let b = b0 + byi;
-                        if !computed[b] {
-                            block(
-                                &g,
-                                (bx0 + bxi) * 8,
-                                (by0 + byi) * 8,
-                                &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN],
-                            );
-                            computed[b] = true;
-                        }
-                    }
-                    let k = bxi * BLOCKS.1 * BLOCK_LEN;
-                    let n = BLOCKS.1 * BLOCK_LEN;
-                    sc += dot(
-                        &svm.weights[k..k + n],
-                        &blocks[b0 * BLOCK_LEN..b0 * BLOCK_LEN + n],
-                    );
-                }
-                if sc > threshold {
-                    out.push((x, y, sc));
-                }
+            if accept(bx0 * 8, by0 * 8) {
+                windows.push((bx0, by0));
             }
             bx0 += step;
         }
         by0 += step;
+    }
+    let cols = nbx + 1;
+    let mut need = vec![false; cols * (nby + 1)];
+    for &(bx0, by0) in &windows {
+        for cy in by0..=by0 + BLOCKS.1 {
+            need[cy * cols + bx0..=cy * cols + bx0 + BLOCKS.0].fill(true);
+        }
+    }
+    let cells = cells::Cells::new(level, &need, cols);
+    let mut blocks = vec![0f32; nbx * nby * BLOCK_LEN];
+    let mut computed = vec![false; nbx * nby];
+    for (bx0, by0) in windows {
+        // A window's blocks of one column are consecutive in `blocks`, as its weights are in
+        // the detector: one dot product of 15 blocks per column.
+        let mut sc = svm.bias;
+        for bxi in 0..BLOCKS.0 {
+            let b0 = (bx0 + bxi) * nby + by0;
+            for byi in 0..BLOCKS.1 {
+                let b = b0 + byi;
+                if !computed[b] {
+                    cells.block(
+                        bx0 + bxi,
+                        by0 + byi,
+                        &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN],
+                    );
+                    computed[b] = true;
+                }
+            }
+            let k = bxi * BLOCKS.1 * BLOCK_LEN;
+            let n = BLOCKS.1 * BLOCK_LEN;
+            sc += dot(
+                &svm.weights[k..k + n],
+                &blocks[b0 * BLOCK_LEN..b0 * BLOCK_LEN + n],
+            );
+        }
+        if sc > threshold {
+            out.push((bx0 * 8, by0 * 8, sc));
+        }
     }
     out
 }
