@@ -134,6 +134,7 @@ fn gradients_of(
     // border pixel the same pixel); `lo..hi` are the output columns in between.
     let lo = usize::from(cols.start == 0);
     let hi = if cols.end == w { n - 1 } else { n }.max(lo);
+    let mut taken = std::mem::take(scratch);
     let Scratch {
         dxs,
         dys,
@@ -141,10 +142,17 @@ fn gradients_of(
         bdy,
         bmag,
         slots,
-    } = scratch;
+    } = &mut taken;
     for v in [&mut *dxs, &mut *dys, &mut *bdx, &mut *bdy, &mut *bmag] {
         v.resize(n, 0.0);
     }
+    let (dxs, dys, bdx, bdy, bmag) = (
+        &mut dxs[..],
+        &mut dys[..],
+        &mut bdx[..],
+        &mut bdy[..],
+        &mut bmag[..],
+    );
     for (r, y) in rows.enumerate() {
         let (ym, yp) = (reflect101(y as isize - 1, h), reflect101(y as isize + 1, h));
         let needed = [ym, y, yp].map(|j| Some((j, g0, g1)));
@@ -189,6 +197,7 @@ fn gradients_of(
         );
         bin_row(wrow, brow, bmag, bdx, bdy);
     }
+    *scratch = taken;
 }
 
 /// The gamma-corrected planes (square roots of the values) of one row of RGB pixels, blue
@@ -466,10 +475,22 @@ mod tests {
         let img = textured(45, 30);
         let whole = gradients(&img);
         let mut scratch = Scratch::default();
-        for (rows, cols) in [(0..30, 0..45), (3..11, 8..24), (0..1, 0..1), (22..30, 40..45)] {
+        for (rows, cols) in [
+            (0..30, 0..45),
+            (3..11, 8..24),
+            (0..1, 0..1),
+            (22..30, 40..45),
+        ] {
             let n = rows.len() * cols.len();
             let (mut wts, mut bins) = (vec![[0f32; 2]; n], vec![[0u8; 2]; n]);
-            gradients_of(&img, rows.clone(), cols.clone(), &mut wts, &mut bins, &mut scratch);
+            gradients_of(
+                &img,
+                rows.clone(),
+                cols.clone(),
+                &mut wts,
+                &mut bins,
+                &mut scratch,
+            );
             for (r, y) in rows.clone().enumerate() {
                 for (c, x) in cols.clone().enumerate() {
                     let (k, i) = (r * cols.len() + c, y * 45 + x);
