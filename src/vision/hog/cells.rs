@@ -142,6 +142,32 @@ pub(super) fn block_of(cells: [&Quarters; 4], out: &mut [f32]) {
     }
 }
 
+/// Per pixel row of a `w × h` image, the columns that [`Cells::new`] reads for the cells marked
+/// in `need` (a grid `cols` wide): each row of cells from its first needed cell to its last, and
+/// the pixels round them that their gradients read (a pixel either side, a row above and below).
+pub(super) fn pixel_spans(
+    need: &[bool],
+    cols: usize,
+    (w, h): (usize, usize),
+) -> Vec<std::ops::Range<usize>> {
+    let mut spans = vec![0..0; h];
+    for (cy, row) in need.chunks(cols.max(1)).enumerate() {
+        let (Some(first), Some(last)) = (row.iter().position(|&n| n), row.iter().rposition(|&n| n))
+        else {
+            continue;
+        };
+        let (x0, x1) = ((first * 8).saturating_sub(1), ((last + 1) * 8 + 1).min(w));
+        for span in &mut spans[(cy * 8).saturating_sub(1)..(cy * 8 + 9).min(h)] {
+            *span = if span.start >= span.end {
+                x0..x1
+            } else {
+                span.start.min(x0)..span.end.max(x1)
+            };
+        }
+    }
+    spans
+}
+
 /// The quarters of the cells of an image that some blocks need, each computed from gradients
 /// worked out only where those cells lie.
 pub(super) struct Cells {

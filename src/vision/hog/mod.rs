@@ -463,7 +463,7 @@ mod tests {
     /// A test image with texture and edges everywhere (no two rows or columns alike).
     fn textured(w: u32, h: u32) -> RgbImage {
         RgbImage::from_fn(w, h, |x, y| {
-            let v = |k: u32| ((x * 37 + y * 91 + k * 53) % 251 ^ (x * y + k) % 7) as u8;
+            let v = |k: u32| (((x * 37 + y * 91 + k * 53) % 251) ^ ((x * y + k) % 7)) as u8;
             image::Rgb([v(0), v(1), v(2)])
         })
     }
@@ -518,6 +518,42 @@ mod tests {
             let want = svm.score(&window_descriptor(&g, x, y));
             assert!((score - want).abs() < 1e-4, "({x}, {y}): {score} vs {want}");
         }
+    }
+
+    /// A level made black outside the pixels the scan says it reads scores as the whole level.
+    #[test]
+    fn the_scan_reads_only_its_spans() {
+        let img = textured(170, 200);
+        let svm = LinearSvm::default_people();
+        // A diagonal band of windows, so that rows of cells have different spans.
+        let mut accept = |x: usize, y: usize| x.abs_diff(y / 2) <= 24;
+        let want = scan_windows(&img, &svm, 8, f32::NEG_INFINITY, &mut accept);
+        let mut black = 0;
+        let mut make = |spans: &[std::ops::Range<usize>]| {
+            let mut level = img.clone();
+            for (y, span) in spans.iter().enumerate() {
+                for x in (0..170).filter(|x| !span.contains(x)) {
+                    level.put_pixel(x as u32, y as u32, image::Rgb([0, 0, 0]));
+                    black += 1;
+                }
+            }
+            std::borrow::Cow::Owned(level)
+        };
+        let got = scan_windows_with(
+            (170, 200),
+            &mut make,
+            &svm,
+            8,
+            f32::NEG_INFINITY,
+            &mut accept,
+        );
+        assert!(black > 170 * 200 / 10, "{black} pixels left out");
+        assert!(
+            want.len() > 10 && got == want,
+            "{} vs {} windows",
+            got.len(),
+            want.len()
+        );
     }
 
     #[test]
@@ -620,7 +656,22 @@ pub fn scan_windows(
     threshold: f32,
     accept: &mut dyn FnMut(usize, usize) -> bool,
 ) -> Vec<(usize, usize, f32)> {
-    let (lw, lh) = (level.width() as usize, level.height() as usize);
+    let size = (level.width() as usize, level.height() as usize);
+    let mut make = |_: &[std::ops::Range<usize>]| std::borrow::Cow::Borrowed(level);
+    scan_windows_with(size, &mut make, svm, stride, threshold, accept)
+}
+
+/// [`scan_windows`] on a `w × h` level that is made only once the scan knows which of its pixels
+/// it reads: `make(spans)` gives the level, right at least in the columns `spans[y]` of each row
+/// `y` (its other pixels are not read, and a resampled level need not compute them).
+pub fn scan_windows_with<'a>(
+    (lw, lh): (usize, usize),
+    make: &mut dyn FnMut(&[std::ops::Range<usize>]) -> std::borrow::Cow<'a, RgbImage>,
+    svm: &LinearSvm,
+    stride: usize,
+    threshold: f32,
+    accept: &mut dyn FnMut(usize, usize) -> bool,
+) -> Vec<(usize, usize, f32)> {
     let mut out = Vec::new();
     if lw < WIN_W || lh < WIN_H {
         return out;
@@ -647,7 +698,8 @@ pub fn scan_windows(
             need[cy * cols + bx0..=cy * cols + bx0 + BLOCKS.0].fill(true);
         }
     }
-    let cells = cells::Cells::new(level, &need, cols);
+    let level = make(&cells::pixel_spans(&need, cols, (lw, lh)));
+    let cells = cells::Cells::new(&level, &need, cols);
     let mut blocks = vec![0f32; nbx * nby * BLOCK_LEN];
     let mut computed = vec![false; nbx * nby];
     for (bx0, by0) in windows {

@@ -123,14 +123,15 @@ pub(super) fn standing_height(cam: &Posed, g: CourtPoint, top_v: f64) -> Option<
 }
 
 /// Resize the part `[x0, y0, x0 + w·s, y0 + h·s]` of `img` to `w × h` bilinearly (OpenCV's
-/// `INTER_LINEAR` convention: output pixel centres map to `(x + 0.5)·s − 0.5`).
+/// `INTER_LINEAR` convention: output pixel centres map to `(x + 0.5)·s − 0.5`). With `spans`,
+/// only the columns `spans[y]` of each row `y` are computed (the rest left black).
 pub(super) fn resize_region(
     img: &RgbImage,
     x0: f64,
     y0: f64,
     s: f64,
-    w: usize,
-    h: usize,
+    (w, h): (usize, usize),
+    spans: Option<&[std::ops::Range<usize>]>,
 ) -> RgbImage {
     let (iw, ih) = (img.width() as usize, img.height() as usize);
     let raw = img.as_raw();
@@ -145,35 +146,44 @@ pub(super) fn resize_region(
         })
         .collect();
     // Each source row interpolated along x once (output rows share source rows), then the two
-    // rows round each output row blended: the same arithmetic as pixel by pixel.
-    let across = |j: usize, buf: &mut [f32]| {
+    // rows round each output row blended: the same arithmetic as pixel by pixel. A row's
+    // interpolation is kept with its source row and columns.
+    let across = |j: usize, cols: &std::ops::Range<usize>, buf: &mut [f32]| {
         let r = &raw[j * iw * 3..(j + 1) * iw * 3];
-        for (o, &(i, i1, ux, tx)) in buf.chunks_exact_mut(3).zip(&xs) {
+        let span = &mut buf[cols.start * 3..cols.end * 3];
+        for (o, &(i, i1, ux, tx)) in span.chunks_exact_mut(3).zip(&xs[cols.clone()]) {
             let (a, b) = (&r[i..i + 3], &r[i1..i1 + 3]);
             for c in 0..3 {
                 o[c] = f32::from(a[c]) * ux + f32::from(b[c]) * tx;
             }
         }
     };
-    let mut top = (usize::MAX, vec![0f32; w * 3]);
-    let mut bottom = (usize::MAX, vec![0f32; w * 3]);
+    let mut top = ((usize::MAX, 0, 0), vec![0f32; w * 3]);
+    let mut bottom = ((usize::MAX, 0, 0), vec![0f32; w * 3]);
     for y in 0..h {
+        let cols = spans.map_or(0..w, |sp| sp[y].start..sp[y].end.min(w));
+        if cols.start >= cols.end {
+            continue;
+        }
         let fy = (y0 + (y as f64 + 0.5) * s - 0.5).clamp(0.0, (ih - 1) as f64);
         let j = (fy.floor() as usize).min(ih - 1);
         let (j1, ty) = ((j + 1).min(ih - 1), (fy - j as f64) as f32);
-        if top.0 != j {
-            if bottom.0 == j {
+        let (kt, kb) = ((j, cols.start, cols.end), (j1, cols.start, cols.end));
+        if top.0 != kt {
+            if bottom.0 == kt {
                 std::mem::swap(&mut top, &mut bottom);
             } else {
-                across(j, &mut top.1);
-                top.0 = j;
+                across(j, &cols, &mut top.1);
+                top.0 = kt;
             }
         }
-        if bottom.0 != j1 {
-            across(j1, &mut bottom.1);
-            bottom.0 = j1;
+        if bottom.0 != kb {
+            across(j1, &cols, &mut bottom.1);
+            bottom.0 = kb;
         }
-        blend_rows(&mut out[y * w * 3..(y + 1) * w * 3], &top.1, &bottom.1, ty);
+        let (a, b) = (cols.start * 3, cols.end * 3);
+        let row = &mut out[y * w * 3..(y + 1) * w * 3];
+        blend_rows(&mut row[a..b], &top.1[a..b], &bottom.1[a..b], ty);
     }
     RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
 }

@@ -66,7 +66,6 @@ pub(super) fn scan_leaning(
     let x1 = ls.iter().map(|l| l[0]).fold(f64::NEG_INFINITY, f64::max) + hw + 8.0;
     let y1 = ls.iter().map(|l| l[1]).fold(f64::NEG_INFINITY, f64::max) + hh + 8.0;
     let (w, h) = ((x1 - x0).ceil() as usize, (y1 - y0).ceil() as usize);
-    let region = sample_rotated(img, |i, j| to_image([x0 + i, y0 + j]), w, h);
     let wanted = WindowGrid::new(group);
     let centre_of = |x: usize, y: usize| to_image([x0 + x as f64 + hw, y0 + y as f64 + hh]);
     let mut accept = |x: usize, y: usize| {
@@ -75,7 +74,16 @@ pub(super) fn scan_leaning(
         let gy = ((c[1] / scale - hh) / 8.0).round() * 8.0;
         gx >= 0.0 && gy >= 0.0 && wanted.contains(gx as usize, gy as usize)
     };
-    scan_windows(&region, svm, 8, opts.threshold, &mut accept)
+    // Only the pixels the scan reads are sampled.
+    let mut make = |spans: &[std::ops::Range<usize>]| {
+        std::borrow::Cow::Owned(sample_rotated(
+            img,
+            |i, j| to_image([x0 + i, y0 + j]),
+            (w, h),
+            Some(spans),
+        ))
+    };
+    scan_windows_with((w, h), &mut make, svm, 8, opts.threshold, &mut accept)
         .into_iter()
         .map(|(x, y, score)| {
             let c = centre_of(x, y);
@@ -93,12 +101,13 @@ pub(super) fn scan_leaning(
 }
 
 /// A `w × h` image whose pixel `(i, j)` is `img` sampled bilinearly at `at(i, j)`, an affine
-/// map (image pixel centres at integer coordinates; clamped at the borders).
+/// map (image pixel centres at integer coordinates; clamped at the borders). With `spans`, only
+/// the columns `spans[j]` of each row `j` are sampled (the rest left black).
 pub(super) fn sample_rotated(
     img: &RgbImage,
     at: impl Fn(f64, f64) -> [f64; 2],
-    w: usize,
-    h: usize,
+    (w, h): (usize, usize),
+    spans: Option<&[std::ops::Range<usize>]>,
 ) -> RgbImage {
     let (iw, ih) = (img.width() as usize, img.height() as usize);
     if w == 0 || h == 0 || iw == 0 || ih == 0 {
@@ -112,17 +121,30 @@ pub(super) fn sample_rotated(
     let (umax, vmax) = (((iw - 1) << 16) as i64, ((ih - 1) << 16) as i64);
     let (sxi, syi) = ((dxi * ONE).round() as i64, (dyi * ONE).round() as i64);
     for (j, row) in out.chunks_exact_mut(w * 3).enumerate() {
+        let cols = spans.map_or(0..w, |sp| sp[j].start..sp[j].end.min(w));
+        if cols.start >= cols.end {
+            continue;
+        }
         let u = ((o[0] + dxj * j as f64) * ONE).round() as i64;
         let v = ((o[1] + dyj * j as f64) * ONE).round() as i64;
         // The samples of a row that have a right and a lower neighbour inside the image (one
         // run: the coordinates are linear along it) need no clamping.
         let (lo, hi) = inside_run([u, v], [sxi, syi], [umax, vmax], w);
         let sample = |i: usize| [u + sxi * i as i64, v + syi * i as i64];
-        let (head, rest) = row.split_at_mut(lo * 3);
-        let (mid, tail) = rest.split_at_mut((hi - lo) * 3);
-        sample_row_clamped(raw, [iw, ih], head, sample(0), [sxi, syi]);
-        sample_row_inside(raw, iw, mid, sample(lo), [sxi, syi]);
-        sample_row_clamped(raw, [iw, ih], tail, sample(hi), [sxi, syi]);
+        // Each part of the row (clamped, inside, clamped) where it meets `cols`.
+        let part = |a: usize, b: usize| (a.max(cols.start), b.min(cols.end));
+        let (a, b) = part(0, lo);
+        if a < b {
+            sample_row_clamped(raw, [iw, ih], &mut row[a * 3..b * 3], sample(a), [sxi, syi]);
+        }
+        let (a, b) = part(lo, hi);
+        if a < b {
+            sample_row_inside(raw, iw, &mut row[a * 3..b * 3], sample(a), [sxi, syi]);
+        }
+        let (a, b) = part(hi, w);
+        if a < b {
+            sample_row_clamped(raw, [iw, ih], &mut row[a * 3..b * 3], sample(a), [sxi, syi]);
+        }
     }
     RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
 }
@@ -256,7 +278,7 @@ mod tests {
             let (c, s) = (angle.cos() * scale, angle.sin() * scale);
             let at = |i: f64, j: f64| [-9.3 + c * i - s * j, -6.1 + s * i + c * j];
             let (w, h) = (61, 47);
-            let got = sample_rotated(&img, at, w, h);
+            let got = sample_rotated(&img, at, (w, h), None);
             let (o, ex, ey) = (at(0.0, 0.0), at(1.0, 0.0), at(0.0, 1.0));
             let step = [
                 ((ex[0] - o[0]) * ONE).round() as i64,

@@ -28,7 +28,7 @@ use figure::*;
 use lean::*;
 
 use super::colour::{channel_median, differs_from_ground, is_paint};
-use super::hog::{non_max_suppression, scan_windows, Detection, LinearSvm, WIN_H, WIN_W};
+use super::hog::{non_max_suppression, scan_windows_with, Detection, LinearSvm, WIN_H, WIN_W};
 use crate::camera::{Camera, ImagePoint};
 use crate::court::{self, CourtPoint};
 use image::RgbImage;
@@ -480,17 +480,25 @@ fn scan_upright(
         x0 + (grid.cols - 1) * 8 + WIN_W,
         y0 + (grid.rows - 1) * 8 + WIN_H,
     );
-    let region = resize_region(
-        img,
-        x0 as f64 * scale,
-        y0 as f64 * scale,
-        scale,
-        x1 - x0,
-        y1 - y0,
+    // Only the pixels the scan reads are resized.
+    let mut make = |spans: &[std::ops::Range<usize>]| {
+        std::borrow::Cow::Owned(resize_region(
+            img,
+            x0 as f64 * scale,
+            y0 as f64 * scale,
+            scale,
+            (x1 - x0, y1 - y0),
+            Some(spans),
+        ))
+    };
+    let hits = scan_windows_with(
+        (x1 - x0, y1 - y0),
+        &mut make,
+        svm,
+        8,
+        opts.threshold,
+        &mut |x, y| grid.contains(x0 + x, y0 + y),
     );
-    let hits = scan_windows(&region, svm, 8, opts.threshold, &mut |x, y| {
-        grid.contains(x0 + x, y0 + y)
-    });
     hits.into_iter()
         .map(|(x, y, score)| Detection {
             bbox_px: [
@@ -590,10 +598,41 @@ fn keep_players(
 mod tests {
     use super::*;
 
+    /// Resized or sampled rotated with spans, the pixels in the spans are those of the whole
+    /// region, and the others are left black.
+    #[test]
+    fn regions_with_spans_are_the_whole_regions_there() {
+        let img = RgbImage::from_fn(60, 50, |x, y| {
+            image::Rgb([(x * 4) as u8, (y * 5) as u8, ((x * y) % 256) as u8])
+        });
+        let spans: Vec<std::ops::Range<usize>> =
+            (0..40).map(|y| (y % 7)..(10 + y % 13).min(30)).collect();
+        let at = |i: f64, j: f64| [5.0 + 0.9 * i - 0.3 * j, -2.0 + 0.3 * i + 0.9 * j];
+        let pairs = [
+            (
+                resize_region(&img, 3.5, 4.0, 1.3, (30, 40), None),
+                resize_region(&img, 3.5, 4.0, 1.3, (30, 40), Some(&spans)),
+            ),
+            (
+                sample_rotated(&img, at, (30, 40), None),
+                sample_rotated(&img, at, (30, 40), Some(&spans)),
+            ),
+        ];
+        for (whole, part) in pairs {
+            for (x, y, p) in part.enumerate_pixels() {
+                if spans[y as usize].contains(&(x as usize)) {
+                    assert_eq!(p, whole.get_pixel(x, y), "({x}, {y})");
+                } else {
+                    assert_eq!(p.0, [0, 0, 0], "({x}, {y})");
+                }
+            }
+        }
+    }
+
     #[test]
     fn bilinear_region_of_scale_one_is_a_crop() {
         let img = RgbImage::from_fn(40, 30, |x, y| image::Rgb([x as u8, y as u8, (x + y) as u8]));
-        let r = resize_region(&img, 5.0, 7.0, 1.0, 10, 8);
+        let r = resize_region(&img, 5.0, 7.0, 1.0, (10, 8), None);
         for y in 0..8 {
             for x in 0..10 {
                 assert_eq!(r.get_pixel(x, y), img.get_pixel(x + 5, y + 7));
@@ -605,17 +644,22 @@ mod tests {
     fn rotated_sampling_turns_the_image() {
         let img = RgbImage::from_fn(40, 30, |x, y| image::Rgb([x as u8, y as u8, (x * y) as u8]));
         // The identity map is a crop.
-        let r = sample_rotated(&img, |i, j| [i + 3.0, j + 4.0], 10, 8);
+        let r = sample_rotated(&img, |i, j| [i + 3.0, j + 4.0], (10, 8), None);
         for (x, y, p) in r.enumerate_pixels() {
             assert_eq!(p, img.get_pixel(x + 3, y + 4));
         }
         // A quarter turn about (20, 15): output (i, j) reads image (20 - (j - 4), 15 + (i - 5)).
-        let r = sample_rotated(&img, |i, j| [20.0 - (j - 4.0), 15.0 + (i - 5.0)], 10, 8);
+        let r = sample_rotated(
+            &img,
+            |i, j| [20.0 - (j - 4.0), 15.0 + (i - 5.0)],
+            (10, 8),
+            None,
+        );
         for (i, j, p) in r.enumerate_pixels() {
             let (u, v) = (24 - j, 10 + i);
             assert_eq!(p, img.get_pixel(u, v), "({i}, {j})");
         }
-        assert_eq!(sample_rotated(&img, |i, j| [i, j], 0, 5).width(), 0);
+        assert_eq!(sample_rotated(&img, |i, j| [i, j], (0, 5), None).width(), 0);
     }
 
     /// The grid holds the group's windows and no other position, on or off the 8-pixel grid.
