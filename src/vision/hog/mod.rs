@@ -94,8 +94,9 @@ pub fn gradients(img: &RgbImage) -> Gradients {
     }
 }
 
-/// The buffers [`gradients_of`] works in, kept from one call to the next: a row's gamma planes
-/// are used again by a call that reads the same row over the same columns.
+/// The buffers [`gradients_of`] works in, kept from one call to the next on the same image (a
+/// row's gamma planes are used again by a call that reads the same row over the same columns;
+/// the planes do not say which image they came from).
 #[derive(Default)]
 struct Scratch {
     dxs: Vec<f32>,
