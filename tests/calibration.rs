@@ -14,6 +14,18 @@ fn pct(v: &mut [f64], p: f64) -> f64 {
     v[((v.len() as f64 - 1.0) * p).round() as usize]
 }
 
+/// The median: the middle value, or the mean of the two middle values of an even count
+/// (`pct(v, 0.5)` takes the upper of the two, which on a photo's 12 or 14 keypoints reads high).
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
 /// Errors of one calibration against a truth homography: keypoint pixels, and ground metres of a
 /// grid over the near half (points visible in the image).
 fn errors(cal: &Calibration, truth: &Homography, w: u32, h: u32) -> (Vec<f64>, Vec<f64>) {
@@ -353,8 +365,8 @@ fn real_photos_with_keypoints() {
                     )
             })
             .unzip();
-        let (med, max) = (pct(&mut e, 0.5), pct(&mut e, 1.0));
-        let s50 = pct(&mut sig, 0.5);
+        let (med, max) = (median(&mut e), pct(&mut e, 1.0));
+        let s50 = median(&mut sig);
         eprintln!(
             "{file}: {} points, median {med:.1} px, max {max:.1} px; the fit's own σ median {s50:.2} px ({:.1}× under the error)",
             e.len(),
@@ -363,9 +375,9 @@ fn real_photos_with_keypoints() {
         medians.insert(file[..2].to_string(), med);
         sigmas.insert(file[..2].to_string(), s50);
     }
-    // Measured (BENCHMARKS.md): 06 2.5 px, 07 3.8, 08 3.2, 09 2.4, 10 4.1, 02 3.8.
+    // Measured (BENCHMARKS.md): 06 2.3 px, 07 3.2, 08 2.7, 09 2.2, 10 3.5, 02 3.3.
     for k in ["06", "07", "08", "09", "10", "02"] {
-        let limit = 5.0;
+        let limit = 4.0;
         let m = medians.get(k).copied().unwrap_or(f64::INFINITY);
         assert!(m <= limit, "image {k}: keypoint median {m:.1} px");
         // The fit's own σ sees only what the paint's centres show: measured 2.1-7.6× under the
