@@ -142,6 +142,22 @@ pub(super) fn block_of(cells: [&Quarters; 4], out: &mut [f32]) {
     }
 }
 
+/// Each row of cells with a needed one in `need` (a grid `cols` wide): its index, its marks, and
+/// the cells from its first needed one to its last. [`Cells::new`] works out each such row's
+/// gradients over those cells, and [`pixel_spans`] says which pixels that reads.
+fn needed_rows(
+    need: &[bool],
+    cols: usize,
+) -> impl Iterator<Item = (usize, &[bool], std::ops::Range<usize>)> {
+    need.chunks(cols.max(1))
+        .enumerate()
+        .filter_map(|(cy, row)| {
+            let first = row.iter().position(|&n| n)?;
+            let last = row.iter().rposition(|&n| n)?;
+            Some((cy, row, first..last + 1))
+        })
+}
+
 /// Per pixel row of a `w × h` image, the columns that [`Cells::new`] reads for the cells marked
 /// in `need` (a grid `cols` wide): each row of cells from its first needed cell to its last, and
 /// the pixels round them that their gradients read (a pixel either side, a row above and below).
@@ -151,12 +167,11 @@ pub(super) fn pixel_spans(
     (w, h): (usize, usize),
 ) -> Vec<std::ops::Range<usize>> {
     let mut spans = vec![0..0; h];
-    for (cy, row) in need.chunks(cols.max(1)).enumerate() {
-        let (Some(first), Some(last)) = (row.iter().position(|&n| n), row.iter().rposition(|&n| n))
-        else {
-            continue;
-        };
-        let (x0, x1) = ((first * 8).saturating_sub(1), ((last + 1) * 8 + 1).min(w));
+    for (cy, _, cells) in needed_rows(need, cols) {
+        let (x0, x1) = (
+            (cells.start * 8).saturating_sub(1),
+            (cells.end * 8 + 1).min(w),
+        );
         for span in &mut spans[(cy * 8).saturating_sub(1)..(cy * 8 + 9).min(h)] {
             *span = if span.start >= span.end {
                 x0..x1
@@ -186,28 +201,27 @@ impl Cells {
         let mut quarters = Vec::with_capacity(need.iter().filter(|&&n| n).count());
         let (mut weights, mut bins) = (Vec::new(), Vec::new());
         let mut scratch = Scratch::default();
-        for (cy, row) in need.chunks(cols.max(1)).enumerate() {
-            let (Some(first), Some(last)) =
-                (row.iter().position(|&n| n), row.iter().rposition(|&n| n))
-            else {
-                continue;
-            };
-            let span = (last + 1 - first) * 8;
+        for (cy, row, cells) in needed_rows(need, cols) {
+            let span = cells.len() * 8;
             weights.resize(8 * span, [0f32; 2]);
             bins.resize(8 * span, [0u8; 2]);
             gradients_of(
                 level,
                 cy * 8..cy * 8 + 8,
-                first * 8..(last + 1) * 8,
+                cells.start * 8..cells.end * 8,
                 &mut weights,
                 &mut bins,
                 &mut scratch,
             );
-            for cx in first..=last {
-                if row[cx] {
-                    slot[cy * cols + cx] = quarters.len() as u32;
-                    quarters.push(cell_quarters(&weights, &bins, span, (cx - first) * 8, 0));
-                }
+            for cx in cells.clone().filter(|&cx| row[cx]) {
+                slot[cy * cols + cx] = quarters.len() as u32;
+                quarters.push(cell_quarters(
+                    &weights,
+                    &bins,
+                    span,
+                    (cx - cells.start) * 8,
+                    0,
+                ));
             }
         }
         Self {

@@ -154,6 +154,9 @@ fn gradients_of(
         &mut bdy[..],
         &mut bmag[..],
     );
+    // Only `lo..hi` of dx is written below: its ends stay 0.
+    dxs[..lo].fill(0.0);
+    dxs[hi..].fill(0.0);
     for (r, y) in rows.enumerate() {
         let (ym, yp) = (reflect101(y as isize - 1, h), reflect101(y as isize + 1, h));
         let needed = [ym, y, yp].map(|j| Some((j, g0, g1)));
@@ -170,15 +173,12 @@ fn gradients_of(
                 }
             }
         }
-        let row_of =
-            |k: Option<(usize, usize, usize)>| slots.iter().position(|s| s.0 == k).unwrap_or(0);
+        let row_of = |k: Option<RowKey>| slots.iter().position(|s| s.0 == k).unwrap_or(0);
         let (sy, sm, sp) = (row_of(needed[1]), row_of(needed[0]), row_of(needed[2]));
         bmag.fill(-1.0);
         for c in 0..3 {
             let (row, up, down) = (&slots[sy].1[c], &slots[sm].1[c], &slots[sp].1[c]);
             // (Zipped slices, not indices, so the compiler vectorises these loops.)
-            dxs[..lo].fill(0.0);
-            dxs[hi..].fill(0.0);
             if hi > lo {
                 for (d, (a, b)) in dxs[lo..hi]
                     .iter_mut()
