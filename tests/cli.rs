@@ -361,9 +361,9 @@ fn simulate_json_and_bad_input() {
     );
 }
 
-/// `track` on a folder of rendered frames: one JSON line per frame with the people followed,
-/// then the summary; the camera turns by 0.6° before the third frame and is followed (unless
-/// `--fixed-camera`); a source that does not exist is exit 2 with one line.
+/// `track` on a folder of rendered frames: one JSON line per frame with the people followed and
+/// the robot, then the summary; the camera turns by 0.6° before the third frame and is followed
+/// (unless `--fixed-camera`); a source that does not exist is exit 2 with one line.
 #[test]
 fn track_follows_people_on_a_folder() {
     let dir = tmp("track-frames");
@@ -375,6 +375,7 @@ fn track_follows_people_on_a_folder() {
         720,
         ballboy::sim::RandomSceneOptions {
             net_and_player: Some(true),
+            robot: Some(true),
             ..Default::default()
         },
     );
@@ -406,6 +407,18 @@ fn track_follows_people_on_a_folder() {
         }),
         "the player is followed: {last:?}"
     );
+    // The robot stands still: its marker placed on every frame, where it stands.
+    let robot = scene.robot.expect("a robot in the scene");
+    for l in &lines[..4] {
+        let g = &l["robot"]["court_m"];
+        let (x, y) = (g[0].as_f64().expect("robot"), g[1].as_f64().unwrap());
+        assert!(
+            (x - robot.x_m).hypot(y - robot.y_m) < 0.15,
+            "robot at ({x:.2}, {y:.2}), truth ({:.2}, {:.2})",
+            robot.x_m,
+            robot.y_m
+        );
+    }
     let views: Vec<&str> = lines[..4]
         .iter()
         .map(|l| l["camera"].as_str().unwrap())

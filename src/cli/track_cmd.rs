@@ -1,6 +1,7 @@
 //! `ballboy track --source SPEC`: follow every person on a source's frames with a calibrated,
-//! still camera, and every ball with its state (on the ground, held, flying); one JSON line per
-//! frame, a summary line at the end, overlays on request.
+//! still camera, every ball with its state (on the ground, held, flying) and the robot's marker,
+//! as the live loop does; one JSON line per frame, a summary line at the end, overlays on
+//! request.
 
 use super::overlay::{circle, draw_court_model, line, rect, text};
 use super::{CliError, EXIT_BAD_INPUT};
@@ -13,6 +14,8 @@ use crate::source::{open, SourceError, SourceSpec};
 use crate::vision::ball::{ball_states_in, detect_balls, Ball, BallOptions, BallState};
 use crate::vision::hog::LinearSvm;
 use crate::vision::player_tracker::{PlayerTracker, TrackedPerson, TrackerConfig};
+use crate::vision::tracker::RobotTracker;
+use crate::world::Pose;
 use clap::Args;
 use image::RgbImage;
 use serde_json::json;
@@ -72,6 +75,7 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
         None => None,
     };
     let mut tracker: Option<PlayerTracker> = None;
+    let mut robot: Option<RobotTracker> = None;
     // The camera is followed as it turns and zooms (broadcast cameras do).
     let mut court = Court::default();
     let mut follower: Option<CameraFollower> = None;
@@ -116,12 +120,20 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
         let view = follow_camera(follower_now, &frame, &mut camera, tracker.as_mut());
         let cam = camera.unwrap_or(cam);
         let tr = tracker.get_or_insert_with(|| PlayerTracker::new(cam, TrackerConfig::default()));
-        // The balls beside the people, both on the cores' pool (each keeps a core busy where
-        // the other waits on its last piece).
-        let (balls, people) = rayon::join(
-            || detect_balls(&frame, Some(&cam), &BallOptions::default()),
+        let rt = robot.get_or_insert_with(|| RobotTracker::new(cam));
+        rt.camera = cam;
+        // The balls and the robot beside the people, on the cores' pool (each side keeps a core
+        // busy where the other waits on its last piece).
+        let ((balls, pose), people) = rayon::join(
+            || {
+                let balls = detect_balls(&frame, Some(&cam), &BallOptions::default());
+                (balls, rt.track(&frame, 1.0 / a.fps))
+            },
             || tr.step(&frame, 1.0 / a.fps, &svm),
         );
+        // The robot as the live loop sees it: while its marker is in view (a pose the filter
+        // only predicts is not a sighting).
+        let pose = pose.filter(|_| rt.lost_for_s() == 0.0);
         let boxes: Vec<[f64; 4]> = people.iter().map(|p| p.bbox_px).collect();
         let states = ball_states_in(&frame, &cam, &balls, &boxes);
         let ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -131,20 +143,25 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
         }
         let name = source.frame_name().unwrap_or_else(|| format!("{n:06}"));
         if a.json {
-            let players: Vec<_> = people.iter().map(person_json).collect();
-            let balls: Vec<_> = balls
-                .iter()
-                .zip(&states)
-                .map(|(b, s)| json!({"pixel": b.pixel, "court_m": b.court_m, "state": s}))
-                .collect();
-            let line = json!({"frame": n, "file": name, "players": players, "balls": balls, "ms": ms, "decode_ms": decode_ms, "camera": view, "crops": tr.crops_searched()});
+            let mut line = frame_json(&people, (&balls, &states), pose.map(|p| robot_json(&p, rt)));
+            for (key, value) in [
+                ("frame", json!(n)),
+                ("file", json!(name)),
+                ("ms", json!(ms)),
+                ("decode_ms", json!(decode_ms)),
+                ("camera", json!(view)),
+                ("crops", json!(tr.crops_searched())),
+            ] {
+                line[key] = value;
+            }
             let _ = writeln!(stdout.lock(), "{line}");
         } else {
             eprint!("\rframe {n}: {} people, {ms:.0} ms   ", people.len());
         }
         if let Some(dir) = &a.overlay {
             let marks: Vec<(Ball, BallState)> = balls.iter().copied().zip(states).collect();
-            write_overlay(dir, &name, frame, &cam, (&people, &marks), &trails)?;
+            let seen = (&people[..], &marks[..], pose);
+            write_overlay(dir, &name, frame, &cam, seen, &trails)?;
         }
         n += 1;
     }
@@ -154,23 +171,29 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
     if n == 0 {
         return Err(CliError::bad_input("the source gave no frame"));
     }
-    let mut sorted = times.clone();
+    print_summary(&times, trails.len(), a.json);
+    Ok(())
+}
+
+/// The summary after the last of the frames timed `times` (at least one): how many, the
+/// processing time's median and 95th percentile, and how many people were followed.
+fn print_summary(times: &[f64], tracks: usize, as_json: bool) {
+    let mut sorted = times.to_vec();
     sorted.sort_by(f64::total_cmp);
     let pick =
         |q: f64| sorted[((q * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)];
-    let summary =
-        json!({"frames": n, "median_ms": pick(0.5), "p95_ms": pick(0.95), "tracks": trails.len()});
-    if a.json {
+    let n = times.len();
+    if as_json {
+        let summary =
+            json!({"frames": n, "median_ms": pick(0.5), "p95_ms": pick(0.95), "tracks": tracks});
         println!("{summary}");
     } else {
         println!(
-            "{n} frames, {} people followed, {:.1} ms median, {:.1} ms 95th percentile",
-            trails.len(),
+            "{n} frames, {tracks} people followed, {:.1} ms median, {:.1} ms 95th percentile",
             pick(0.5),
             pick(0.95)
         );
     }
-    Ok(())
 }
 
 /// Check the camera against the frame and follow it when it moved: the tracker and `camera`
@@ -198,6 +221,38 @@ fn person_json(p: &TrackedPerson) -> serde_json::Value {
     json!({
         "id": p.id, "feet_px": p.feet_px, "feet_court_m": p.feet_court_m,
         "bbox_px": p.bbox_px, "velocity_mps": p.velocity_mps, "sigma_m": p.sigma_m,
+    })
+}
+
+/// What one frame shows: the people followed, the balls with their states, the robot.
+fn frame_json(
+    people: &[TrackedPerson],
+    (balls, states): (&[Ball], &[BallState]),
+    robot: Option<serde_json::Value>,
+) -> serde_json::Value {
+    let players: Vec<_> = people.iter().map(person_json).collect();
+    let balls: Vec<_> = balls
+        .iter()
+        .zip(states)
+        .map(|(b, s)| json!({"pixel": b.pixel, "court_m": b.court_m, "state": s}))
+        .collect();
+    json!({"players": players, "balls": balls, "robot": robot})
+}
+
+/// The robot's pose on the court, its marker's pixel and the filter's 1 σ.
+fn robot_json(p: &Pose, rt: &RobotTracker) -> serde_json::Value {
+    let pixel = rt.last_detection.map(|d| {
+        [
+            0.5 * (d.front_px.u + d.rear_px.u),
+            0.5 * (d.front_px.v + d.rear_px.v),
+        ]
+    });
+    let sigma = rt
+        .filter()
+        .map(crate::vision::tracker::PoseFilter::position_sigma_m);
+    json!({
+        "court_m": [p.x_m, p.y_m], "heading_deg": p.heading_rad.to_degrees(),
+        "marker_px": pixel, "sigma_m": sigma,
     })
 }
 
@@ -230,10 +285,22 @@ fn write_overlay(
     name: &str,
     mut img: RgbImage,
     cam: &Camera,
-    (people, balls): (&[TrackedPerson], &[(Ball, BallState)]),
+    (people, balls, robot): (&[TrackedPerson], &[(Ball, BallState)], Option<Pose>),
     trails: &BTreeMap<u32, Vec<[f64; 2]>>,
 ) -> Result<(), CliError> {
     draw_court_model(&mut img, cam, 1.0);
+    if let Some(r) = robot {
+        // The robot: a white ring on its ground point, a stroke along its heading.
+        let at = crate::court::CourtPoint::new(r.x_m, r.y_m);
+        let ahead = crate::court::CourtPoint::new(
+            r.x_m + 0.3 * r.heading_rad.cos(),
+            r.y_m + 0.3 * r.heading_rad.sin(),
+        );
+        if let (Some(p), Some(q)) = (cam.project_ground(at), cam.project_ground(ahead)) {
+            circle(&mut img, [p.u, p.v], 10.0, [255, 255, 255], 2.0);
+            line(&mut img, [p.u, p.v], [q.u, q.v], [255, 255, 255], 2.0);
+        }
+    }
     for (b, s) in balls {
         // Green: on the ground (a target); orange: held; sky blue: flying.
         let c = match s {

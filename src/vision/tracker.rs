@@ -141,6 +141,93 @@ fn classify(p: [u8; 3], cfg: &MarkerConfig) -> u8 {
     }
 }
 
+/// Tests a pixel passes before [`classify`] looks at it, each one only ever turning away a
+/// pixel that [`classify`] would: value and chroma, then the hue (60° × a whole number over the
+/// chroma) more than half a degree outside both ranges. In floats that hold the whole numbers
+/// exactly (below 2²⁴), without branches, so that eight pixels at a time vectorise; the half
+/// degree is far more than the floats' rounding of the bounds.
+struct PreTest {
+    min_v: f32,
+    min_s_q8: f32,
+    /// The hue ranges widened by half a degree.
+    ranges: [[f32; 2]; 2],
+}
+
+impl PreTest {
+    fn new(cfg: &MarkerConfig) -> Self {
+        let min_s = cfg.front_min_saturation.min(cfg.rear_min_saturation);
+        Self {
+            min_v: (cfg.min_value * 255.0).ceil() as f32,
+            min_s_q8: (min_s * 256.0).floor() as f32,
+            ranges: [cfg.front_hue_deg, cfg.rear_hue_deg]
+                .map(|[lo, hi]| [(lo - 0.5) as f32, (hi + 0.5) as f32]),
+        }
+    }
+
+    /// Whether each of the eight pixels `px` (RGB) passes.
+    #[inline(always)]
+    fn passes(&self, px: &[u8; 24]) -> [bool; 8] {
+        let mut out = [false; 8];
+        for (o, p) in out.iter_mut().zip(px.chunks_exact(3)) {
+            let (r, g, b) = (f32::from(p[0]), f32::from(p[1]), f32::from(p[2]));
+            let max = r.max(g).max(b);
+            let chroma = max - r.min(g).min(b);
+            // h = 60 k / chroma, with `classify`'s branches and its wrap below 0 at red.
+            let k = if max == r {
+                g - b + if g < b { 6.0 * chroma } else { 0.0 }
+            } else if max == g {
+                2.0 * chroma + b - r
+            } else {
+                4.0 * chroma + r - g
+            };
+            let k60 = 60.0 * k;
+            let [[l0, h0], [l1, h1]] = self.ranges;
+            let hue = (k60 >= l0 * chroma && k60 <= h0 * chroma)
+                | (k60 >= l1 * chroma && k60 <= h1 * chroma);
+            *o = (max >= self.min_v) & (chroma * 256.0 >= self.min_s_q8 * max) & hue;
+        }
+        out
+    }
+}
+
+/// The marker's pixels in columns `cols` (`[u0, u1)`) of the rows `rows`, row by row: each
+/// pixel's column, row and class ([`classify`]), the [`PreTest`] first.
+fn marker_pixels(
+    img: &RgbImage,
+    cols: [u32; 2],
+    rows: std::ops::Range<u32>,
+    cfg: &MarkerConfig,
+) -> Vec<(u32, u32, u8)> {
+    let w = img.width() as usize;
+    let raw = img.as_raw();
+    let pre = PreTest::new(cfg);
+    let mut out = Vec::new();
+    for y in rows {
+        let row = (y as usize * w + cols[0] as usize) * 3;
+        let px = &raw[row..row + (cols[1] - cols[0]) as usize * 3];
+        for (i, eight) in px.chunks(24).enumerate() {
+            // (The last pixels of a row, fewer than eight, padded.)
+            let mut block = [0u8; 24];
+            block[..eight.len()].copy_from_slice(eight);
+            let pass = pre.passes(&block);
+            if !pass.contains(&true) {
+                continue;
+            }
+            for (j, p) in eight.chunks_exact(3).enumerate() {
+                let cl = if pass[j] {
+                    classify([p[0], p[1], p[2]], cfg)
+                } else {
+                    0
+                };
+                if cl != 0 {
+                    out.push((cols[0] + (i * 8 + j) as u32, y, cl));
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Find the marker in `img`, searching `roi = [u0, v0, u1, v1)` (the whole frame when None).
 /// Connected blobs of each colour are paired (touching or nearly so, of similar size) and the
 /// pair with the most pixels wins. With a camera, the pose is filled in.
@@ -156,35 +243,36 @@ pub fn find_marker(
     if r[2] <= r[0] || r[3] <= r[1] {
         return None;
     }
-    let (rw, rh) = ((r[2] - r[0]) as usize, (r[3] - r[1]) as usize);
-    let raw = img.as_raw();
-    // Label by colour, then flood-fill each colour's 8-connected blobs.
-    let mut class = vec![0u8; rw * rh];
-    // Integer pre-test (value and chroma) before the hue: most pixels are dull and stop here.
-    let min_v = (cfg.min_value * 255.0).ceil() as i32;
-    let min_s = cfg.front_min_saturation.min(cfg.rear_min_saturation);
-    let min_s_q8 = (min_s * 256.0).floor() as i32;
-    let mut seeds = Vec::new();
-    for y in 0..rh {
-        let row = ((y + r[1] as usize) * w as usize + r[0] as usize) * 3;
-        let px = &raw[row..row + rw * 3];
-        for (x, p) in px.chunks_exact(3).enumerate() {
-            let (r8, g8, b8) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
-            let max = r8.max(g8).max(b8);
-            let chroma = max - r8.min(g8).min(b8);
-            if max < min_v || chroma * 256 < min_s_q8 * max {
-                continue;
-            }
-            let c = classify([p[0], p[1], p[2]], cfg);
-            if c != 0 {
-                class[y * rw + x] = c;
-                seeds.push(y * rw + x);
-            }
-        }
-    }
+    // The marker's pixels, row by row in bands on the cores (most pixels are dull or of another
+    // hue and stop at the integer pre-tests), then each colour's 8-connected blobs.
+    let seeds: Vec<(u32, u32, u8)> = crate::par::map_row_bands((r[3] - r[1]) as usize, |rows| {
+        marker_pixels(
+            img,
+            [r[0], r[2]],
+            rows.start as u32 + r[1]..rows.end as u32 + r[1],
+            cfg,
+        )
+    })
+    .concat();
     if seeds.is_empty() {
         return None;
     }
+    // Every blob lies within the seeds' bounding box: the labels cover only that.
+    let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
+    for &(x, y, _) in &seeds {
+        (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+    }
+    let (rw, rh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
+    let mut class = vec![0u8; rw * rh];
+    let seeds: Vec<usize> = seeds
+        .into_iter()
+        .map(|(x, y, c)| {
+            let i = (y - y0) as usize * rw + (x - x0) as usize;
+            class[i] = c;
+            i
+        })
+        .collect();
+    let r = [x0, y0];
     let mut blobs: [Vec<Blob>; 2] = [Vec::new(), Vec::new()];
     let mut stack = Vec::new();
     for start in seeds {
@@ -229,7 +317,7 @@ pub fn find_marker(
             blobs[usize::from(c - 1)].push(b);
         }
     }
-    let mut best: Option<(usize, Blob, Blob)> = None;
+    let mut best: Option<(usize, Blob, Blob, Option<Pose>)> = None;
     for f in &blobs[0] {
         for b in &blobs[1] {
             let (cf, cb) = (f.centroid(), b.centroid());
@@ -241,20 +329,52 @@ pub fn find_marker(
                 continue;
             }
             let score = f.n + b.n;
-            if best.as_ref().is_none_or(|(s, _, _)| score > *s) {
-                best = Some((score, *f, *b));
+            if best.as_ref().is_some_and(|(s, ..)| score <= *s) {
+                continue;
             }
+            // With a camera, only where a robot can be: on the marker's plane its halves lie
+            // about their separation apart, inside the court and its run-off (a broadcast's
+            // score panel or a logo in two colours is neither).
+            let pose = match camera {
+                Some(cam) => match plausible_pose(cam, cf, cb, cfg) {
+                    Some(p) => Some(p),
+                    None => continue,
+                },
+                None => None,
+            };
+            best = Some((score, *f, *b, pose));
         }
     }
-    let (_, f, b) = best?;
+    let (_, f, b, pose) = best?;
     let (front_px, rear_px) = (f.centroid(), b.centroid());
-    let pose = camera.and_then(|cam| pose_from_marker(cam, front_px, rear_px, cfg));
     Some(MarkerDetection {
         front_px,
         rear_px,
         pixels: [f.n, b.n],
         pose,
     })
+}
+
+/// How far (metres) beyond the run-off a marker may be placed: a robot at the edge of the play
+/// area, and the calibration's error far from the camera.
+const PLACE_MARGIN_M: f64 = 2.0;
+
+/// The pose of a pair of halves if a robot could show them so: back-projected onto the marker's
+/// plane, their centres 0.35–2.5 times the halves' separation apart (a far marker's halves are
+/// blurred strips whose centres shift) and the robot within the play area.
+fn plausible_pose(
+    cam: &Camera,
+    front_px: ImagePoint,
+    rear_px: ImagePoint,
+    cfg: &MarkerConfig,
+) -> Option<Pose> {
+    let f = cam.back_project(front_px, cfg.marker_height_m)?;
+    let r = cam.back_project(rear_px, cfg.marker_height_m)?;
+    let apart_m = (f[0] - r[0]).hypot(f[1] - r[1]);
+    let pose = pose_from_marker(cam, front_px, rear_px, cfg)?;
+    let at = crate::court::CourtPoint::new(pose.x_m, pose.y_m);
+    ((0.35..=2.5).contains(&(apart_m / cfg.separation_m)) && at.within_runoff(PLACE_MARGIN_M))
+        .then_some(pose)
 }
 
 /// The robot's pose from the two centroids: both back-projected onto the marker plane.
@@ -567,6 +687,39 @@ mod tests {
         }
     }
 
+    /// The integer pre-test turns away no colour that `classify` takes, for every one of the
+    /// 2²⁴ colours, with the thresholds of the whole frame and of the window; and it turns away
+    /// most of the court's colours, clay, green and blue.
+    #[test]
+    fn pre_test_keeps_every_marker_colour() {
+        for cfg in [MarkerConfig::default(), MarkerConfig::default().in_window()] {
+            let pre = PreTest::new(&cfg);
+            let (mut kept, mut marker) = (0u64, 0u64);
+            for rgb in 0u32..1 << 24 {
+                let p = [(rgb >> 16) as u8, (rgb >> 8) as u8, rgb as u8];
+                let mut block = [0u8; 24];
+                block[..3].copy_from_slice(&p);
+                let passes = pre.passes(&block)[0];
+                let c = classify(p, &cfg);
+                assert!(passes || c == 0, "{p:?} is class {c} but turned away");
+                kept += u64::from(passes);
+                marker += u64::from(c != 0);
+            }
+            // Only colours near the marker's hues reach `classify` (and those between the
+            // two halves' least saturations): 1.10 times the marker's colours by default.
+            assert!(
+                kept < marker + marker / 7,
+                "{kept} kept for {marker} marker colours"
+            );
+        }
+        let pre = PreTest::new(&MarkerConfig::default());
+        for c in [[184, 92, 52], [46, 112, 78], [38, 88, 150], [200, 30, 40]] {
+            let mut block = [0u8; 24];
+            block[..3].copy_from_slice(&c);
+            assert!(!pre.passes(&block)[0], "{c:?}");
+        }
+    }
+
     /// A far marker's pale, bluish cyan (as the camera sees a strip a few pixels thick) is a rear
     /// pixel inside the tracking window only.
     #[test]
@@ -604,6 +757,54 @@ mod tests {
         let mut court = RgbImage::from_pixel(40, 40, image::Rgb(pale));
         paint(&mut court, 20..24, front);
         assert!(find_marker(&court, None, None, &window).is_none());
+    }
+
+    /// With a camera, a pair of halves is the robot only where one could stand and at its size:
+    /// the marker of a robot on the court is found and placed; the same two colours where they
+    /// would put the robot 60 m away, or as halves a metre apart on the marker's plane (a banner
+    /// or a score panel), are not a robot, though they are a marker without a camera.
+    #[test]
+    fn a_marker_only_where_a_robot_can_be() {
+        let cam = Camera::new(640, 480, [16.0, 0.0, 4.0], 180.0, 18.0, 900.0);
+        let cfg = MarkerConfig::default();
+        let z = cfg.marker_height_m;
+        let (front, rear) = (
+            crate::world::MARKER_FRONT_RGB,
+            crate::world::MARKER_REAR_RGB,
+        );
+        // Two square halves, front and rear, `half_px` pixels across, centred on two pixels.
+        let draw = |f: ImagePoint, r: ImagePoint, half_px: i64| {
+            let mut img = RgbImage::from_pixel(640, 480, image::Rgb([46, 112, 78]));
+            for (c, rgb) in [(f, front), (r, rear)] {
+                let (cu, cv) = (c.u.round() as i64, c.v.round() as i64);
+                for v in cv - half_px / 2..cv + (half_px + 1) / 2 {
+                    for u in cu - half_px / 2..cu + (half_px + 1) / 2 {
+                        img.put_pixel(u as u32, v as u32, image::Rgb(rgb));
+                    }
+                }
+            }
+            img
+        };
+        let at = |x: f64, y: f64| cam.project([x, y, z]).expect("in front of the camera");
+        let half = cfg.separation_m;
+        // A robot at (2, 1) heading towards the net: its halves' centres `half` apart.
+        let img = draw(at(2.0 - half / 2.0, 1.0), at(2.0 + half / 2.0, 1.0), 8);
+        let d = find_marker(&img, None, Some(&cam), &cfg).expect("the robot");
+        let p = d.pose.expect("placed");
+        assert!((p.x_m - 2.0).hypot(p.y_m - 1.0) < 0.1, "{p:?}");
+        // The same two colours, one above the other, at the pixel of a point 60 m down the court.
+        let c = at(-44.0, 1.0);
+        let below = ImagePoint {
+            u: c.u,
+            v: c.v + 4.0,
+        };
+        let far = draw(c, below, 4);
+        assert!(find_marker(&far, None, None, &cfg).is_some());
+        assert!(find_marker(&far, None, Some(&cam), &cfg).is_none());
+        // Halves a metre apart on the marker's plane, drawn as large as they would look.
+        let wide = draw(at(1.5, 1.0), at(2.5, 1.0), 30);
+        assert!(find_marker(&wide, None, None, &cfg).is_some());
+        assert!(find_marker(&wide, None, Some(&cam), &cfg).is_none());
     }
 
     /// The filter follows a robot turning on a circle within a centimetre from noisy measurements.
