@@ -190,37 +190,43 @@ impl PreTest {
     }
 }
 
-/// The marker's pixels in columns `cols` (`[u0, u1)`) of the rows `rows`, row by row: each
-/// pixel's column, row and class ([`classify`]), the [`PreTest`] first.
+/// The marker's pixels among every `step`-th pixel of the columns `cols` (`[u0, u1)`, from
+/// `u0`) of the rows `rows`, row by row: each pixel's column, row and class ([`classify`]), the
+/// [`PreTest`] first, eight pixels at a time.
 fn marker_pixels(
     img: &RgbImage,
     cols: [u32; 2],
-    rows: std::ops::Range<u32>,
+    rows: impl Iterator<Item = u32>,
+    step: usize,
     cfg: &MarkerConfig,
 ) -> Vec<(u32, u32, u8)> {
     let w = img.width() as usize;
     let raw = img.as_raw();
     let pre = PreTest::new(cfg);
     let mut out = Vec::new();
+    let n = (cols[1] - cols[0]) as usize;
     for y in rows {
         let row = (y as usize * w + cols[0] as usize) * 3;
-        let px = &raw[row..row + (cols[1] - cols[0]) as usize * 3];
-        for (i, eight) in px.chunks(24).enumerate() {
-            // (The last pixels of a row, fewer than eight, padded.)
+        let px = &raw[row..row + n * 3];
+        for first in (0..n.div_ceil(step)).step_by(8) {
+            // Eight of the row's pixels a step apart (the last ones of a row padded).
             let mut block = [0u8; 24];
-            block[..eight.len()].copy_from_slice(eight);
+            let picked = (first..n.div_ceil(step)).take(8).map(|k| k * step);
+            for (slot, at) in block.chunks_exact_mut(3).zip(picked) {
+                slot.copy_from_slice(&px[at * 3..at * 3 + 3]);
+            }
             let pass = pre.passes(&block);
             if !pass.contains(&true) {
                 continue;
             }
-            for (j, p) in eight.chunks_exact(3).enumerate() {
+            for (j, p) in block.chunks_exact(3).enumerate() {
                 let cl = if pass[j] {
                     classify([p[0], p[1], p[2]], cfg)
                 } else {
                     0
                 };
                 if cl != 0 {
-                    out.push((cols[0] + (i * 8 + j) as u32, y, cl));
+                    out.push((cols[0] + ((first + j) * step) as u32, y, cl));
                 }
             }
         }
@@ -243,45 +249,39 @@ pub fn find_marker(
     if r[2] <= r[0] || r[3] <= r[1] {
         return None;
     }
-    // The marker's pixels, row by row in bands on the cores (most pixels are dull or of another
-    // hue and stop at the integer pre-tests), then each colour's 8-connected blobs.
-    let seeds: Vec<(u32, u32, u8)> = crate::par::map_row_bands((r[3] - r[1]) as usize, |rows| {
-        marker_pixels(
-            img,
-            [r[0], r[2]],
-            rows.start as u32 + r[1]..rows.end as u32 + r[1],
-            cfg,
-        )
+    // Where to start the blobs: the marker's pixels, row by row in bands on the cores (most
+    // pixels are dull or of another hue and stop at the pre-test). Over the whole frame, every
+    // second pixel of every second row: each blob with a 2 × 2 square in it (a marker's half
+    // the robot is followed at, `robot::view::MIN_MARKER_PX`, is far larger) has one.
+    let step = if roi.is_some() { 1 } else { 2 };
+    let (rw, rh) = ((r[2] - r[0]) as usize, (r[3] - r[1]) as usize);
+    let seeds: Vec<(u32, u32, u8)> = crate::par::map_row_bands(rh.div_ceil(step), |rows| {
+        let ys = rows.map(|k| r[1] + (k * step) as u32);
+        marker_pixels(img, [r[0], r[2]], ys, step, cfg)
     })
     .concat();
     if seeds.is_empty() {
         return None;
     }
-    // Every blob lies within the seeds' bounding box: the labels cover only that.
-    let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
-    for &(x, y, _) in &seeds {
-        (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
-    }
-    let (rw, rh) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
-    let mut class = vec![0u8; rw * rh];
-    let seeds: Vec<usize> = seeds
-        .into_iter()
-        .map(|(x, y, c)| {
-            let i = (y - y0) as usize * rw + (x - x0) as usize;
-            class[i] = c;
-            i
-        })
-        .collect();
-    let r = [x0, y0];
+    // Each colour's 8-connected blobs from the seeds, the pixels round them classified as the
+    // blobs reach them: per pixel of the region, 0 not yet looked at, else 1 + its class, plus
+    // `SEEN` once in a blob.
+    const SEEN: u8 = 0x10;
+    let raw = img.as_raw();
+    let class_at = |i: usize| {
+        let (x, y) = (i % rw + r[0] as usize, i / rw + r[1] as usize);
+        let o = (y * w as usize + x) * 3;
+        1 + classify([raw[o], raw[o + 1], raw[o + 2]], cfg)
+    };
+    let mut state = vec![0u8; rw * rh];
     let mut blobs: [Vec<Blob>; 2] = [Vec::new(), Vec::new()];
     let mut stack = Vec::new();
-    for start in seeds {
-        let c = class[start];
-        if c == 0 || c > 2 {
+    for (sx, sy, c) in seeds {
+        let start = (sy - r[1]) as usize * rw + (sx - r[0]) as usize;
+        if state[start] & SEEN != 0 {
             continue;
         }
-        // Mark visited by adding 2 (1 → 3, 2 → 4).
-        class[start] += 2;
+        state[start] = (1 + c) | SEEN;
         stack.push(start);
         let mut b = Blob {
             bbox: [u32::MAX, u32::MAX, 0, 0],
@@ -306,8 +306,11 @@ pub fn find_marker(
                         continue;
                     }
                     let j = ny as usize * rw + nx as usize;
-                    if class[j] == c {
-                        class[j] += 2;
+                    if state[j] == 0 {
+                        state[j] = class_at(j);
+                    }
+                    if state[j] == 1 + c {
+                        state[j] |= SEEN;
                         stack.push(j);
                     }
                 }
