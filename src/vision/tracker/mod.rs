@@ -1,0 +1,304 @@
+//! Robot tracking: find the two-colour marker on top of the robot (front magenta, rear cyan) in a
+//! frame, turn it into a pose in court metres through the calibration, and filter the poses with a
+//! Kalman filter (constant velocity for the position, constant turn rate for the heading).
+//!
+//! The marker gives the heading even when the robot stands still: the heading is the direction
+//! from the rear half's centroid to the front half's, both back-projected onto the plane of the
+//! marker (the top of the robot, `marker_height_m` above the ground).
+
+mod marker;
+
+pub use marker::{find_marker, pose_from_marker, search_window, MarkerConfig, MarkerDetection};
+
+use crate::camera::Camera;
+use crate::world::{wrap, Pose};
+use image::RgbImage;
+use serde::{Deserialize, Serialize};
+
+/// Noise levels of [`PoseFilter`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FilterConfig {
+    /// Acceleration noise, m/s² (white, per axis).
+    pub accel_noise: f64,
+    /// Angular acceleration noise, rad/s².
+    pub angular_noise: f64,
+    /// Position measurement noise, metres (1 σ).
+    pub position_sigma_m: f64,
+    /// Heading measurement noise, radians (1 σ).
+    pub heading_sigma_rad: f64,
+    /// Measurements further than this many σ from the prediction are rejected.
+    pub gate_sigma: f64,
+}
+
+impl Default for FilterConfig {
+    fn default() -> Self {
+        Self {
+            accel_noise: 1.0,
+            angular_noise: 6.0,
+            position_sigma_m: 0.02,
+            heading_sigma_rad: 0.08,
+            gate_sigma: 6.0,
+        }
+    }
+}
+
+/// A 1-D constant-velocity Kalman filter (state: value, rate).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Kf1 {
+    x: [f64; 2],
+    p: [[f64; 2]; 2],
+}
+
+impl Kf1 {
+    fn new(x0: f64, var0: f64) -> Self {
+        Self {
+            x: [x0, 0.0],
+            p: [[var0, 0.0], [0.0, 1.0]],
+        }
+    }
+
+    fn predict(&mut self, dt: f64, q: f64) {
+        let [x, v] = self.x;
+        self.x = [x + v * dt, v];
+        let p = self.p;
+        // F P Fᵀ + Q with F = [[1, dt], [0, 1]] and Q from white acceleration of density q².
+        let p00 = p[0][0] + dt * (p[1][0] + p[0][1]) + dt * dt * p[1][1];
+        let p01 = p[0][1] + dt * p[1][1];
+        let p11 = p[1][1];
+        let q2 = q * q;
+        self.p = [
+            [p00 + q2 * dt.powi(4) / 4.0, p01 + q2 * dt.powi(3) / 2.0],
+            [p01 + q2 * dt.powi(3) / 2.0, p11 + q2 * dt * dt],
+        ];
+    }
+
+    /// Innovation and its variance for a measurement with variance `r`.
+    fn innovation(&self, z: f64, r: f64) -> (f64, f64) {
+        (z - self.x[0], self.p[0][0] + r)
+    }
+
+    fn update_with(&mut self, y: f64, r: f64) {
+        let s = self.p[0][0] + r;
+        let k = [self.p[0][0] / s, self.p[1][0] / s];
+        self.x[0] += k[0] * y;
+        self.x[1] += k[1] * y;
+        let p = self.p;
+        self.p = [
+            [(1.0 - k[0]) * p[0][0], (1.0 - k[0]) * p[0][1]],
+            [p[1][0] - k[1] * p[0][0], p[1][1] - k[1] * p[0][1]],
+        ];
+    }
+}
+
+/// Kalman filter of the robot's pose: x and y with constant velocity, heading with constant turn
+/// rate (its innovation wrapped to ±π). Measurements far from the prediction are gated out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseFilter {
+    cfg: FilterConfig,
+    x: Kf1,
+    y: Kf1,
+    heading: Kf1,
+    /// Seconds since the last accepted measurement.
+    pub since_measurement_s: f64,
+}
+
+impl PoseFilter {
+    /// Start from a first measurement.
+    pub fn new(first: Pose, cfg: FilterConfig) -> Self {
+        let pv = cfg.position_sigma_m.powi(2);
+        let hv = cfg.heading_sigma_rad.powi(2);
+        Self {
+            cfg,
+            x: Kf1::new(first.x_m, pv),
+            y: Kf1::new(first.y_m, pv),
+            heading: Kf1::new(first.heading_rad, hv),
+            since_measurement_s: 0.0,
+        }
+    }
+
+    /// Advance the state `dt_s` seconds.
+    pub fn predict(&mut self, dt_s: f64) {
+        self.x.predict(dt_s, self.cfg.accel_noise);
+        self.y.predict(dt_s, self.cfg.accel_noise);
+        self.heading.predict(dt_s, self.cfg.angular_noise);
+        self.heading.x[0] = wrap(self.heading.x[0]);
+        self.since_measurement_s += dt_s;
+    }
+
+    /// Fuse a measured pose; returns false when it was gated out as an outlier.
+    pub fn update(&mut self, z: Pose) -> bool {
+        let pr = self.cfg.position_sigma_m.powi(2);
+        let hr = self.cfg.heading_sigma_rad.powi(2);
+        let (yx, sx) = self.x.innovation(z.x_m, pr);
+        let (yy, sy) = self.y.innovation(z.y_m, pr);
+        let (yh, sh) = self.heading.innovation(z.heading_rad, hr);
+        let yh = wrap(yh);
+        let g = self.cfg.gate_sigma.powi(2);
+        if yx * yx / sx + yy * yy / sy > 2.0 * g {
+            return false;
+        }
+        self.x.update_with(yx, pr);
+        self.y.update_with(yy, pr);
+        // A heading far off (a mis-paired marker) leaves the heading alone but keeps the position.
+        if yh * yh / sh <= g {
+            self.heading.update_with(yh, hr);
+            self.heading.x[0] = wrap(self.heading.x[0]);
+        }
+        self.since_measurement_s = 0.0;
+        true
+    }
+
+    /// The filtered pose.
+    pub fn pose(&self) -> Pose {
+        Pose {
+            x_m: self.x.x[0],
+            y_m: self.y.x[0],
+            heading_rad: self.heading.x[0],
+        }
+    }
+
+    /// Filtered speed over the ground, m/s.
+    pub fn speed_mps(&self) -> f64 {
+        self.x.x[1].hypot(self.y.x[1])
+    }
+
+    /// One-σ position uncertainty, metres.
+    pub fn position_sigma_m(&self) -> f64 {
+        (0.5 * (self.x.p[0][0] + self.y.p[0][0])).sqrt()
+    }
+}
+
+/// Marker detection plus filtering, frame after frame: searches a window around the prediction
+/// and falls back to the whole frame when the robot is lost.
+#[derive(Debug, Clone)]
+pub struct RobotTracker {
+    /// Camera used to place the marker on the court.
+    pub camera: Camera,
+    /// Marker colours and geometry.
+    pub marker: MarkerConfig,
+    /// Filter noise levels.
+    pub filter_cfg: FilterConfig,
+    filter: Option<PoseFilter>,
+    /// The last frame's detection (None when the marker was not seen).
+    pub last_detection: Option<MarkerDetection>,
+}
+
+impl RobotTracker {
+    /// A tracker for frames from `camera`.
+    pub fn new(camera: Camera) -> Self {
+        Self {
+            camera,
+            marker: MarkerConfig::default(),
+            filter_cfg: FilterConfig::default(),
+            filter: None,
+            last_detection: None,
+        }
+    }
+
+    /// Process one frame taken `dt_s` after the previous one; returns the filtered pose, or None
+    /// while the robot has never been seen.
+    pub fn track(&mut self, img: &RgbImage, dt_s: f64) -> Option<Pose> {
+        if let Some(f) = &mut self.filter {
+            f.predict(dt_s);
+        }
+        let roi = self
+            .filter
+            .as_ref()
+            .filter(|f| f.since_measurement_s < 0.5)
+            .and_then(|f| {
+                search_window(&self.camera, &f.pose(), 0.45 + 0.5 * f.since_measurement_s)
+            });
+        // The window with the marker's colours, then with the window's pale rear half, then the
+        // whole frame.
+        let cam = Some(&self.camera);
+        let det = roi
+            .and_then(|r| {
+                find_marker(img, Some(r), cam, &self.marker)
+                    .or_else(|| find_marker(img, Some(r), cam, &self.marker.in_window()))
+            })
+            .or_else(|| find_marker(img, None, cam, &self.marker));
+        self.last_detection = det;
+        match (det.and_then(|d| d.pose), &mut self.filter) {
+            (Some(z), Some(f)) => {
+                if !f.update(z) && f.since_measurement_s > 0.3 {
+                    // Lost for a while and now seen elsewhere: start again from the measurement.
+                    *f = PoseFilter::new(z, self.filter_cfg);
+                }
+            }
+            (Some(z), None) => self.filter = Some(PoseFilter::new(z, self.filter_cfg)),
+            (None, _) => {}
+        }
+        self.filter.as_ref().map(PoseFilter::pose)
+    }
+
+    /// Seconds since the marker was last seen (infinite before the first sighting).
+    pub fn lost_for_s(&self) -> f64 {
+        self.filter
+            .as_ref()
+            .map_or(f64::INFINITY, |f| f.since_measurement_s)
+    }
+
+    /// The filter, once the robot has been seen.
+    pub fn filter(&self) -> Option<&PoseFilter> {
+        self.filter.as_ref()
+    }
+
+    /// Forget the track (a new run).
+    pub fn reset(&mut self) {
+        self.filter = None;
+        self.last_detection = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The filter follows a robot turning on a circle within a centimetre from noisy measurements.
+    #[test]
+    fn filter_tracks_a_turn() {
+        let truth = |t: f64| Pose {
+            x_m: 3.0 + 2.0 * (0.2 * t).cos(),
+            y_m: 1.0 + 2.0 * (0.2 * t).sin(),
+            heading_rad: wrap(0.2 * t + std::f64::consts::FRAC_PI_2),
+        };
+        let mut f = PoseFilter::new(truth(0.0), FilterConfig::default());
+        let mut state = 1u64;
+        let mut noise = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            ((state >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 0.04
+        };
+        let dt = 1.0 / 30.0;
+        let mut errs = Vec::new();
+        for k in 1..300 {
+            let t = f64::from(k) * dt;
+            f.predict(dt);
+            let p = truth(t);
+            assert!(f.update(Pose {
+                x_m: p.x_m + noise(),
+                y_m: p.y_m + noise(),
+                heading_rad: p.heading_rad + 2.0 * noise(),
+            }));
+            if k > 30 {
+                let e = f.pose();
+                errs.push((
+                    (e.x_m - p.x_m).hypot(e.y_m - p.y_m),
+                    wrap(e.heading_rad - p.heading_rad).abs(),
+                ));
+            }
+        }
+        let mean_pos = errs.iter().map(|e| e.0).sum::<f64>() / errs.len() as f64;
+        let mean_head = errs.iter().map(|e| e.1).sum::<f64>() / errs.len() as f64;
+        assert!(mean_pos < 0.01, "position {mean_pos}");
+        assert!(mean_head < 0.03, "heading {mean_head}");
+        // An outlier 2 m away is rejected.
+        let p = f.pose();
+        assert!(!f.update(Pose {
+            x_m: p.x_m + 2.0,
+            ..p
+        }));
+    }
+}
