@@ -123,13 +123,16 @@ pub fn run(a: &TrackArgs) -> Result<(), CliError> {
         let rt = robot.get_or_insert_with(|| RobotTracker::new(cam));
         rt.camera = cam;
         // The balls and the robot beside the people, on the cores' pool (each side keeps a core
-        // busy where the other waits on its last piece).
-        let ((balls, pose), people) = rayon::join(
-            || {
-                let balls = detect_balls(&frame, Some(&cam), &BallOptions::default());
-                (balls, rt.track(&frame, 1.0 / a.fps))
-            },
+        // busy where the other waits on its last piece), the balls and the robot each a side of
+        // their own (one after the other they made the people wait: Rome 31.8 against 29.8 ms).
+        let (people, (balls, pose)) = rayon::join(
             || tr.step(&frame, 1.0 / a.fps, &svm),
+            || {
+                rayon::join(
+                    || detect_balls(&frame, Some(&cam), &BallOptions::default()),
+                    || rt.track(&frame, 1.0 / a.fps),
+                )
+            },
         );
         // The robot as the live loop sees it: while its marker is in view (a pose the filter
         // only predicts is not a sighting).

@@ -185,14 +185,13 @@ impl PreTest {
     }
 }
 
-/// The marker's pixels among every `step`-th pixel of the columns `cols` (`[u0, u1)`, from
-/// `u0`) of the rows `rows`, row by row: each pixel's column, row and class ([`classify`]), the
-/// [`PreTest`] first, eight pixels at a time.
+/// The marker's pixels in the columns `cols` (`[u0, u1)`) of the rows `rows`, row by row: each
+/// pixel's column, row and class ([`classify`]), the [`PreTest`] first, eight pixels at a time
+/// straight from the image (a copy would be read back before its bytes had been stored).
 fn marker_pixels(
     img: &RgbImage,
     cols: [u32; 2],
     rows: impl Iterator<Item = u32>,
-    step: usize,
     cfg: &MarkerConfig,
 ) -> Vec<(u32, u32, u8)> {
     let w = img.width() as usize;
@@ -200,29 +199,34 @@ fn marker_pixels(
     let pre = PreTest::new(cfg);
     let mut out = Vec::new();
     let n = (cols[1] - cols[0]) as usize;
+    let mut keep = |x: usize, y: u32, p: &[u8]| {
+        let cl = classify([p[0], p[1], p[2]], cfg);
+        if cl != 0 {
+            out.push((cols[0] + x as u32, y, cl));
+        }
+    };
     for y in rows {
         let row = (y as usize * w + cols[0] as usize) * 3;
         let px = &raw[row..row + n * 3];
-        for first in (0..n.div_ceil(step)).step_by(8) {
-            // Eight of the row's pixels a step apart (the last ones of a row padded).
-            let mut block = [0u8; 24];
-            let picked = (first..n.div_ceil(step)).take(8).map(|k| k * step);
-            for (slot, at) in block.chunks_exact_mut(3).zip(picked) {
-                slot.copy_from_slice(&px[at * 3..at * 3 + 3]);
-            }
-            let pass = pre.passes(&block);
-            if !pass.contains(&true) {
-                continue;
-            }
-            for (j, p) in block.chunks_exact(3).enumerate() {
-                let cl = if pass[j] {
-                    classify([p[0], p[1], p[2]], cfg)
-                } else {
-                    0
-                };
-                if cl != 0 {
-                    out.push((cols[0] + ((first + j) * step) as u32, y, cl));
+        let whole = px.chunks_exact(24);
+        let tail = whole.remainder();
+        for (i, eight) in whole.enumerate() {
+            let pass = pre.passes(eight.try_into().unwrap_or(&[0; 24]));
+            if pass.contains(&true) {
+                for (j, p) in eight.chunks_exact(3).enumerate() {
+                    if pass[j] {
+                        keep(i * 8 + j, y, p);
+                    }
                 }
+            }
+        }
+        // The last pixels of a row, fewer than eight, padded.
+        let mut block = [0u8; 24];
+        block[..tail.len()].copy_from_slice(tail);
+        let pass = pre.passes(&block);
+        for (j, p) in tail.chunks_exact(3).enumerate() {
+            if pass[j] {
+                keep(n / 8 * 8 + j, y, p);
             }
         }
     }
@@ -246,13 +250,13 @@ pub fn find_marker(
     }
     // Where to start the blobs: the marker's pixels, row by row in bands on the cores (most
     // pixels are dull or of another hue and stop at the pre-test). Over the whole frame, every
-    // second pixel of every second row: each blob with a 2 × 2 square in it (a marker's half
-    // the robot is followed at, `robot::view::MIN_MARKER_PX`, is far larger) has one.
+    // second row: each blob two rows high or more (a marker's half the robot is followed at,
+    // `robot::view::MIN_MARKER_PX`, is far larger) has one.
     let step = if roi.is_some() { 1 } else { 2 };
     let (rw, rh) = ((r[2] - r[0]) as usize, (r[3] - r[1]) as usize);
     let seeds: Vec<(u32, u32, u8)> = crate::par::map_row_bands(rh.div_ceil(step), |rows| {
         let ys = rows.map(|k| r[1] + (k * step) as u32);
-        marker_pixels(img, [r[0], r[2]], ys, step, cfg)
+        marker_pixels(img, [r[0], r[2]], ys, cfg)
     })
     .concat();
     if seeds.is_empty() {
