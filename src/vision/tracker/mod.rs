@@ -169,6 +169,14 @@ impl PoseFilter {
     }
 }
 
+/// How long after the marker was last seen the whole frame is still searched on every frame,
+/// seconds.
+pub const SEARCH_EVERY_FRAME_S: f64 = 1.0;
+
+/// After that (and before the robot was ever seen), the whole frame is searched on every this
+/// many frames: the first frame the robot is in view plus at most two (at 15 fps 0.13 s).
+pub const WHOLE_FRAME_EVERY: u64 = 3;
+
 /// Marker detection plus filtering, frame after frame: searches a window around the prediction
 /// and falls back to the whole frame when the robot is lost.
 #[derive(Debug, Clone)]
@@ -180,6 +188,8 @@ pub struct RobotTracker {
     /// Filter noise levels.
     pub filter_cfg: FilterConfig,
     filter: Option<PoseFilter>,
+    /// Frames since the marker was last found (or since the start).
+    unseen_frames: u64,
     /// The last frame's detection (None when the marker was not seen).
     pub last_detection: Option<MarkerDetection>,
 }
@@ -192,6 +202,7 @@ impl RobotTracker {
             marker: MarkerConfig::default(),
             filter_cfg: FilterConfig::default(),
             filter: None,
+            unseen_frames: 0,
             last_detection: None,
         }
     }
@@ -217,7 +228,19 @@ impl RobotTracker {
                 find_marker(img, Some(r), cam, &self.marker)
                     .or_else(|| find_marker(img, Some(r), cam, &self.marker.in_window()))
             })
-            .or_else(|| find_marker(img, None, cam, &self.marker));
+            .or_else(|| {
+                // A robot just lost is looked for over the whole frame on every frame; once it
+                // has been out of sight for a while (or was never seen), on every few frames.
+                let due = self.lost_for_s() <= SEARCH_EVERY_FRAME_S
+                    || self.unseen_frames.is_multiple_of(WHOLE_FRAME_EVERY);
+                due.then(|| find_marker(img, None, cam, &self.marker))
+                    .flatten()
+            });
+        self.unseen_frames = if det.is_some() {
+            0
+        } else {
+            self.unseen_frames + 1
+        };
         self.last_detection = det;
         match (det.and_then(|d| d.pose), &mut self.filter) {
             (Some(z), Some(f)) => {
@@ -247,6 +270,7 @@ impl RobotTracker {
     /// Forget the track (a new run).
     pub fn reset(&mut self) {
         self.filter = None;
+        self.unseen_frames = 0;
         self.last_detection = None;
     }
 }
@@ -254,6 +278,71 @@ impl RobotTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A frame of green court from `cam` (640 × 480) with, if `at` is given, the robot's marker
+    /// there: its two halves as 8-pixel squares, front towards the net.
+    fn frame_with_marker(cam: &Camera, at: Option<[f64; 2]>) -> RgbImage {
+        let mut img = RgbImage::from_pixel(640, 480, image::Rgb([46, 112, 78]));
+        let cfg = MarkerConfig::default();
+        if let Some([x, y]) = at {
+            let half = cfg.separation_m / 2.0;
+            for (dx, rgb) in [
+                (-half, crate::world::MARKER_FRONT_RGB),
+                (half, crate::world::MARKER_REAR_RGB),
+            ] {
+                let c = cam
+                    .project([x + dx, y, cfg.marker_height_m])
+                    .expect("in view");
+                let (cu, cv) = (c.u.round() as u32, c.v.round() as u32);
+                for (u, v) in (cu - 4..cu + 4).flat_map(|u| (cv - 4..cv + 4).map(move |v| (u, v))) {
+                    img.put_pixel(u, v, image::Rgb(rgb));
+                }
+            }
+        }
+        img
+    }
+
+    /// A robot never seen, or out of sight for over a second, is looked for over the whole
+    /// frame on every third frame: found at most two frames after it comes into view. One just
+    /// lost is looked for on every frame: found again on the first frame it shows, far from
+    /// where it was.
+    #[test]
+    fn the_whole_frame_is_searched_often_enough() {
+        let cam = Camera::new(640, 480, [16.0, 0.0, 4.0], 180.0, 10.0, 900.0);
+        let (blank, here, there) = (
+            frame_with_marker(&cam, None),
+            frame_with_marker(&cam, Some([2.0, 1.0])),
+            frame_with_marker(&cam, Some([-4.0, -3.0])),
+        );
+        let dt = 1.0 / 15.0;
+        for empty in 0..6 {
+            let mut t = RobotTracker::new(cam);
+            for _ in 0..empty {
+                assert!(t.track(&blank, dt).is_none());
+            }
+            let waited = (0..3).position(|_| t.track(&here, dt).is_some());
+            assert!(
+                waited.is_some(),
+                "after {empty} empty frames: not found in three"
+            );
+            // Searched on every third frame: found on the first of those.
+            assert_eq!(
+                waited,
+                Some((3 - empty % 3) % 3),
+                "after {empty} empty frames"
+            );
+        }
+        // Seen, then gone for half a second, then back elsewhere.
+        let mut t = RobotTracker::new(cam);
+        assert!(t.track(&here, dt).is_some());
+        for _ in 0..7 {
+            t.track(&blank, dt);
+        }
+        assert!(t.lost_for_s() > 0.4 && t.lost_for_s() < SEARCH_EVERY_FRAME_S);
+        let p = t.track(&there, dt).expect("found at once");
+        assert!((p.x_m + 4.0).hypot(p.y_m + 3.0) < 0.15, "{p:?}");
+        assert_eq!(t.lost_for_s(), 0.0);
+    }
 
     /// The filter follows a robot turning on a circle within a centimetre from noisy measurements.
     #[test]
