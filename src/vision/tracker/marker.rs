@@ -370,13 +370,35 @@ fn plausible_pose(
     rear_px: ImagePoint,
     cfg: &MarkerConfig,
 ) -> Option<Pose> {
-    let f = cam.back_project(front_px, cfg.marker_height_m)?;
-    let r = cam.back_project(rear_px, cfg.marker_height_m)?;
+    let (f, r) = on_marker_plane(cam, front_px, rear_px, cfg)?;
     let apart_m = (f[0] - r[0]).hypot(f[1] - r[1]);
-    let pose = pose_from_marker(cam, front_px, rear_px, cfg)?;
+    let pose = pose_of(f, r);
     let at = crate::court::CourtPoint::new(pose.x_m, pose.y_m);
     ((0.35..=2.5).contains(&(apart_m / cfg.separation_m)) && at.within_runoff(PLACE_MARGIN_M))
         .then_some(pose)
+}
+
+/// The two centroids back-projected onto the marker's plane.
+fn on_marker_plane(
+    cam: &Camera,
+    front_px: ImagePoint,
+    rear_px: ImagePoint,
+    cfg: &MarkerConfig,
+) -> Option<([f64; 3], [f64; 3])> {
+    Some((
+        cam.back_project(front_px, cfg.marker_height_m)?,
+        cam.back_project(rear_px, cfg.marker_height_m)?,
+    ))
+}
+
+/// The robot's pose from its halves' centres on the marker's plane: between them, heading
+/// from the rear one to the front one.
+fn pose_of(f: [f64; 3], r: [f64; 3]) -> Pose {
+    Pose {
+        x_m: 0.5 * (f[0] + r[0]),
+        y_m: 0.5 * (f[1] + r[1]),
+        heading_rad: (f[1] - r[1]).atan2(f[0] - r[0]),
+    }
 }
 
 /// The robot's pose from the two centroids: both back-projected onto the marker plane.
@@ -386,13 +408,7 @@ pub fn pose_from_marker(
     rear_px: ImagePoint,
     cfg: &MarkerConfig,
 ) -> Option<Pose> {
-    let f = cam.back_project(front_px, cfg.marker_height_m)?;
-    let r = cam.back_project(rear_px, cfg.marker_height_m)?;
-    Some(Pose {
-        x_m: 0.5 * (f[0] + r[0]),
-        y_m: 0.5 * (f[1] + r[1]),
-        heading_rad: (f[1] - r[1]).atan2(f[0] - r[0]),
-    })
+    on_marker_plane(cam, front_px, rear_px, cfg).map(|(f, r)| pose_of(f, r))
 }
 
 /// The image rectangle to search next: the predicted pose's marker box, padded by `pad_m` metres
