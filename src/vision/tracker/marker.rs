@@ -92,7 +92,6 @@ struct Blob {
     n: usize,
     su: f64,
     sv: f64,
-    bbox: [u32; 4],
 }
 
 impl Blob {
@@ -282,22 +281,13 @@ pub fn find_marker(
         }
         state[start] = (1 + c) | SEEN;
         stack.push(start);
-        let mut b = Blob {
-            bbox: [u32::MAX, u32::MAX, 0, 0],
-            ..Blob::default()
-        };
+        let mut b = Blob::default();
         while let Some(i) = stack.pop() {
             let (x, y) = (i % rw, i / rw);
             b.n += 1;
             let (gu, gv) = ((x + r[0] as usize) as u32, (y + r[1] as usize) as u32);
             b.su += f64::from(gu);
             b.sv += f64::from(gv);
-            b.bbox = [
-                b.bbox[0].min(gu),
-                b.bbox[1].min(gv),
-                b.bbox[2].max(gu),
-                b.bbox[3].max(gv),
-            ];
             for dy in -1i64..=1 {
                 for dx in -1i64..=1 {
                     let (nx, ny) = (x as i64 + dx, y as i64 + dy);
