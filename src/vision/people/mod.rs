@@ -259,7 +259,7 @@ impl<'a> Search<'a> {
         let figure = geo
             .as_ref()
             .filter(|_| opts.min_figure_rows > 0.0)
-            .map(|_| FigureMask::new(img));
+            .map(|_| FigureMask::new(img, camera));
         let max_scale = (w / WIN_W as f64).min(h / WIN_H as f64);
         let mut scale = opts.min_scale.clamp(0.1, max_scale.max(1.0));
         if geo.is_none() {
@@ -704,7 +704,7 @@ mod tests {
                 image::Rgb([70, 140, 80])
             }
         });
-        let f = FigureMask::new(&img);
+        let f = FigureMask::new(&img, None);
         assert!(f.stands(400.0, 432.0, 150.0, 390.0, 0.9), "the figure");
         assert!(!f.stands(40.0, 380.0, 190.0, 222.0, 0.1), "the line");
         assert!(!f.stands(100.0, 160.0, 300.0, 340.0, 0.1), "the shadow");

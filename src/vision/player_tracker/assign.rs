@@ -82,6 +82,7 @@ impl PlayerTracker {
                 born: g,
                 age_s: 0.0,
                 detector_seen: from_detector,
+                detector_hits: u32::from(from_detector),
                 since_detector_s: if from_detector { 0.0 } else { f64::INFINITY },
                 rest_s: 0.0,
                 quiet_s: 0.0,
@@ -123,6 +124,7 @@ impl PlayerTracker {
         t.detector_seen |= from_detector;
         if from_detector {
             t.since_detector_s = 0.0;
+            t.detector_hits += 1;
         }
     }
 
@@ -247,16 +249,18 @@ impl PlayerTracker {
                 }
                 // One person, two tracks: near on the court, or on the same pixels with the
                 // same feet (far away a pixel is tens of centimetres, and two detections of one
-                // person disagree): the one confirmed more recently stays; on a tie the older
-                // (tracks are kept in creation order, so the smaller id).
+                // person disagree): the older one stays (tracks are kept in creation order: `a`),
+                // with the filter of the one confirmed more recently (so a young track born
+                // beside a person, of a blob on their shadow, that drifts onto them and is
+                // confirmed there first does not take their id).
                 let same = a.position().distance(b.position()) < self.cfg.merge_m
                     || same_pixels(&a.last, &b.last);
                 if same {
                     if b.unseen_s < a.unseen_s {
-                        keep[i] = false;
-                    } else {
-                        keep[j] = false;
+                        let newer = self.tracks[j].clone();
+                        self.tracks[i].take_filter_of(&newer);
                     }
+                    keep[j] = false;
                     continue;
                 }
                 // On the same pixels with other feet: one person hiding another (both followed

@@ -10,6 +10,9 @@ use crate::vision::people::{detect_players_around_all, Around, FEET_FRAC, HEAD_F
 /// A track the motion started is looked at by the detector on every frame until it was
 /// confirmed this many times (see `PlayerTracker::motion_vouches`).
 pub(super) const EARLY_LOOKS: u32 = 3;
+/// Frames the detector must have confirmed a track in before, at rest, a missed look of its
+/// waits for its next turn.
+pub(super) const RESTING_DETECTOR_HITS: u32 = 4;
 
 /// A window inside a followed person's box who looks this much taller is part of them.
 pub(super) const NEARER_TALLER: f64 = 1.3;
@@ -52,10 +55,6 @@ impl PlayerTracker {
         if !t.detector_seen && !turn && !early {
             return Vouch::Later;
         }
-        if every == 1 || !t.detector_seen || t.since_detector_s >= (every as f64 - 0.5) * dt || turn
-        {
-            return Vouch::Due;
-        }
         let speed = t.x[2].hypot(t.x[3]);
         // `quiet_s` was counted on this frame's motion: above 0, nothing moves in its box now.
         let quiet_now = t.quiet_s > 0.0;
@@ -63,9 +62,17 @@ impl PlayerTracker {
             let predicted = grown(self.predicted_box(t));
             motion.background.moving_share(motion.fg, predicted) <= cfg.rest_moving
         };
-        if quiet_now
-            && (speed < cfg.rest_mps || (t.quiet_s >= cfg.quiet_s && still_where_predicted()))
-        {
+        let at_rest = quiet_now
+            && (speed < cfg.rest_mps || (t.quiet_s >= cfg.quiet_s && still_where_predicted()));
+        // A person at rest the detector has found time and again but missed on their last turn
+        // is looked at again on their next (nothing moved: they are still there); anyone else
+        // at once (a window the detector found once on clutter is soon gone).
+        let proven_at_rest = at_rest && t.detector_hits >= RESTING_DETECTOR_HITS;
+        let overdue = t.since_detector_s >= (every as f64 - 0.5) * dt && !proven_at_rest;
+        if every == 1 || !t.detector_seen || overdue || turn {
+            return Vouch::Due;
+        }
+        if at_rest {
             return Vouch::AtRest;
         }
         if crowded {

@@ -1,7 +1,7 @@
 //! Tests of the people tracker: the search schedule and the association rules.
 
 use super::assign::{same_pixels, ESTABLISHED_HITS, YOUNG_UNSEEN_S};
-use super::looks::{EARLY_LOOKS, NEARER_TALLER};
+use super::looks::{EARLY_LOOKS, NEARER_TALLER, RESTING_DETECTOR_HITS};
 use super::track::MAX_SPEED_MPS;
 use super::*;
 use crate::camera::ImagePoint;
@@ -432,4 +432,81 @@ fn a_jittery_track_with_nothing_moving_rests() {
     assert_eq!(tr.motion_vouches(0, &motion, old_turn, dt), Vouch::AtRest);
     let long_turn = cfg.rest_detector_every - 1;
     assert_eq!(tr.motion_vouches(0, &motion, long_turn, dt), Vouch::Due);
+}
+
+/// Two tracks of one person merge into the older: a young track (born of a blob beside a player,
+/// on their shadow) that drifts onto them and is confirmed there while their own track is not
+/// does not take their id; the older track goes on from the younger's sighting.
+#[test]
+fn two_tracks_of_one_person_keep_the_older_id() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 2.0, 5.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    let (player, beside) = (CourtPoint::new(8.0, 0.0), CourtPoint::new(8.0, 1.0));
+    tr.associate(vec![seen_at(&cam, player), seen_at(&cam, beside)], true);
+    assert_eq!(tr.tracks.len(), 2);
+    tr.tracks[0].hits = ESTABLISHED_HITS;
+    // The young track's detection lands on the player, whose own track missed this frame.
+    let on_player = CourtPoint::new(8.0, 0.2);
+    tr.tracks[0].unseen_s = 0.2;
+    for _ in 0..4 {
+        tr.confirm(1, seen_at(&cam, on_player), on_player, true);
+    }
+    let newer = tr.tracks[1].position();
+    assert!(newer.distance(tr.tracks[0].position()) < tr.cfg.merge_m);
+    tr.prune();
+    assert_eq!(tr.tracks.len(), 1, "one person, one track");
+    let t = &tr.tracks[0];
+    assert_eq!(t.id, 1, "the older id");
+    assert_eq!(t.position(), newer, "the newer sighting");
+    assert_eq!(t.unseen_s, 0.0);
+    assert_eq!(t.hits, ESTABLISHED_HITS);
+    assert_eq!(t.detector_hits, 6, "both tracks' detections count");
+}
+
+/// A person at rest the detector missed on their turn: looked at again on the next frame while
+/// the detector has found them only a few times (a window on clutter, seen once, soon goes),
+/// on their next turn once it has found them time and again (nothing moved: they are there).
+#[test]
+fn a_proven_person_at_rest_missed_once_waits_for_the_turn() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 0.0, 3.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    tr.associate(vec![seen_at(&cam, CourtPoint::new(10.0, 0.0))], true);
+    let (cfg, dt) = (tr.cfg, 1.0 / 15.0);
+    let t = &mut tr.tracks[0];
+    t.quiet_s = cfg.quiet_s;
+    // Its turn came a frame ago and the detector did not find it.
+    t.since_detector_s = (cfg.detector_every + 1) as f64 * dt;
+    let bg = Background::new(1280, 720);
+    let step = f64::from(super::super::background::STEP);
+    let fg = vec![false; (1280.0 / step) as usize * (720.0 / step) as usize];
+    let motion = Motion {
+        background: &bg,
+        fg: &fg,
+        blobs: &[],
+    };
+    let turn = |f: u64| (f + 1).is_multiple_of(cfg.detector_every);
+    let off = (1..100u64)
+        .find(|&f| !turn(f))
+        .expect("a frame off its turn");
+    let on = (1..100u64).find(|&f| turn(f)).expect("its turn");
+    assert_eq!(tr.tracks[0].detector_hits, 1);
+    assert_eq!(
+        tr.motion_vouches(0, &motion, off, dt),
+        Vouch::Due,
+        "seen once"
+    );
+    tr.tracks[0].detector_hits = RESTING_DETECTOR_HITS;
+    assert_eq!(
+        tr.motion_vouches(0, &motion, off, dt),
+        Vouch::AtRest,
+        "proven"
+    );
+    assert_eq!(
+        tr.motion_vouches(0, &motion, on, dt),
+        Vouch::Due,
+        "its turn"
+    );
+    // Something moves in its box: looked at at once.
+    tr.tracks[0].quiet_s = 0.0;
+    assert_eq!(tr.motion_vouches(0, &motion, off, dt), Vouch::Due, "moving");
 }

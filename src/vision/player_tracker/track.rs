@@ -19,6 +19,8 @@ pub(super) struct Track {
     pub(super) born: CourtPoint,
     pub(super) age_s: f64,
     pub(super) detector_seen: bool,
+    /// How many frames the detector has confirmed it in.
+    pub(super) detector_hits: u32,
     /// Seconds since the detector (not the motion) last confirmed it.
     pub(super) since_detector_s: f64,
     /// Seconds it has been at rest without a break (see `PlayerTracker::motion_vouches`).
@@ -32,6 +34,22 @@ impl Track {
     /// Whether it is a person: found by the detector, or moved like one.
     pub(super) fn proven(&self, cfg: &TrackerConfig) -> bool {
         self.detector_seen || self.position().distance(self.born) >= cfg.motion_proof_m
+    }
+
+    /// Take the filter and the last sighting of `newer`, another track of the same person
+    /// confirmed more recently; the id, the birth and the history stay (the detector's
+    /// confirmation from either counts).
+    pub(super) fn take_filter_of(&mut self, newer: &Track) {
+        self.x = newer.x;
+        self.p = newer.p;
+        self.last = newer.last;
+        self.unseen_s = newer.unseen_s;
+        self.hits = self.hits.max(newer.hits);
+        self.detector_seen |= newer.detector_seen;
+        self.detector_hits += newer.detector_hits;
+        self.since_detector_s = self.since_detector_s.min(newer.since_detector_s);
+        self.rest_s = newer.rest_s;
+        self.quiet_s = newer.quiet_s;
     }
 
     pub(super) fn position(&self) -> CourtPoint {
