@@ -489,24 +489,13 @@ fn a_proven_person_at_rest_missed_once_waits_for_the_turn() {
         .find(|&f| !turn(f))
         .expect("a frame off its turn");
     let on = (1..100u64).find(|&f| turn(f)).expect("its turn");
+    let vouch = |tr: &PlayerTracker, f| tr.motion_vouches(0, &motion, f, dt);
     assert_eq!(tr.tracks[0].detector_hits, 1);
-    assert_eq!(
-        tr.motion_vouches(0, &motion, off, dt),
-        Vouch::Due,
-        "seen once"
-    );
+    assert_eq!(vouch(&tr, off), Vouch::Due, "seen once");
     tr.tracks[0].detector_hits = RESTING_DETECTOR_HITS;
-    assert_eq!(
-        tr.motion_vouches(0, &motion, off, dt),
-        Vouch::AtRest,
-        "proven"
-    );
-    assert_eq!(
-        tr.motion_vouches(0, &motion, on, dt),
-        Vouch::Due,
-        "its turn"
-    );
+    assert_eq!(vouch(&tr, off), Vouch::AtRest, "proven");
+    assert_eq!(vouch(&tr, on), Vouch::Due, "its turn");
     // Something moves in its box: looked at at once.
     tr.tracks[0].quiet_s = 0.0;
-    assert_eq!(tr.motion_vouches(0, &motion, off, dt), Vouch::Due, "moving");
+    assert_eq!(vouch(&tr, off), Vouch::Due, "moving");
 }
