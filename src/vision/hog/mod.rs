@@ -536,14 +536,22 @@ pub fn scan_windows_with<'a>(
     }
     let level = make(&cells::pixel_spans(&need, cols, (lw, lh)));
     let cells = cells::Cells::new(&level, &need, cols);
-    let mut blocks = vec![0f32; nbx * nby * BLOCK_LEN];
-    let mut computed = vec![false; nbx * nby];
+    // The blocks the windows cover, in their bounding box of block columns and rows (the
+    // geometry's band of rows, a crop's few columns: the rest of the level is never read).
+    let (mut bx_lo, mut by_lo, mut bx_hi, mut by_hi) = (usize::MAX, usize::MAX, 0, 0);
+    for &(bx0, by0) in &windows {
+        (bx_lo, by_lo) = (bx_lo.min(bx0), by_lo.min(by0));
+        (bx_hi, by_hi) = (bx_hi.max(bx0 + BLOCKS.0), by_hi.max(by0 + BLOCKS.1));
+    }
+    let (bw, bh) = (bx_hi.saturating_sub(bx_lo), by_hi.saturating_sub(by_lo));
+    let mut blocks = vec![0f32; bw * bh * BLOCK_LEN];
+    let mut computed = vec![false; bw * bh];
     for (bx0, by0) in windows {
         // A window's blocks of one column are consecutive in `blocks`, as its weights are in
         // the detector: one dot product of 15 blocks per column.
         let mut sc = svm.bias;
         for bxi in 0..BLOCKS.0 {
-            let b0 = (bx0 + bxi) * nby + by0;
+            let b0 = (bx0 + bxi - bx_lo) * bh + (by0 - by_lo);
             for byi in 0..BLOCKS.1 {
                 let b = b0 + byi;
                 if !computed[b] {
