@@ -318,17 +318,10 @@ impl Background {
                 (c0, c1, r0, r1) = (c0.min(c), c1.max(c), r0.min(r), r1.max(r));
                 n += 1;
                 cells.push((c, r));
-                for dr in -1i64..=1 {
-                    for dc in -1i64..=1 {
-                        let (cc, rr) = (c as i64 + dc, r as i64 + dr);
-                        if cc < 0 || rr < 0 || cc >= cols as i64 || rr >= rows as i64 {
-                            continue;
-                        }
-                        let j = rr as usize * cols + cc as usize;
-                        if fg[j] && !seen[j] {
-                            seen[j] = true;
-                            stack.push(j);
-                        }
+                for j in crate::geometry::neighbours8(i, cols, rows) {
+                    if fg[j] && !seen[j] {
+                        seen[j] = true;
+                        stack.push(j);
                     }
                 }
             }

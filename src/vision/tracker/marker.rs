@@ -288,20 +288,13 @@ pub fn find_marker(
             let (gu, gv) = ((x + r[0] as usize) as u32, (y + r[1] as usize) as u32);
             b.su += f64::from(gu);
             b.sv += f64::from(gv);
-            for dy in -1i64..=1 {
-                for dx in -1i64..=1 {
-                    let (nx, ny) = (x as i64 + dx, y as i64 + dy);
-                    if nx < 0 || ny < 0 || nx >= rw as i64 || ny >= rh as i64 {
-                        continue;
-                    }
-                    let j = ny as usize * rw + nx as usize;
-                    if state[j] == 0 {
-                        state[j] = class_at(j);
-                    }
-                    if state[j] == 1 + c {
-                        state[j] |= SEEN;
-                        stack.push(j);
-                    }
+            for j in crate::geometry::neighbours8(i, rw, rh) {
+                if state[j] == 0 {
+                    state[j] = class_at(j);
+                }
+                if state[j] == 1 + c {
+                    state[j] |= SEEN;
+                    stack.push(j);
                 }
             }
         }
