@@ -26,6 +26,12 @@ impl FigureMask {
         );
         let lines = camera.map(|cam| line_cells(cam, w, h));
         let on_line = |r: usize, c: usize| lines.as_ref().is_none_or(|l| l[r * w + c]);
+        // Where the camera sees a line, dusted paint is paint too; without a camera only white.
+        let paint = if lines.is_some() {
+            is_line_paint
+        } else {
+            is_paint
+        };
         let nch = w.div_ceil(FIGURE_CHUNK).max(1);
         let mut prefix = vec![0u32; h * (w + 1)];
         let mut raw = vec![false; w * h];
@@ -64,7 +70,7 @@ impl FigureMask {
                         grounds[0]
                     };
                 }
-                raw[r * w + c] = !(is_paint(row[c], grounds[0]) && on_line(r, c))
+                raw[r * w + c] = !(on_line(r, c) && paint(row[c], grounds[0]))
                     && grounds.iter().all(|&g| differs_from_ground(row[c], g));
             }
         }

@@ -27,7 +27,7 @@ use feet::*;
 use figure::*;
 use lean::*;
 
-use super::colour::{channel_median, differs_from_ground, is_paint};
+use super::colour::{channel_median, differs_from_ground, is_line_paint, is_paint};
 use super::hog::{non_max_suppression, scan_windows_with, Detection, LinearSvm, WIN_H, WIN_W};
 use crate::camera::{Camera, ImagePoint};
 use crate::court::{self, CourtPoint};

@@ -13,6 +13,10 @@ pub(super) const ESTABLISHED_HITS: u32 = 6;
 /// seconds.
 pub(super) const YOUNG_UNSEEN_S: f64 = 0.25;
 
+/// A detection beside a followed person with its feet this close to theirs, metres, may be a
+/// part of them (see `PlayerTracker::beside_followed`).
+pub(super) const PART_M: f64 = 1.0;
+
 impl PlayerTracker {
     /// Give each detection to the nearest free track within its gate, nearest pairs first; the
     /// rest start tracks.
@@ -62,7 +66,7 @@ impl PlayerTracker {
             }
         }
         for (di, (det, g)) in unique.into_iter().enumerate() {
-            if det_used[di] {
+            if det_used[di] || self.beside_followed(&det, g) {
                 continue;
             }
             let sigma = measurement_sigma(&self.camera, &self.cfg, &det, g);
@@ -192,6 +196,23 @@ impl PlayerTracker {
             .map(|(_, b)| as_player(b))
             .collect();
         self.associate(fresh, false);
+    }
+
+    /// Whether detection `det` (its feet at `g`), which no track took, stands beside a person
+    /// followed for a while: its feet on the same row of the picture as theirs where the filter
+    /// predicts them, and within [`PART_M`] of them on the court. Nobody appears beside a
+    /// followed person (people come into view from the frame's edges, or from behind someone
+    /// nearer, lower in the picture): it is a part of them the window left out, the other leg of
+    /// a wide stance.
+    fn beside_followed(&self, det: &Player, g: CourtPoint) -> bool {
+        self.tracks
+            .iter()
+            .filter(|t| t.hits >= ESTABLISHED_HITS && t.detector_seen)
+            .any(|t| {
+                let b = self.predicted_box(t);
+                (det.feet_px[1] - (b[1] + b[3])).abs() < 0.1 * b[3]
+                    && g.distance(t.position()) <= PART_M
+            })
     }
 
     /// Whether track `k`, unseen in this frame and seen by the detector before, stands where a

@@ -499,3 +499,37 @@ fn a_proven_person_at_rest_missed_once_waits_for_the_turn() {
     tr.tracks[0].quiet_s = 0.0;
     assert_eq!(vouch(&tr, off), Vouch::Due, "moving");
 }
+
+/// A second window on a followed person's other leg (a wide stance: on Shanghai's far player
+/// the two windows' feet were 0.9 m apart on the court, on the same row of the picture) starts
+/// no track; a window as near but further back (a row higher), or further to the side, does.
+#[test]
+fn a_window_beside_a_followed_person_is_a_part_of_them() {
+    let cam = Camera::looking_at(1280, 720, [20.0, 2.0, 5.0], [0.0, 0.0, 0.0], 1000.0);
+    let mut tr = PlayerTracker::new(cam, TrackerConfig::default());
+    let player = CourtPoint::new(8.0, 0.0);
+    tr.associate(vec![seen_at(&cam, player)], true);
+    tr.tracks[0].hits = ESTABLISHED_HITS;
+    let step = |tr: &mut PlayerTracker, other: CourtPoint| {
+        for t in &mut tr.tracks {
+            t.predict(1.0 / 15.0, 4.0);
+        }
+        tr.associate(vec![seen_at(&cam, player), seen_at(&cam, other)], true);
+        tr.tracks.len()
+    };
+    let leg = CourtPoint::new(8.0, 0.9);
+    let gate = (tr.cfg.gate_sigmas * tr.tracks[0].sigma_m()).max(tr.cfg.gate_min_m);
+    assert!(leg.distance(player) > gate, "beyond the gate ({gate} m)");
+    assert_eq!(step(&mut tr, leg), 1, "the other leg");
+    assert_eq!(
+        step(&mut tr, CourtPoint::new(8.9, 0.0)),
+        2,
+        "someone behind"
+    );
+    tr.tracks.truncate(1);
+    assert_eq!(
+        step(&mut tr, CourtPoint::new(8.0, 1.3)),
+        2,
+        "someone beside"
+    );
+}
