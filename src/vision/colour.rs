@@ -36,8 +36,9 @@ pub fn differs_from_ground(p: [u8; 3], g: [f64; 3]) -> bool {
     let chroma = (0..3)
         .map(|c| (p[c] / psum.max(1.0) - g[c] / gsum).abs())
         .sum::<f64>();
-    let greyer = greyer_than(p, psum, g, gsum);
-    let shadow = psum < 0.92 * gsum && psum > 0.2 * gsum && chroma < 0.16 && !greyer;
+    // The saturations last: most pixels are settled before them.
+    let shadow =
+        psum < 0.92 * gsum && psum > 0.2 * gsum && chroma < 0.16 && !greyer_than(p, psum, g, gsum);
     !shadow && (chroma > 0.08 || psum - gsum > 60.0 || psum < 0.2 * gsum)
 }
 
@@ -55,19 +56,26 @@ fn greyer_than(p: [f64; 3], psum: f64, g: [f64; 3], gsum: f64) -> bool {
 /// True when pixel `p` looks like the white paint of a court line on ground `g`: neutral and
 /// brighter than the ground.
 pub fn is_paint(p: [u8; 3], g: [f64; 3]) -> bool {
-    let (lo, hi) = (p.iter().min().copied(), p.iter().max().copied());
-    let spread = hi.unwrap_or(0) - lo.unwrap_or(0);
-    let psum: f64 = p.iter().map(|&x| f64::from(x)).sum();
-    spread < 40 && psum > g.iter().sum::<f64>() + 60.0
+    paint(p, g, false)
 }
 
 /// True when pixel `p`, where the camera sees a court line, is its paint on ground `g`: as
 /// [`is_paint`], or brighter than the ground and far less saturated than it (clay dusts its
 /// lines pink: Rome's read 255, 216, 193 on a clay of 187, 100, 72).
 pub fn is_line_paint(p: [u8; 3], g: [f64; 3]) -> bool {
+    paint(p, g, true)
+}
+
+/// Paint: brighter than the ground by 60 (R + G + B), and neutral or, when `dusted`, far less
+/// saturated than the ground.
+fn paint(p: [u8; 3], g: [f64; 3], dusted: bool) -> bool {
     let pf = [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])];
     let (psum, gsum) = (pf.iter().sum::<f64>(), g.iter().sum::<f64>());
-    is_paint(p, g) || (psum > gsum + 60.0 && greyer_than(pf, psum, g, gsum.max(1.0)))
+    if psum <= gsum + 60.0 {
+        return false;
+    }
+    let spread = p.iter().max().copied().unwrap_or(0) - p.iter().min().copied().unwrap_or(0);
+    spread < 40 || (dusted && greyer_than(pf, psum, g, gsum))
 }
 
 #[cfg(test)]
