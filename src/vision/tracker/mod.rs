@@ -91,6 +91,20 @@ impl Kf1 {
     }
 }
 
+/// Consecutive headings the gate turned away that agree with each other (within
+/// [`HEADING_AGREE_RAD`] of one another) restart the heading from the last of them: the marker
+/// is read right and the filter has lost the turn (a robot spinning on the spot faster than its
+/// turn rate can follow), not a mis-paired marker, which does not agree with itself frame after
+/// frame.
+const HEADING_AGREE_FRAMES: usize = 3;
+
+/// See [`HEADING_AGREE_FRAMES`], radians.
+const HEADING_AGREE_RAD: f64 = 0.6;
+
+/// The turn rate's variance when the heading restarts, (rad/s)²: unknown, the next frames
+/// measure it.
+const RESTART_RATE_VAR: f64 = 4.0;
+
 /// Kalman filter of the robot's pose: x and y with constant velocity, heading with constant turn
 /// rate (its innovation wrapped to ±π). Measurements far from the prediction are gated out.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,6 +113,9 @@ pub struct PoseFilter {
     x: Kf1,
     y: Kf1,
     heading: Kf1,
+    /// The headings the gate turned away since it last let one through (the latest
+    /// [`HEADING_AGREE_FRAMES`]).
+    turned_away: Vec<f64>,
     /// Seconds since the last accepted measurement.
     pub since_measurement_s: f64,
 }
@@ -113,6 +130,7 @@ impl PoseFilter {
             x: Kf1::new(first.x_m, pv),
             y: Kf1::new(first.y_m, pv),
             heading: Kf1::new(first.heading_rad, hv),
+            turned_away: Vec::new(),
             since_measurement_s: 0.0,
         }
     }
@@ -140,10 +158,30 @@ impl PoseFilter {
         }
         self.x.update_with(yx, pr);
         self.y.update_with(yy, pr);
-        // A heading far off (a mis-paired marker) leaves the heading alone but keeps the position.
+        // A heading far off (a mis-paired marker) leaves the heading alone but keeps the position,
+        // unless the last few agree (see `HEADING_AGREE_FRAMES`).
         if yh * yh / sh <= g {
             self.heading.update_with(yh, hr);
             self.heading.x[0] = wrap(self.heading.x[0]);
+            self.turned_away.clear();
+        } else {
+            self.turned_away.push(z.heading_rad);
+            let n = self.turned_away.len();
+            if n > HEADING_AGREE_FRAMES {
+                self.turned_away.drain(..n - HEADING_AGREE_FRAMES);
+            }
+            let seen = &self.turned_away;
+            let agree = seen.len() == HEADING_AGREE_FRAMES
+                && seen
+                    .iter()
+                    .all(|a| seen.iter().all(|b| wrap(a - b).abs() <= HEADING_AGREE_RAD));
+            if agree {
+                self.heading = Kf1 {
+                    x: [wrap(z.heading_rad), 0.0],
+                    p: [[hr, 0.0], [0.0, RESTART_RATE_VAR]],
+                };
+                self.turned_away.clear();
+            }
         }
         self.since_measurement_s = 0.0;
         true
@@ -389,5 +427,53 @@ mod tests {
             x_m: p.x_m + 2.0,
             ..p
         }));
+    }
+
+    /// A robot that starts spinning on the spot faster than the turn rate can follow (0 to
+    /// 450°/s in three frames at 30 fps, each heading read up to 0.25 rad off: the sim's EV3
+    /// turning round after a pick-up, seed 21 of `--faults player-walks`) loses the filter's
+    /// heading: the gate turns the marker's headings away, and the filter coasts on a turn rate
+    /// of its own (without the restart the heading ends 3.1 rad off). Those headings agree with
+    /// one another, so the filter restarts from them and follows the spin within a few frames;
+    /// a single heading read the wrong way round is still turned away.
+    #[test]
+    fn a_robot_spinning_faster_than_the_filter_is_followed_again() {
+        let dt = 1.0 / 30.0;
+        let at = |heading_rad: f64| Pose {
+            x_m: 6.3,
+            y_m: -3.4,
+            heading_rad: wrap(heading_rad),
+        };
+        let mut f = PoseFilter::new(at(0.0), FilterConfig::default());
+        for _ in 0..30 {
+            f.predict(dt);
+            assert!(f.update(at(0.0)));
+        }
+        // A heading read the wrong way round, once: left alone.
+        f.predict(dt);
+        f.update(at(std::f64::consts::PI));
+        assert!(f.pose().heading_rad.abs() < 0.05, "{:?}", f.pose());
+        // The spin: the turn rate ramps up to 7.85 rad/s in 3 frames, then holds; each heading
+        // read up to 0.25 rad off (the small marker's halves).
+        let mut state = 7u64;
+        let mut noise = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            ((state >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 0.5
+        };
+        let (mut heading, mut errs) = (0.0f64, Vec::new());
+        for k in 0..60 {
+            let rate = 7.85 * (f64::from(k + 1) / 3.0).min(1.0);
+            heading += rate * dt;
+            f.predict(dt);
+            f.update(at(heading + noise()));
+            errs.push(wrap(f.pose().heading_rad - heading).abs());
+        }
+        let worst_late = errs[30..].iter().copied().fold(0.0, f64::max);
+        assert!(
+            worst_late < 0.3,
+            "heading off by {worst_late} rad once spinning"
+        );
     }
 }
