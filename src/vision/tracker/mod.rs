@@ -382,6 +382,17 @@ mod tests {
         assert_eq!(t.lost_for_s(), 0.0);
     }
 
+    /// Uniform noise in ±`width`/2 from a linear congruential generator seeded with `seed`.
+    fn uniform_noise(seed: u64, width: f64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            ((state >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * width
+        }
+    }
+
     /// The filter follows a robot turning on a circle within a centimetre from noisy measurements.
     #[test]
     fn filter_tracks_a_turn() {
@@ -391,13 +402,7 @@ mod tests {
             heading_rad: wrap(0.2 * t + std::f64::consts::FRAC_PI_2),
         };
         let mut f = PoseFilter::new(truth(0.0), FilterConfig::default());
-        let mut state = 1u64;
-        let mut noise = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1);
-            ((state >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 0.04
-        };
+        let mut noise = uniform_noise(1, 0.04);
         let dt = 1.0 / 30.0;
         let mut errs = Vec::new();
         for k in 1..300 {
@@ -455,13 +460,7 @@ mod tests {
         assert!(f.pose().heading_rad.abs() < 0.05, "{:?}", f.pose());
         // The spin: the turn rate ramps up to 7.85 rad/s in 3 frames, then holds; each heading
         // read up to 0.25 rad off (the small marker's halves).
-        let mut state = 7u64;
-        let mut noise = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1);
-            ((state >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 0.5
-        };
+        let mut noise = uniform_noise(7, 0.5);
         let (mut heading, mut errs) = (0.0f64, Vec::new());
         for k in 0..60 {
             let rate = 7.85 * (f64::from(k + 1) / 3.0).min(1.0);
