@@ -195,7 +195,7 @@ fn leg_pixels(
         .map(|u| {
             (0..iw).contains(&u) && {
                 let p = img.get_pixel(u as u32, v as u32).0;
-                is_line_paint(p, ground, line) && on_court_line(u, v)
+                is_line_or_its_blend(p, ground, line) && on_court_line(u, v)
             }
         })
         .collect();
@@ -214,7 +214,7 @@ pub(super) const FEET_BAND: i64 = 8;
 /// Whether pixel `p` on a court line's footprint is the line (its paint `line`, or a blend of
 /// the paint and the ground `g` at the line's edge) rather than something on it (a shoe).
 /// Without the paint's colour, any paint-like pixel is the line.
-fn is_line_paint(p: [u8; 3], g: [f64; 3], line: Option<[u8; 3]>) -> bool {
+fn is_line_or_its_blend(p: [u8; 3], g: [f64; 3], line: Option<[u8; 3]>) -> bool {
     let Some(l) = line else {
         return is_paint(p, g);
     };
