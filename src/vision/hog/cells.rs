@@ -67,12 +67,15 @@ pub(super) fn cell_quarters(
     y0: usize,
 ) -> Quarters {
     let pw = place_weights();
-    // Per row of the cell, per bin, the votes summed along the row with the column weights: in
-    // two sets, the even columns' and the odd columns' (neighbours often vote for the same bin:
-    // one set would make each vote wait for the one before). A bin taken at most NBINS − 1
-    // needs no bounds check.
-    let mut rows = [[[[0f32; 4]; NBINS]; 2]; 8];
-    for (i, row) in rows.iter_mut().enumerate() {
+    // Per bin, the cell's four quarters' sums down the rows with the row weights, a row at a
+    // time (each value adds its rows in order, top to bottom).
+    let mut acc = [[[0f32; 4]; 4]; NBINS];
+    for (i, vw) in pw.iter().enumerate() {
+        // This row's votes per bin, summed along it with the column weights: in two sets, the
+        // even columns' and the odd columns' (neighbours often vote for the same bin: one set
+        // would make each vote wait for the one before). A bin taken at most NBINS − 1 needs no
+        // bounds check.
+        let mut row = [[[0f32; 4]; NBINS]; 2];
         let p0 = (y0 + i) * stride + x0;
         let (wrow, brow) = (&weights[p0..p0 + 8], &bins[p0..p0 + 8]);
         for j in 0..8 {
@@ -88,23 +91,21 @@ pub(super) fn cell_quarters(
                 *h += a1 * w;
             }
         }
-    }
-    // Down the cell with the row weights, a bin at a time (its four sums stay in registers).
-    let mut out = [0f32; QUARTERS_LEN];
-    for bin in 0..NBINS {
-        let mut acc = [[0f32; 4]; 4];
-        for (row, vw) in rows.iter().zip(pw) {
+        for (bin, ab) in acc.iter_mut().enumerate() {
             let mut r = row[0][bin];
             for (a, b) in r.iter_mut().zip(&row[1][bin]) {
                 *a += b;
             }
-            for (ak, &v) in acc.iter_mut().zip(vw) {
+            for (ak, &v) in ab.iter_mut().zip(vw) {
                 for (a, &x) in ak.iter_mut().zip(&r) {
                     *a += v * x;
                 }
             }
         }
-        for (k, ak) in acc.iter().enumerate() {
+    }
+    let mut out = [0f32; QUARTERS_LEN];
+    for (bin, ab) in acc.iter().enumerate() {
+        for (k, ak) in ab.iter().enumerate() {
             let i = (k * NBINS + bin) * 4;
             out[i..i + 4].copy_from_slice(ak);
         }
