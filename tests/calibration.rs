@@ -276,6 +276,93 @@ fn speckled_surfaces() {
 /// A real photo and its annotated points (with the keypoint name when known).
 type Job<'a> = (String, Vec<(Option<&'a str>, [f64; 2])>);
 
+/// `h` refined to the least squares of its pixel errors `dst − h(src)` (Gauss–Newton with
+/// Levenberg damping on its eight free entries, the ninth held at 1; numeric derivatives): the
+/// direct linear transform minimises an algebraic error, which one stray point pulls further.
+fn refined_homography(h: Homography, src: &[[f64; 2]], dst: &[[f64; 2]]) -> Homography {
+    use nalgebra::{DMatrix, DVector, Matrix3};
+    let unpack = |x: &DVector<f64>| {
+        Homography::new(Matrix3::new(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], 1.0))
+    };
+    let residuals = |x: &DVector<f64>| {
+        let h = unpack(x);
+        let mut r = DVector::zeros(2 * src.len());
+        for (i, (p, q)) in src.iter().zip(dst).enumerate() {
+            let a = h.apply(*p).unwrap_or([f64::INFINITY; 2]);
+            r[2 * i] = a[0] - q[0];
+            r[2 * i + 1] = a[1] - q[1];
+        }
+        r
+    };
+    let m = h.rows();
+    let mut x = DVector::from_iterator(8, (0..8).map(|k| m[k / 3][k % 3]));
+    let (mut r, mut lambda) = (residuals(&x), 1e-3);
+    for _ in 0..50 {
+        let mut jac = DMatrix::zeros(r.len(), 8);
+        for k in 0..8 {
+            let step = 1e-7 * x[k].abs().max(1e-6);
+            let mut y = x.clone();
+            y[k] += step;
+            jac.set_column(k, &((residuals(&y) - &r) / step));
+        }
+        let jtj = jac.transpose() * &jac;
+        let g = jac.transpose() * &r;
+        let damped = &jtj + DMatrix::from_diagonal(&(jtj.diagonal() * lambda));
+        let Some(dx) = damped.lu().solve(&(-g)) else {
+            break;
+        };
+        let y = &x + &dx;
+        let ry = residuals(&y);
+        if ry.norm_squared() < r.norm_squared() {
+            let done = r.norm_squared() - ry.norm_squared() < 1e-12 * r.norm_squared();
+            (x, r, lambda) = (y, ry, lambda * 0.3);
+            if done {
+                break;
+            }
+        } else {
+            lambda *= 10.0;
+        }
+    }
+    unpack(&x)
+}
+
+/// How well a photo's annotations agree with one another: each annotated pixel predicted from
+/// the others by the ground-plane homography fitted to them (through the fitted camera's lens:
+/// the annotations are straightened by it, the prediction bent back), the median error over
+/// the annotations, pixels; `None` with fewer than six (a homography needs four, and one more
+/// leaves it no check). The most a plane-to-image mapping can learn from the annotations
+/// themselves, with no line in the image: a floor for a camera fitted to the paint.
+fn annotations_held_out_px(
+    cam: &ballboy::camera::Camera,
+    courts: &[CourtPoint],
+    pixels: &[[f64; 2]],
+) -> Option<f64> {
+    if courts.len() < 6 {
+        return None;
+    }
+    let plane = cam.image_from_court();
+    let back = plane.inverse()?;
+    let straight: Vec<[f64; 2]> = pixels
+        .iter()
+        .map(|p| {
+            let g = cam.court_from_image(ImagePoint::new(p[0], p[1]))?;
+            plane.apply([g.x, g.y])
+        })
+        .collect::<Option<_>>()?;
+    let mut e = Vec::new();
+    for i in 0..courts.len() {
+        let (src, dst): (Vec<[f64; 2]>, Vec<[f64; 2]>) = (0..courts.len())
+            .filter(|&j| j != i)
+            .map(|j| ([courts[j].x, courts[j].y], straight[j]))
+            .unzip();
+        let h = refined_homography(Homography::from_points(&src, &dst)?, &src, &dst);
+        let q = back.apply(h.apply([courts[i].x, courts[i].y])?)?;
+        let px = cam.project_ground(CourtPoint::new(q[0], q[1]))?;
+        e.push((px.u - pixels[i][0]).hypot(px.v - pixels[i][1]));
+    }
+    Some(median(&mut e))
+}
+
 /// The annotated real photos (CourtCheck 06 and 07 by keypoint name, cv-sport-geometry 08–10 to
 /// the nearest projected keypoint, whose names there are relative to the camera): keypoint error
 /// per image, printed; every one within 5 px in the median (the figure), 07 and the
@@ -335,6 +422,7 @@ fn real_photos_with_keypoints() {
     ));
     let mut medians = std::collections::BTreeMap::new();
     let mut sigmas = std::collections::BTreeMap::new();
+    let mut held_out = Vec::new();
     for (file, pts) in jobs {
         let img = image::open(dir.join(&file)).unwrap().to_rgb8();
         let a = analyze(&img, &CalibrationOptions::default());
@@ -348,7 +436,8 @@ fn real_photos_with_keypoints() {
             medians.insert(file[..2].to_string(), f64::INFINITY);
             continue;
         };
-        let (mut e, mut sig): (Vec<f64>, Vec<f64>) = pts
+        // Per annotation: its error, the fit's σ there, and the keypoint it is matched to.
+        let matched: Vec<(f64, f64, CourtPoint)> = pts
             .iter()
             .map(|(name, p)| {
                 Court::keypoints()
@@ -357,24 +446,41 @@ fn real_photos_with_keypoints() {
                     .filter_map(|k| {
                         let q = cal.camera.project_ground(k.court_m)?;
                         let s = cov.pixel_sigma_px(&cal.camera, k.court_m)?;
-                        Some(((q.u - p[0]).hypot(q.v - p[1]), s))
+                        Some(((q.u - p[0]).hypot(q.v - p[1]), s, k.court_m))
                     })
                     .fold(
-                        (f64::INFINITY, f64::NAN),
+                        (f64::INFINITY, f64::NAN, CourtPoint::new(0.0, 0.0)),
                         |a, b| if b.0 < a.0 { b } else { a },
                     )
             })
-            .unzip();
+            .collect();
+        let mut e: Vec<f64> = matched.iter().map(|m| m.0).collect();
+        let mut sig: Vec<f64> = matched.iter().map(|m| m.1).collect();
         let (med, max) = (median(&mut e), pct(&mut e, 1.0));
         let s50 = median(&mut sig);
+        let courts: Vec<CourtPoint> = matched.iter().map(|m| m.2).collect();
+        let pixels: Vec<[f64; 2]> = pts.iter().map(|p| p.1).collect();
+        let own = annotations_held_out_px(&cal.camera, &courts, &pixels);
         eprintln!(
-            "{file}: {} points, median {med:.1} px, max {max:.1} px; the fit's own σ median {s50:.2} px ({:.1}× under the error)",
+            "{file}: {} points, median {med:.1} px, max {max:.1} px; the fit's own σ median {s50:.2} px ({:.1}× under the error); each annotation from the others (held out): {}",
             e.len(),
-            med / s50
+            med / s50,
+            own.map_or("n/a (too few)".into(), |m| format!("median {m:.1} px")),
         );
+        if let Some(m) = own {
+            held_out.push(m);
+        }
         medians.insert(file[..2].to_string(), med);
         sigmas.insert(file[..2].to_string(), s50);
     }
+    // Every photo with six annotations or more (all but 02) has its held-out figure.
+    assert_eq!(held_out.len(), 5, "held-out figures: {held_out:?}");
+    let mut ours: Vec<f64> = medians.values().copied().collect();
+    eprintln!(
+        "median of the medians {:.2} px; of the annotations held out from one another (no 02) {:.2} px",
+        median(&mut ours),
+        median(&mut held_out)
+    );
     // Measured (BENCHMARKS.md): 06 2.3 px, 07 3.2, 08 2.7, 09 2.2, 10 3.5, 02 3.3.
     for k in ["06", "07", "08", "09", "10", "02"] {
         let limit = 4.0;
