@@ -282,7 +282,9 @@ type Job<'a> = (String, Vec<(Option<&'a str>, [f64; 2])>);
 fn refined_homography(h: Homography, src: &[[f64; 2]], dst: &[[f64; 2]]) -> Homography {
     use nalgebra::{DMatrix, DVector, Matrix3};
     let unpack = |x: &DVector<f64>| {
-        Homography::new(Matrix3::new(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], 1.0))
+        Homography::new(Matrix3::new(
+            x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], 1.0,
+        ))
     };
     let residuals = |x: &DVector<f64>| {
         let h = unpack(x);

@@ -99,8 +99,6 @@ pub fn gradients(img: &RgbImage) -> Gradients {
 /// the planes do not say which image they came from).
 #[derive(Default)]
 struct Scratch {
-    dxs: Vec<f32>,
-    dys: Vec<f32>,
     bdx: Vec<f32>,
     bdy: Vec<f32>,
     bmag: Vec<f32>,
@@ -137,26 +135,15 @@ fn gradients_of(
     let hi = if cols.end == w { n - 1 } else { n }.max(lo);
     let mut taken = std::mem::take(scratch);
     let Scratch {
-        dxs,
-        dys,
         bdx,
         bdy,
         bmag,
         slots,
     } = &mut taken;
-    for v in [&mut *dxs, &mut *dys, &mut *bdx, &mut *bdy, &mut *bmag] {
+    for v in [&mut *bdx, &mut *bdy, &mut *bmag] {
         v.resize(n, 0.0);
     }
-    let (dxs, dys, bdx, bdy, bmag) = (
-        &mut dxs[..],
-        &mut dys[..],
-        &mut bdx[..],
-        &mut bdy[..],
-        &mut bmag[..],
-    );
-    // Only `lo..hi` of dx is written below: its ends stay 0.
-    dxs[..lo].fill(0.0);
-    dxs[hi..].fill(0.0);
+    let (bdx, bdy, bmag) = (&mut bdx[..], &mut bdy[..], &mut bmag[..]);
     for (r, y) in rows.enumerate() {
         let (ym, yp) = (reflect101(y as isize - 1, h), reflect101(y as isize + 1, h));
         let needed = [ym, y, yp].map(|j| Some((j, g0, g1)));
@@ -175,23 +162,16 @@ fn gradients_of(
         }
         let row_of = |k: Option<RowKey>| slots.iter().position(|s| s.0 == k).unwrap_or(0);
         let (sy, sm, sp) = (row_of(needed[1]), row_of(needed[0]), row_of(needed[2]));
-        bmag.fill(-1.0);
-        for c in 0..3 {
-            let (row, up, down) = (&slots[sy].1[c], &slots[sm].1[c], &slots[sp].1[c]);
-            // (Zipped slices, not indices, so the compiler vectorises these loops.)
-            if hi > lo {
-                for (d, (a, b)) in dxs[lo..hi]
-                    .iter_mut()
-                    .zip(row[lo + off + 1..].iter().zip(&row[lo + off - 1..]))
-                {
-                    *d = a - b;
-                }
-            }
-            for (d, (a, b)) in dys.iter_mut().zip(down[off..].iter().zip(&up[off..])) {
-                *d = a - b;
-            }
-            keep_larger(bmag, bdx, bdy, dxs, dys);
-        }
+        let planes = |slot: usize| -> [&[f32]; 3] {
+            let [b, g, r] = &slots[slot].1;
+            [b, g, r]
+        };
+        strongest_gradient(
+            [&mut *bmag, &mut *bdx, &mut *bdy],
+            [planes(sy), planes(sm), planes(sp)],
+            off,
+            lo..hi,
+        );
         let (wrow, brow) = (
             &mut weights[r * n..(r + 1) * n],
             &mut bins[r * n..(r + 1) * n],
@@ -281,41 +261,68 @@ fn bin_row(wrow: &mut [[f32; 2]], brow: &mut [[u8; 2]], bmag: &[f32], bdx: &[f32
     run(wt, bt, &bmag[n..], &bdx[n..], &bdy[n..]);
 }
 
-/// Per pixel, replace the kept gradient `(bx, by)` and its squared magnitude `bm` by `(dx, dy)`
-/// where that is strictly larger (ties keep the earlier channel), eight pixels at a time (the
-/// selects vectorise on fixed-size arrays; on slices the compiler branches per pixel).
-fn keep_larger(bm: &mut [f32], bx: &mut [f32], by: &mut [f32], dx: &[f32], dy: &[f32]) {
-    #[inline(always)]
-    fn run(bm: &mut [f32], bx: &mut [f32], by: &mut [f32], dx: &[f32], dy: &[f32]) {
-        for k in 0..bm.len() {
-            let m = dx[k] * dx[k] + dy[k] * dy[k];
-            let larger = bm[k] < m;
-            bm[k] = if larger { m } else { bm[k] };
-            bx[k] = if larger { dx[k] } else { bx[k] };
-            by[k] = if larger { dy[k] } else { by[k] };
+/// Per pixel of one output row, the gradient `(dx, dy)` of the colour channel with the largest
+/// squared magnitude (ties keep the earlier channel) and that magnitude, into `[mag, gx, gy]`:
+/// from each channel's gamma planes of the row itself, the row above and the row below
+/// (`[row, up, down]`, each holding the output's pixel `k` at `k + off`). dx is 0 outside
+/// `inner` (reflect-101 makes a border pixel's neighbours across the same pixel). Eight pixels
+/// at a time in registers, the three channels together (the selects vectorise on fixed-size
+/// arrays).
+fn strongest_gradient(
+    [mag, gx, gy]: [&mut [f32]; 3],
+    [row, up, down]: [[&[f32]; 3]; 3],
+    off: usize,
+    inner: std::ops::Range<usize>,
+) {
+    let n = mag.len();
+    let one = |k: usize| {
+        let mut best = (-1.0f32, 0.0f32, 0.0f32);
+        for c in 0..3 {
+            let dx = if inner.contains(&k) {
+                row[c][k + off + 1] - row[c][k + off - 1]
+            } else {
+                0.0
+            };
+            let dy = down[c][k + off] - up[c][k + off];
+            let m = dx * dx + dy * dy;
+            if best.0 < m {
+                best = (m, dx, dy);
+            }
         }
+        best
+    };
+    let mut k = 0;
+    while k < n && (k < inner.start || k + 8 > inner.end) {
+        (mag[k], gx[k], gy[k]) = one(k);
+        k += 1;
     }
-    let n = bm.len() / 8 * 8;
-    for ((((m8, x8), y8), dx8), dy8) in bm[..n]
-        .chunks_exact_mut(8)
-        .zip(bx[..n].chunks_exact_mut(8))
-        .zip(by[..n].chunks_exact_mut(8))
-        .zip(dx[..n].chunks_exact(8))
-        .zip(dy[..n].chunks_exact(8))
-    {
-        let (mut m, mut x, mut y) = ([0f32; 8], [0f32; 8], [0f32; 8]);
-        m.copy_from_slice(m8);
-        x.copy_from_slice(x8);
-        y.copy_from_slice(y8);
-        let (mut ddx, mut ddy) = ([0f32; 8], [0f32; 8]);
-        ddx.copy_from_slice(dx8);
-        ddy.copy_from_slice(dy8);
-        run(&mut m, &mut x, &mut y, &ddx, &ddy);
-        m8.copy_from_slice(&m);
-        x8.copy_from_slice(&x);
-        y8.copy_from_slice(&y);
+    while k + 8 <= inner.end {
+        let (mut m8, mut x8, mut y8) = ([-1f32; 8], [0f32; 8], [0f32; 8]);
+        for c in 0..3 {
+            let r = &row[c][k + off - 1..k + off + 9];
+            let (u, d) = (&up[c][k + off..k + off + 8], &down[c][k + off..k + off + 8]);
+            let (mut dx, mut dy) = ([0f32; 8], [0f32; 8]);
+            for i in 0..8 {
+                dx[i] = r[i + 2] - r[i];
+                dy[i] = d[i] - u[i];
+            }
+            for i in 0..8 {
+                let m = dx[i] * dx[i] + dy[i] * dy[i];
+                let larger = m8[i] < m;
+                m8[i] = if larger { m } else { m8[i] };
+                x8[i] = if larger { dx[i] } else { x8[i] };
+                y8[i] = if larger { dy[i] } else { y8[i] };
+            }
+        }
+        mag[k..k + 8].copy_from_slice(&m8);
+        gx[k..k + 8].copy_from_slice(&x8);
+        gy[k..k + 8].copy_from_slice(&y8);
+        k += 8;
     }
-    run(&mut bm[n..], &mut bx[n..], &mut by[n..], &dx[n..], &dy[n..]);
+    while k < n {
+        (mag[k], gx[k], gy[k]) = one(k);
+        k += 1;
+    }
 }
 
 /// The normalised histogram of the 16×16 block whose top-left pixel is `(bx, by)`.
