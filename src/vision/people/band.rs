@@ -192,9 +192,12 @@ pub(super) fn resize_region(
 /// conversion to bytes vectorises).
 fn blend_rows(out: &mut [u8], top: &[f32], bottom: &[f32], t: f32) {
     let u = 1.0 - t;
+    // The blend of two values in 0–255 plus a half lies in [0, 256), where `as i32` then `as
+    // u8` is the floor, as `as u8` is; the saturating cast to i32 vectorises on SSE2, the one to
+    // u8 does not.
     let blend = |o: &mut [u8], a: &[f32], b: &[f32]| {
         for ((o, &a), &b) in o.iter_mut().zip(a).zip(b) {
-            *o = (a * u + b * t + 0.5) as u8;
+            *o = (a * u + b * t + 0.5) as i32 as u8;
         }
     };
     let n = out.len() / 8 * 8;
@@ -210,4 +213,27 @@ fn blend_rows(out: &mut [u8], top: &[f32], bottom: &[f32], t: f32) {
         o8.copy_from_slice(&o);
     }
     blend(&mut out[n..], &top[n..], &bottom[n..]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rows' blend rounds as `as u8` of it does, value for value, across bytes and weights
+    /// (the extremes and the halves included).
+    #[test]
+    fn blended_rows_round_as_the_cast_to_bytes_does() {
+        let vals: Vec<f32> = (0..=255u8).map(f32::from).collect();
+        let rev: Vec<f32> = vals.iter().rev().copied().collect();
+        for t in [0.0f32, 1e-6, 0.25, 0.5, 0.499_999_97, 0.75, 0.999_999, 1.0] {
+            let mut out = vec![0u8; vals.len()];
+            blend_rows(&mut out, &vals, &rev, t);
+            for (k, &o) in out.iter().enumerate() {
+                let want = (vals[k] * (1.0 - t) + rev[k] * t + 0.5) as u8;
+                assert_eq!(o, want, "value {k}, t {t}");
+            }
+            blend_rows(&mut out, &vals, &vals, t);
+            assert!(out.iter().zip(&vals).all(|(&o, &v)| f32::from(o) == v));
+        }
+    }
 }
