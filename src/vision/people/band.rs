@@ -122,6 +122,18 @@ pub(super) fn standing_height(cam: &Posed, g: CourtPoint, top_v: f64) -> Option<
     Some(0.5 * (lo + hi))
 }
 
+/// Each byte as a float (a table lookup is cheaper than the conversion, which waits on the
+/// register it writes).
+static BYTE_F32: [f32; 256] = {
+    let mut t = [0f32; 256];
+    let mut i = 0;
+    while i < 256 {
+        t[i] = i as f32;
+        i += 1;
+    }
+    t
+};
+
 /// Resize the part `[x0, y0, x0 + w·s, y0 + h·s]` of `img` to `w × h` bilinearly (OpenCV's
 /// `INTER_LINEAR` convention: output pixel centres map to `(x + 0.5)·s − 0.5`). With `spans`,
 /// only the columns `spans[y]` of each row `y` are computed (the rest left black).
@@ -154,7 +166,7 @@ pub(super) fn resize_region(
         for (o, &(i, i1, ux, tx)) in span.chunks_exact_mut(3).zip(&xs[cols.clone()]) {
             let (a, b) = (&r[i..i + 3], &r[i1..i1 + 3]);
             for c in 0..3 {
-                o[c] = f32::from(a[c]) * ux + f32::from(b[c]) * tx;
+                o[c] = BYTE_F32[usize::from(a[c])] * ux + BYTE_F32[usize::from(b[c])] * tx;
             }
         }
     };
