@@ -489,6 +489,31 @@ fn dot(a: &[f32], b: &[f32]) -> f32 {
     acc.iter().sum::<f32>() + tail
 }
 
+/// [`dot`] of `a` with each of four slices at once, each sum worked out exactly as [`dot`] works
+/// it out (the same eight lanes, the same order): `a`'s values are loaded once for the four,
+/// and the four sets of lanes are independent chains of additions.
+fn dot4(a: &[f32], bs: [&[f32]; 4]) -> [f32; 4] {
+    let n = bs.iter().fold(a.len(), |n, b| n.min(b.len()));
+    let whole = n / 8 * 8;
+    let mut acc = [[0f32; 8]; 4];
+    for (j, a8) in a[..whole].chunks_exact(8).enumerate() {
+        for (acc, b) in acc.iter_mut().zip(bs) {
+            let b8 = &b[j * 8..j * 8 + 8];
+            for k in 0..8 {
+                acc[k] += a8[k] * b8[k];
+            }
+        }
+    }
+    std::array::from_fn(|i| {
+        let tail: f32 = a[whole..n]
+            .iter()
+            .zip(&bs[i][whole..n])
+            .map(|(x, y)| x * y)
+            .sum();
+        acc[i].iter().sum::<f32>() + tail
+    })
+}
+
 /// Score the 64×128 windows of one image at a stride of `stride` pixels (a multiple of 8), the
 /// windows `accept(x, y)` lets through only, each block computed once however many windows share
 /// it (OpenCV's block cache). Returns `(x, y, score)` of the windows scoring above `threshold`.
@@ -553,32 +578,42 @@ pub fn scan_windows_with<'a>(
     let (bw, bh) = (bx_hi.saturating_sub(bx_lo), by_hi.saturating_sub(by_lo));
     let mut blocks = vec![0f32; bw * bh * BLOCK_LEN];
     let mut computed = vec![false; bw * bh];
-    for (bx0, by0) in windows {
-        // A window's blocks of one column are consecutive in `blocks`, as its weights are in
-        // the detector: one dot product of 15 blocks per column.
-        let mut sc = svm.bias;
+    // Four windows at a time, each column's weights loaded once for the four (a short last
+    // group repeats its first window and drops the copies' scores).
+    for group in windows.chunks(4) {
+        let four: [(usize, usize); 4] = std::array::from_fn(|i| group[i.min(group.len() - 1)]);
+        let mut sc = [svm.bias; 4];
         for bxi in 0..BLOCKS.0 {
-            let b0 = (bx0 + bxi - bx_lo) * bh + (by0 - by_lo);
-            for byi in 0..BLOCKS.1 {
-                let b = b0 + byi;
-                if !computed[b] {
-                    cells.block(
-                        bx0 + bxi,
-                        by0 + byi,
-                        &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN],
-                    );
-                    computed[b] = true;
+            // A window's blocks of one column are consecutive in `blocks`, as its weights are
+            // in the detector: one dot product of 15 blocks per column.
+            let b0 = four.map(|(bx0, by0)| (bx0 + bxi - bx_lo) * bh + (by0 - by_lo));
+            for (&(bx0, by0), &b0) in four.iter().zip(&b0).take(group.len()) {
+                for byi in 0..BLOCKS.1 {
+                    let b = b0 + byi;
+                    if !computed[b] {
+                        cells.block(
+                            bx0 + bxi,
+                            by0 + byi,
+                            &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN],
+                        );
+                        computed[b] = true;
+                    }
                 }
             }
             let k = bxi * BLOCKS.1 * BLOCK_LEN;
             let n = BLOCKS.1 * BLOCK_LEN;
-            sc += dot(
+            let dots = dot4(
                 &svm.weights[k..k + n],
-                &blocks[b0 * BLOCK_LEN..b0 * BLOCK_LEN + n],
+                b0.map(|b0| &blocks[b0 * BLOCK_LEN..b0 * BLOCK_LEN + n]),
             );
+            for (s, d) in sc.iter_mut().zip(dots) {
+                *s += d;
+            }
         }
-        if sc > threshold {
-            out.push((bx0 * 8, by0 * 8, sc));
+        for (&(bx0, by0), &s) in group.iter().zip(&sc) {
+            if s > threshold {
+                out.push((bx0 * 8, by0 * 8, s));
+            }
         }
     }
     out
