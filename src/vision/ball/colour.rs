@@ -99,12 +99,18 @@ fn classify_rows(
         for (f, px) in pass.iter_mut().zip(row[3 * u0..3 * u1].chunks_exact(3)) {
             *f = pre.pass(px[0], px[1], px[2]);
         }
-        for x in pass
-            .iter()
+        // Sixteen flags at a time: on most rows hardly any pixel passes.
+        let passed = pass
+            .chunks(16)
             .enumerate()
-            .filter(|(_, &f)| f != 0)
-            .map(|(x, _)| x + u0)
-        {
+            .filter(|(_, f16)| f16.iter().fold(0u8, |a, &f| a | f) != 0)
+            .flat_map(|(c, f16)| {
+                f16.iter()
+                    .enumerate()
+                    .filter(|(_, &f)| f != 0)
+                    .map(move |(x, _)| u0 + 16 * c + x)
+            });
+        for x in passed {
             let (i, local) = (y * w + x, r * w + x);
             let px = &row[3 * x..3 * x + 3];
             let (hh, s, v) = hsv([px[0], px[1], px[2]]);
