@@ -59,6 +59,23 @@ fn bench_detection(c: &mut Criterion) {
             ballboy::vision::hog::scan_windows(black_box(&patch), &svm, 8, 0.0, &mut |_, _| true)
         });
     });
+    // The balls on a real broadcast frame (Rome's clay, its first frame calibrated), when the
+    // clips are there.
+    let rome = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/scenes/real_video/artlabss_broadcast_rome-clay");
+    let frame = |name: &str| image::open(rome.join(name)).ok().map(|i| i.to_rgb8());
+    match (frame("0000.jpg"), frame("0060.jpg")) {
+        (Some(first), Some(later)) => {
+            let cam = analyze(&first, &CalibrationOptions::default())
+                .calibration
+                .ok()
+                .map(|c| c.camera);
+            g.bench_function("ball_real_rome_1920x1080", |b| {
+                b.iter(|| detect_balls(black_box(&later), cam.as_ref(), &BallOptions::default()));
+            });
+        }
+        _ => eprintln!("Rome's frames not found under {}: its bench skipped", rome.display()),
+    }
     g.finish();
 }
 
