@@ -56,6 +56,25 @@ impl PreTest {
             & u8::from(64 * u16::from(g - mn) >= self.g_need * d)
             & u8::from(64 * u16::from(r - mn) >= self.r_need * d)
     }
+
+    /// [`Self::pass`] of each pixel of a row of RGB pixels into `out`, sixteen at a time with
+    /// their channels apart (so that the test runs on all sixteen at once).
+    pub(super) fn pass_row(&self, px: &[u8], out: &mut [u8]) {
+        let mut whole = px.chunks_exact(48).zip(out.chunks_exact_mut(16));
+        for (p, f) in &mut whole {
+            let (mut r, mut g, mut b) = ([0u8; 16], [0u8; 16], [0u8; 16]);
+            for k in 0..16 {
+                (r[k], g[k], b[k]) = (p[3 * k], p[3 * k + 1], p[3 * k + 2]);
+            }
+            for k in 0..16 {
+                f[k] = self.pass(r[k], g[k], b[k]);
+            }
+        }
+        let done = px.len() / 48 * 16;
+        for (f, p) in out[done..].iter_mut().zip(px[3 * done..].chunks_exact(3)) {
+            *f = self.pass(p[0], p[1], p[2]);
+        }
+    }
 }
 
 /// Each searched pixel's class in the colour bands (0 = no, 1 = grow band, 2 = seed) and the
@@ -96,9 +115,7 @@ fn classify_rows(
         let y = first + r;
         let (u0, u1) = spans[y];
         let pass = &mut pass[u0..u1];
-        for (f, px) in pass.iter_mut().zip(row[3 * u0..3 * u1].chunks_exact(3)) {
-            *f = pre.pass(px[0], px[1], px[2]);
-        }
+        pre.pass_row(&row[3 * u0..3 * u1], pass);
         // Sixteen flags at a time: on most rows hardly any pixel passes.
         let passed = pass
             .chunks(16)

@@ -469,6 +469,26 @@ mod tests {
         assert_eq!(pre.pass(180, 90, 60), 0, "clay");
     }
 
+    #[test]
+    fn pre_test_of_a_row_is_the_pixels_pre_test() {
+        let pre = PreTest::new(&BallOptions::default());
+        // Every 997th colour of the cube, 87 pixels a row (five runs of sixteen and seven more).
+        let colours: Vec<u8> = (0..(1u32 << 24))
+            .step_by(997)
+            .flat_map(|c| [(c >> 16) as u8, (c >> 8) as u8, c as u8])
+            .collect();
+        let mut n_pass = 0;
+        for row in colours.chunks(3 * 87) {
+            let mut out = vec![9u8; row.len() / 3];
+            pre.pass_row(row, &mut out);
+            for (f, p) in out.iter().zip(row.chunks_exact(3)) {
+                assert_eq!(*f, pre.pass(p[0], p[1], p[2]), "{p:?}");
+                n_pass += usize::from(*f);
+            }
+        }
+        assert!(n_pass > 0);
+    }
+
     /// The contrast stage: a pale cyan-white blob on a blue court (what a broadcast camera makes
     /// of a ball) is found, below every colour ball's score; a line of the same colour is not a
     /// ball, nor is a pale yellow-green blob big enough to be a wall.
