@@ -247,7 +247,21 @@ pub struct Posed {
     camera_from_world: Matrix3<f64>,
 }
 
+/// A posed camera is its camera: its fields, and the methods it has no faster version of.
+impl std::ops::Deref for Posed {
+    type Target = Camera;
+
+    fn deref(&self) -> &Camera {
+        &self.camera
+    }
+}
+
 impl Posed {
+    /// Rotation `world_from_camera` (see [`Camera::world_from_camera`]), as worked out once.
+    pub fn world_from_camera(&self) -> Matrix3<f64> {
+        self.world_from_camera
+    }
+
     /// Project a court-frame point (metres) to a pixel, or `None` when it lies behind the camera.
     pub fn project(&self, p_m: [f64; 3]) -> Option<ImagePoint> {
         let cam = &self.camera;

@@ -192,7 +192,7 @@ pub(super) fn region_moments(
 pub(super) fn colour_ball(
     m: [f64; 6],
     (w, h): (usize, usize),
-    camera: Option<&Camera>,
+    camera: Option<&Posed>,
     opts: &BallOptions,
 ) -> Option<Ball> {
     let [n, sx, sy, sxx, syy, sxy] = m;

@@ -24,6 +24,17 @@ pub(super) fn ring_offsets(r: i32) -> Vec<(i32, i32)> {
     out
 }
 
+/// [`ring_offsets`] of a radius up to 16 px, worked out once.
+fn ring_offsets_of(r: usize) -> std::borrow::Cow<'static, [(i32, i32)]> {
+    use std::sync::OnceLock;
+    static RINGS: OnceLock<Vec<Vec<(i32, i32)>>> = OnceLock::new();
+    let rings = RINGS.get_or_init(|| (0..=16).map(ring_offsets).collect());
+    match rings.get(r) {
+        Some(ring) => std::borrow::Cow::Borrowed(ring),
+        None => std::borrow::Cow::Owned(ring_offsets(r as i32)),
+    }
+}
+
 /// Yellowness (min(R, G) − B) and brightness (R + G + B) of an sRGB pixel.
 pub(super) fn yellow_bright(p: &[u8]) -> (i32, i32) {
     let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
@@ -35,7 +46,7 @@ pub(super) fn yellow_bright(p: &[u8]) -> (i32, i32) {
 /// a ball's size of a ball in `found` are left out.
 pub(super) fn contrast_balls(
     img: &RgbImage,
-    camera: Option<&Camera>,
+    camera: Option<&Posed>,
     opts: &BallOptions,
     found: &[Ball],
     spans: &[(usize, usize)],
@@ -284,7 +295,7 @@ fn ring_test(
 
 /// The colours of the court's surface and of its run-off (medians of a grid of ground points
 /// seen by `cam`; the few that land on lines do not move a median).
-pub(super) fn ground_colours(img: &RgbImage, cam: &Camera) -> Vec<[f64; 3]> {
+pub(super) fn ground_colours(img: &RgbImage, cam: &Posed) -> Vec<[f64; 3]> {
     let (w, h) = (f64::from(img.width()), f64::from(img.height()));
     let mut inside = Vec::new();
     let mut around = Vec::new();
@@ -335,7 +346,7 @@ pub(super) fn ground_colours(img: &RgbImage, cam: &Camera) -> Vec<[f64; 3]> {
 /// one, if that is more. A spot found only as a streak (`streak_only`) is None unless it is one.
 pub(super) fn measure_spot(
     img: &RgbImage,
-    camera: Option<&Camera>,
+    camera: Option<&Posed>,
     grounds: &[[f64; 3]],
     lines: &[Vec<ImagePoint>],
     spot: Spot,
@@ -358,9 +369,9 @@ pub(super) fn measure_spot(
         return None;
     }
     let px = |u: i64, v: i64| img.get_pixel(u as u32, v as u32).0;
-    let ring: Vec<[u8; 3]> = ring_offsets(ring_px as i32)
-        .into_iter()
-        .map(|(dx, dy)| px(cu + i64::from(dx), cv + i64::from(dy)))
+    let ring: Vec<[u8; 3]> = ring_offsets_of(ring_px)
+        .iter()
+        .map(|&(dx, dy)| px(cu + i64::from(dx), cv + i64::from(dy)))
         .collect();
     let on_court = ring_on_court(&ring, grounds)?;
     let mut buf = [Vec::new(), Vec::new(), Vec::new()];

@@ -21,7 +21,7 @@ mod colour;
 mod contrast;
 mod net;
 mod streak;
-use crate::camera::{Camera, ImagePoint};
+use crate::camera::{Camera, ImagePoint, Posed};
 use crate::court::{Court, CourtPoint};
 use crate::vision::colour::{channel_median, differs_from_ground, is_paint};
 use crate::world::BALL_RADIUS_M;
@@ -155,7 +155,7 @@ pub fn ball_states_in(
     balls: &[Ball],
     people_bbox_px: &[[f64; 4]],
 ) -> Vec<BallState> {
-    let grounds = ground_colours(img, cam);
+    let grounds = ground_colours(img, &cam.posed());
     let (w, h) = (img.width() as i32, img.height() as i32);
     ball_states(balls, people_bbox_px)
         .into_iter()
@@ -227,6 +227,9 @@ pub fn hsv(p: [u8; 3]) -> (f32, f32, f32) {
 /// the ground position is filled in.
 pub fn detect_balls(img: &RgbImage, camera: Option<&Camera>, opts: &BallOptions) -> Vec<Ball> {
     let (w, h) = (img.width() as usize, img.height() as usize);
+    // The camera's rotation worked out once for the many rays below.
+    let posed = camera.map(Camera::posed);
+    let camera = posed.as_ref();
     let spans = search_spans(camera, w, h);
     let (class, seeds) = classify_pixels(img, &spans, opts);
     let mut seen = vec![false; w * h];
@@ -261,7 +264,7 @@ const RUNOFF_MARGIN_M: f64 = 2.0;
 /// Where the camera ray through pixel (`u`, `v`) meets the height of a ball's centre, when that
 /// point is over the court or its run-off: a ball (lying, or flying over the court) is seen there,
 /// not in the stands. None elsewhere, and above the horizon.
-fn ball_point(cam: &Camera, u: f64, v: f64) -> Option<[f64; 3]> {
+fn ball_point(cam: &Posed, u: f64, v: f64) -> Option<[f64; 3]> {
     cam.back_project(ImagePoint::new(u, v), BALL_RADIUS_M)
         .filter(|p| CourtPoint::new(p[0], p[1]).within_runoff(RUNOFF_MARGIN_M))
 }
@@ -271,7 +274,7 @@ const SPAN_CELL_PX: usize = 32;
 /// 32-px cells with a corner whose ray meets the ball's centre height within the run-off and its
 /// margin, and the cells next to those (the seen area is convex, so one run per row); without
 /// one, every column.
-fn search_spans(camera: Option<&Camera>, w: usize, h: usize) -> Vec<(usize, usize)> {
+fn search_spans(camera: Option<&Posed>, w: usize, h: usize) -> Vec<(usize, usize)> {
     let Some(cam) = camera else {
         return vec![(0, w); h];
     };
@@ -313,7 +316,7 @@ fn search_spans(camera: Option<&Camera>, w: usize, h: usize) -> Vec<(usize, usiz
 }
 /// Every court line's centre line as seen by `cam`: image points every metre along it (so the
 /// lens's bending is followed), split where a point falls behind the camera.
-fn court_polylines(cam: &Camera) -> Vec<Vec<ImagePoint>> {
+fn court_polylines(cam: &Posed) -> Vec<Vec<ImagePoint>> {
     let mut out = Vec::new();
     for line in crate::court::Court::default().lines() {
         let (a, b) = line.centre_segment();
@@ -347,7 +350,7 @@ fn eccentricity(vxx: f64, vyy: f64, vxy: f64) -> f64 {
     (1.0 - l2 / l1).max(0.0).sqrt()
 }
 /// Distance from the camera to the point `p`, metres.
-fn distance_m(cam: &Camera, p: [f64; 3]) -> f64 {
+fn distance_m(cam: &Posed, p: [f64; 3]) -> f64 {
     ((p[0] - cam.position_m[0]).powi(2)
         + (p[1] - cam.position_m[1]).powi(2)
         + (p[2] - cam.position_m[2]).powi(2))

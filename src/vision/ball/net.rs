@@ -11,7 +11,7 @@ use super::*;
 /// it, ball-sized and not where a court line (`lines`) crosses the tape, is a ball.
 pub(super) fn net_balls(
     img: &RgbImage,
-    cam: &Camera,
+    cam: &Posed,
     grounds: &[[f64; 3]],
     lines: &[Vec<ImagePoint>],
 ) -> Vec<Ball> {
@@ -108,7 +108,7 @@ struct TapeSample {
 
 /// Samples every pixel along the tape's projection between the posts (less 30 cm): None when the
 /// tape is out of view or too short to tell a ball from it.
-fn tape_samples(img: &RgbImage, cam: &Camera) -> Option<Vec<TapeSample>> {
+fn tape_samples(img: &RgbImage, cam: &Posed) -> Option<Vec<TapeSample>> {
     use crate::court::{NET_HEIGHT_CENTRE_M, NET_HEIGHT_POST_M, NET_POST_Y_M};
     let (w, h) = (f64::from(img.width()), f64::from(img.height()));
     let tape = |y: f64| {
