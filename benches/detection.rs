@@ -74,7 +74,10 @@ fn bench_detection(c: &mut Criterion) {
                 b.iter(|| detect_balls(black_box(&later), cam.as_ref(), &BallOptions::default()));
             });
         }
-        _ => eprintln!("Rome's frames not found under {}: its bench skipped", rome.display()),
+        _ => eprintln!(
+            "Rome's frames not found under {}: its bench skipped",
+            rome.display()
+        ),
     }
     g.finish();
 }
