@@ -25,7 +25,7 @@ pub(super) fn ring_offsets(r: i32) -> Vec<(i32, i32)> {
 }
 
 /// [`ring_offsets`] of a radius up to 16 px, worked out once.
-fn ring_offsets_of(r: usize) -> std::borrow::Cow<'static, [(i32, i32)]> {
+pub(super) fn ring_offsets_of(r: usize) -> std::borrow::Cow<'static, [(i32, i32)]> {
     use std::sync::OnceLock;
     static RINGS: OnceLock<Vec<Vec<(i32, i32)>>> = OnceLock::new();
     let rings = RINGS.get_or_init(|| (0..=16).map(ring_offsets).collect());

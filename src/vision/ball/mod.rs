@@ -166,9 +166,9 @@ pub fn ball_states_in(
             }
             let r = (2.5 * b.radius_px).round().max(4.0) as i32;
             let (cu, cv) = (b.pixel[0].round() as i32, b.pixel[1].round() as i32);
-            let ring: Vec<[u8; 3]> = ring_offsets(r)
-                .into_iter()
-                .map(|(dx, dy)| (cu + dx, cv + dy))
+            let ring: Vec<[u8; 3]> = ring_offsets_of(r as usize)
+                .iter()
+                .map(|&(dx, dy)| (cu + dx, cv + dy))
                 .filter(|&(u, v)| u >= 0 && v >= 0 && u < w && v < h)
                 .map(|(u, v)| img.get_pixel(u as u32, v as u32).0)
                 .collect();

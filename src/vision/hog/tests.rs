@@ -17,6 +17,45 @@ fn atan_matches_std() {
 
 /// The interleaved dot product is the plain one (to rounding), at every length's tail and
 /// over the shorter of two lengths.
+/// Four dot products at once are each exactly the one [`dot`] gives (bit for bit: the scan's
+/// scores must not depend on which windows share a group), at every length's tail and over the
+/// shortest of the slices.
+#[test]
+fn dot4_is_four_dots() {
+    let v = |m: usize, k: usize, d: f32| -> Vec<f32> {
+        (0..3780).map(|i| ((i * m % k) as f32 - 40.0) / d).collect()
+    };
+    let (a, b) = (
+        v(37, 101, 7.0),
+        [
+            v(53, 89, 9.0),
+            v(29, 97, 3.0),
+            v(61, 83, 11.0),
+            v(17, 79, 5.0),
+        ],
+    );
+    for (na, nb) in [
+        (540, 540),
+        (3780, 3780),
+        (13, 13),
+        (7, 7),
+        (0, 0),
+        (540, 300),
+        (9, 5),
+    ] {
+        let got = dot4(&a[..na], [&b[0][..nb], &b[1][..nb], &b[2][..], &b[3][..nb]]);
+        let n = na.min(nb);
+        for (i, g) in got.iter().enumerate() {
+            let want = dot(&a[..n], &b[i][..n]);
+            assert_eq!(
+                g.to_bits(),
+                want.to_bits(),
+                "{na}, {nb}, slice {i}: {g} vs {want}"
+            );
+        }
+    }
+}
+
 #[test]
 fn dot_is_the_plain_sum() {
     let a: Vec<f32> = (0..3780)
