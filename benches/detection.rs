@@ -4,6 +4,7 @@
 
 use ballboy::calibration::{analyze, CalibrationOptions};
 use ballboy::sim::{render, RandomSceneOptions, Scene};
+use ballboy::simd::baseline;
 use ballboy::vision::ball::{detect_balls, BallOptions};
 use ballboy::vision::hog::LinearSvm;
 use ballboy::vision::people::{detect_players, PlayerOptions};
@@ -54,11 +55,14 @@ fn bench_detection(c: &mut Criterion) {
     g.bench_function("hog_gradients_256x256", |b| {
         b.iter(|| ballboy::vision::hog::gradients(black_box(&patch)));
     });
-    g.bench_function("hog_scan_256x256", |b| {
-        b.iter(|| {
-            ballboy::vision::hog::scan_windows(black_box(&patch), &svm, 8, 0.0, &mut |_, _| true)
-        });
+    let scan =
+        || ballboy::vision::hog::scan_windows(black_box(&patch), &svm, 8, 0.0, &mut |_, _| true);
+    g.bench_function("hog_scan_256x256", |b| b.iter(scan));
+    // The same two on baseline x86-64 instructions (SSE2), as on a CPU without AVX2.
+    g.bench_function("hog_gradients_256x256_baseline", |b| {
+        b.iter(|| baseline(|| ballboy::vision::hog::gradients(black_box(&patch))));
     });
+    g.bench_function("hog_scan_256x256_baseline", |b| b.iter(|| baseline(scan)));
     // The balls on a real broadcast frame (Rome's clay, its first frame calibrated), when the
     // clips are there.
     let rome = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

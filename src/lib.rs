@@ -16,7 +16,7 @@
 //!
 //! Layers (`docs/ARCHITECTURE.md` draws them; a module imports only from below):
 //! - ground floor: [`court`], [`world`], [`geometry`], [`backoff`], [`par`] (a map over the
-//!   cores), [`camera`];
+//!   cores), [`simd`] (the hot loops on the CPU's widest instructions), [`camera`];
 //! - core: [`vision`], [`calibration`], [`planning`], [`robot`], and [`retrieval`], the one
 //!   retrieval loop. They know nothing of egui, serial ports, threads or clocks;
 //! - edges: [`sim`] (renderer and closed-loop simulator), [`link`] (serial transport, the
@@ -40,6 +40,7 @@ pub mod planning;
 pub mod retrieval;
 pub mod robot;
 pub mod sim;
+pub mod simd;
 pub mod source;
 pub mod vision;
 pub mod world;

@@ -45,7 +45,7 @@ impl PreTest {
     }
 
     /// 1 when the pixel may pass a rule, 0 when it cannot.
-    #[inline]
+    #[inline(always)]
     pub(super) fn pass(&self, r: u8, g: u8, b: u8) -> u8 {
         let mx = r.max(g).max(b);
         let mn = r.min(g).min(b);
@@ -59,6 +59,7 @@ impl PreTest {
 
     /// [`Self::pass`] of each pixel of a row of RGB pixels into `out`, sixteen at a time with
     /// their channels apart (so that the test runs on all sixteen at once).
+    #[inline(always)]
     pub(super) fn pass_row(&self, px: &[u8], out: &mut [u8]) {
         let mut whole = px.chunks_exact(48).zip(out.chunks_exact_mut(16));
         for (p, f) in &mut whole {
@@ -115,7 +116,10 @@ fn classify_rows(
         let y = first + r;
         let (u0, u1) = spans[y];
         let pass = &mut pass[u0..u1];
-        pre.pass_row(&row[3 * u0..3 * u1], pass);
+        crate::simd::fast(
+            #[inline(always)]
+            || pre.pass_row(&row[3 * u0..3 * u1], pass),
+        );
         // Sixteen flags at a time: on most rows hardly any pixel passes.
         let passed = pass
             .chunks(16)

@@ -36,6 +36,7 @@ pub(super) fn ring_offsets_of(r: usize) -> std::borrow::Cow<'static, [(i32, i32)
 }
 
 /// Yellowness (min(R, G) − B) and brightness (R + G + B) of an sRGB pixel.
+#[inline(always)]
 pub(super) fn yellow_bright(p: &[u8]) -> (i32, i32) {
     let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
     (r.min(g) - b, r + g + b)
@@ -159,18 +160,23 @@ impl HalfGrid<'_> {
         let parts = crate::par::map_row_bands(hh, |rows| {
             let (r0, r1) = (rows.start, rows.end);
             let mut part = [vec![0i16; hw * (r1 - r0)], vec![0i16; hw * (r1 - r0)]];
-            for y in 2 * r0..2 * r1 {
-                let (x0, x1) = self.span(y / 2, self.margin);
-                let row = &raw[(y * w + 2 * x0) * 3..(y * w + 2 * x1) * 3];
-                let base = (y / 2 - r0) * hw + x0;
-                let [yel, lum] = &mut part;
-                for (x, px) in row.chunks_exact(6).enumerate() {
-                    let (y0, l0) = yellow_bright(&px[..3]);
-                    let (y1, l1) = yellow_bright(&px[3..]);
-                    yel[base + x] += (y0 + y1) as i16;
-                    lum[base + x] += (l0 + l1) as i16;
-                }
-            }
+            crate::simd::fast(
+                #[inline(always)]
+                || {
+                    for y in 2 * r0..2 * r1 {
+                        let (x0, x1) = self.span(y / 2, self.margin);
+                        let row = &raw[(y * w + 2 * x0) * 3..(y * w + 2 * x1) * 3];
+                        let base = (y / 2 - r0) * hw + x0;
+                        let [yel, lum] = &mut part;
+                        for (x, px) in row.chunks_exact(6).enumerate() {
+                            let (y0, l0) = yellow_bright(&px[..3]);
+                            let (y1, l1) = yellow_bright(&px[3..]);
+                            yel[base + x] += (y0 + y1) as i16;
+                            lum[base + x] += (l0 + l1) as i16;
+                        }
+                    }
+                },
+            );
             part
         });
         let mut planes = [Vec::with_capacity(hw * hh), Vec::with_capacity(hw * hh)];
@@ -218,16 +224,21 @@ impl HalfGrid<'_> {
                 // A cheap necessary test, vectorised along the row: some ring's left and right
                 // samples are both darker by the threshold.
                 best.fill(i16::MIN);
-                for &r in &RING_RADII {
-                    let r = r as usize;
-                    let n = hw - 2 * r;
-                    let (left, mid, right) = (&row[..n], &row[r..r + n], &row[2 * r..]);
-                    for (((b, &l), &m), &rr) in
-                        best[r..r + n].iter_mut().zip(left).zip(mid).zip(right)
-                    {
-                        *b = (*b).max(m.saturating_sub(l.max(rr)));
-                    }
-                }
+                crate::simd::fast(
+                    #[inline(always)]
+                    || {
+                        for &r in &RING_RADII {
+                            let r = r as usize;
+                            let n = hw - 2 * r;
+                            let (left, mid, right) = (&row[..n], &row[r..r + n], &row[2 * r..]);
+                            for (((b, &l), &m), &rr) in
+                                best[r..r + n].iter_mut().zip(left).zip(mid).zip(right)
+                            {
+                                *b = (*b).max(m.saturating_sub(l.max(rr)));
+                            }
+                        }
+                    },
+                );
                 for (x, &b) in best.iter().enumerate().take(x1).skip(x0) {
                     if b < t {
                         continue;

@@ -58,8 +58,25 @@ fn place_weights() -> &'static [[f32; 4]; 8] {
 }
 
 /// The four quarters of the 8×8 cell whose top-left pixel is `(x0, y0)` in gradients stored row
-/// by row, `stride` pixels a row.
+/// by row, `stride` pixels a row (on the CPU's widest instructions: a function of its own on
+/// baseline ones, where inlined into a loop over cells it spilled its sums and ran at half the
+/// speed).
 pub(super) fn cell_quarters(
+    weights: &[[f32; 2]],
+    bins: &[[u8; 2]],
+    stride: usize,
+    x0: usize,
+    y0: usize,
+) -> Quarters {
+    crate::simd::fast(
+        #[inline(always)]
+        || quarters_of(weights, bins, stride, x0, y0),
+    )
+}
+
+/// [`cell_quarters`], inlined where it is called.
+#[inline(always)]
+fn quarters_of(
     weights: &[[f32; 2]],
     bins: &[[u8; 2]],
     stride: usize,
@@ -196,35 +213,40 @@ pub(super) struct Cells {
 impl Cells {
     /// The cells of `level` (a grid `cols` wide, cell `(cx, cy)` at pixel `(8 cx, 8 cy)`) marked
     /// in `need`, row by row. Each row of cells has its gradients worked out once, over the
-    /// columns from its first needed cell to its last.
+    /// columns from its first needed cell to its last (on the CPU's widest instructions).
     pub(super) fn new(level: &RgbImage, need: &[bool], cols: usize) -> Self {
         let mut slot = vec![0u32; need.len()];
         let mut quarters = Vec::with_capacity(need.iter().filter(|&&n| n).count());
         let (mut weights, mut bins) = (Vec::new(), Vec::new());
         let mut scratch = Scratch::default();
-        for (cy, row, cells) in needed_rows(need, cols) {
-            let span = cells.len() * 8;
-            weights.resize(8 * span, [0f32; 2]);
-            bins.resize(8 * span, [0u8; 2]);
-            gradients_of(
-                level,
-                cy * 8..cy * 8 + 8,
-                cells.start * 8..cells.end * 8,
-                &mut weights,
-                &mut bins,
-                &mut scratch,
-            );
-            for cx in cells.clone().filter(|&cx| row[cx]) {
-                slot[cy * cols + cx] = quarters.len() as u32;
-                quarters.push(cell_quarters(
-                    &weights,
-                    &bins,
-                    span,
-                    (cx - cells.start) * 8,
-                    0,
-                ));
-            }
-        }
+        crate::simd::fast(
+            #[inline(always)]
+            || {
+                for (cy, row, cells) in needed_rows(need, cols) {
+                    let span = cells.len() * 8;
+                    weights.resize(8 * span, [0f32; 2]);
+                    bins.resize(8 * span, [0u8; 2]);
+                    gradients_of(
+                        level,
+                        cy * 8..cy * 8 + 8,
+                        cells.start * 8..cells.end * 8,
+                        &mut weights,
+                        &mut bins,
+                        &mut scratch,
+                    );
+                    for cx in cells.clone().filter(|&cx| row[cx]) {
+                        slot[cy * cols + cx] = quarters.len() as u32;
+                        quarters.push(cell_quarters(
+                            &weights,
+                            &bins,
+                            span,
+                            (cx - cells.start) * 8,
+                            0,
+                        ));
+                    }
+                }
+            },
+        );
         Self {
             cols,
             slot,

@@ -27,6 +27,7 @@ pub const DESCRIPTOR_LEN: usize = BLOCKS.0 * BLOCKS.1 * BLOCK_LEN;
 /// OpenCV's `fastAtan2`-style polynomial arctangent (degrees, 0–360), which its `cartToPolar`
 /// uses; matching it keeps the bin weights identical. Written with selects, not branches, so
 /// that the loop calling it vectorises.
+#[inline(always)]
 fn atan2_deg(y: f32, x: f32) -> f32 {
     const P1: f32 = 0.999_787_84 * (180.0 / std::f32::consts::PI);
     const P3: f32 = -0.325_808_4 * (180.0 / std::f32::consts::PI);
@@ -85,7 +86,10 @@ pub fn gradients(img: &RgbImage) -> Gradients {
     let mut weights = vec![[0f32; 2]; w * h];
     let mut bins = vec![[0u8; 2]; w * h];
     let mut scratch = Scratch::default();
-    gradients_of(img, 0..h, 0..w, &mut weights, &mut bins, &mut scratch);
+    crate::simd::fast(
+        #[inline(always)]
+        || gradients_of(img, 0..h, 0..w, &mut weights, &mut bins, &mut scratch),
+    );
     Gradients {
         width: w,
         height: h,
@@ -112,6 +116,7 @@ type RowKey = (usize, usize, usize);
 /// The gradients of the pixels `cols` of the rows `rows` of an image (its borders reflected as
 /// OpenCV's `BORDER_REFLECT_101`, so each pixel's gradient is the one [`gradients`] gives it),
 /// row by row into `weights` and `bins` (`rows.len() × cols.len()` each).
+#[inline(always)]
 fn gradients_of(
     img: &RgbImage,
     rows: std::ops::Range<usize>,
@@ -184,6 +189,7 @@ fn gradients_of(
 /// The gamma-corrected planes (square roots of the values) of one row of RGB pixels, blue
 /// first (OpenCV's order decides ties between channels), looked up in a table of the 256 square
 /// roots (each exactly the `sqrt` it replaces).
+#[inline(always)]
 fn gamma_row(px: &[u8], planes: &mut [Vec<f32>; 3]) {
     use std::sync::OnceLock;
     static ROOTS: OnceLock<[f32; 256]> = OnceLock::new();
@@ -204,6 +210,7 @@ fn gamma_row(px: &[u8], planes: &mut [Vec<f32>; 3]) {
 /// One row's bins and weights from the kept gradients `(bdx, bdy)` and their squared magnitudes
 /// `bmag`, eight pixels at a time (on fixed-size arrays the arctangent, the bin arithmetic and
 /// its integer selects vectorise).
+#[inline(always)]
 fn bin_row(wrow: &mut [[f32; 2]], brow: &mut [[u8; 2]], bmag: &[f32], bdx: &[f32], bdy: &[f32]) {
     // Floats only, no float-to-integer casts (Rust's saturating `as` stays scalar on SSE2):
     // 2²³ added to a float below it rounds it to an integer, and an integer below 2²³ plus 2²³
@@ -268,6 +275,7 @@ fn bin_row(wrow: &mut [[f32; 2]], brow: &mut [[u8; 2]], bmag: &[f32], bdx: &[f32
 /// `inner` (reflect-101 makes a border pixel's neighbours across the same pixel). Eight pixels
 /// at a time in registers, the three channels together (the selects vectorise on fixed-size
 /// arrays).
+#[inline(always)]
 fn strongest_gradient(
     [mag, gx, gy]: [&mut [f32]; 3],
     [row, up, down]: [[&[f32]; 3]; 3],
@@ -492,6 +500,7 @@ fn dot(a: &[f32], b: &[f32]) -> f32 {
 /// [`dot`] of `a` with each of four slices at once, each sum worked out exactly as [`dot`] works
 /// it out (the same eight lanes, the same order): `a`'s values are loaded once for the four,
 /// and the four sets of lanes are independent chains of additions.
+#[inline(always)]
 fn dot4(a: &[f32], bs: [&[f32]; 4]) -> [f32; 4] {
     let n = bs.iter().fold(a.len(), |n, b| n.min(b.len()));
     let whole = n / 8 * 8;
@@ -579,43 +588,50 @@ pub fn scan_windows_with<'a>(
     let mut blocks = vec![0f32; bw * bh * BLOCK_LEN];
     let mut computed = vec![false; bw * bh];
     // Four windows at a time, each column's weights loaded once for the four (a short last
-    // group repeats its first window and drops the copies' scores).
-    for group in windows.chunks(4) {
-        let four: [(usize, usize); 4] = std::array::from_fn(|i| group[i.min(group.len() - 1)]);
-        let mut sc = [svm.bias; 4];
-        for bxi in 0..BLOCKS.0 {
-            // A window's blocks of one column are consecutive in `blocks`, as its weights are
-            // in the detector: one dot product of 15 blocks per column.
-            let b0 = four.map(|(bx0, by0)| (bx0 + bxi - bx_lo) * bh + (by0 - by_lo));
-            for (&(bx0, by0), &b0) in four.iter().zip(&b0).take(group.len()) {
-                for byi in 0..BLOCKS.1 {
-                    let b = b0 + byi;
-                    if !computed[b] {
-                        cells.block(
-                            bx0 + bxi,
-                            by0 + byi,
-                            &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN],
-                        );
-                        computed[b] = true;
+    // group repeats its first window and drops the copies' scores), on the CPU's widest
+    // instructions (eight lanes of a dot product are one AVX2 register).
+    crate::simd::fast(
+        #[inline(always)]
+        || {
+            for group in windows.chunks(4) {
+                let four: [(usize, usize); 4] =
+                    std::array::from_fn(|i| group[i.min(group.len() - 1)]);
+                let mut sc = [svm.bias; 4];
+                for bxi in 0..BLOCKS.0 {
+                    // A window's blocks of one column are consecutive in `blocks`, as its
+                    // weights are in the detector: one dot product of 15 blocks per column.
+                    let b0 = four.map(|(bx0, by0)| (bx0 + bxi - bx_lo) * bh + (by0 - by_lo));
+                    for (&(bx0, by0), &b0) in four.iter().zip(&b0).take(group.len()) {
+                        for byi in 0..BLOCKS.1 {
+                            let b = b0 + byi;
+                            if !computed[b] {
+                                cells.block(
+                                    bx0 + bxi,
+                                    by0 + byi,
+                                    &mut blocks[b * BLOCK_LEN..(b + 1) * BLOCK_LEN],
+                                );
+                                computed[b] = true;
+                            }
+                        }
+                    }
+                    let k = bxi * BLOCKS.1 * BLOCK_LEN;
+                    let n = BLOCKS.1 * BLOCK_LEN;
+                    let dots = dot4(
+                        &svm.weights[k..k + n],
+                        b0.map(|b0| &blocks[b0 * BLOCK_LEN..b0 * BLOCK_LEN + n]),
+                    );
+                    for (s, d) in sc.iter_mut().zip(dots) {
+                        *s += d;
+                    }
+                }
+                for (&(bx0, by0), &s) in group.iter().zip(&sc) {
+                    if s > threshold {
+                        out.push((bx0 * 8, by0 * 8, s));
                     }
                 }
             }
-            let k = bxi * BLOCKS.1 * BLOCK_LEN;
-            let n = BLOCKS.1 * BLOCK_LEN;
-            let dots = dot4(
-                &svm.weights[k..k + n],
-                b0.map(|b0| &blocks[b0 * BLOCK_LEN..b0 * BLOCK_LEN + n]),
-            );
-            for (s, d) in sc.iter_mut().zip(dots) {
-                *s += d;
-            }
-        }
-        for (&(bx0, by0), &s) in group.iter().zip(&sc) {
-            if s > threshold {
-                out.push((bx0 * 8, by0 * 8, s));
-            }
-        }
-    }
+        },
+    );
     out
 }
 

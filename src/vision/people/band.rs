@@ -172,36 +172,42 @@ pub(super) fn resize_region(
     };
     let mut top = ((usize::MAX, 0, 0), vec![0f32; w * 3]);
     let mut bottom = ((usize::MAX, 0, 0), vec![0f32; w * 3]);
-    for y in 0..h {
-        let cols = spans.map_or(0..w, |sp| sp[y].start..sp[y].end.min(w));
-        if cols.start >= cols.end {
-            continue;
-        }
-        let fy = (y0 + (y as f64 + 0.5) * s - 0.5).clamp(0.0, (ih - 1) as f64);
-        let j = (fy.floor() as usize).min(ih - 1);
-        let (j1, ty) = ((j + 1).min(ih - 1), (fy - j as f64) as f32);
-        let (kt, kb) = ((j, cols.start, cols.end), (j1, cols.start, cols.end));
-        if top.0 != kt {
-            if bottom.0 == kt {
-                std::mem::swap(&mut top, &mut bottom);
-            } else {
-                across(j, &cols, &mut top.1);
-                top.0 = kt;
+    crate::simd::fast(
+        #[inline(always)]
+        || {
+            for y in 0..h {
+                let cols = spans.map_or(0..w, |sp| sp[y].start..sp[y].end.min(w));
+                if cols.start >= cols.end {
+                    continue;
+                }
+                let fy = (y0 + (y as f64 + 0.5) * s - 0.5).clamp(0.0, (ih - 1) as f64);
+                let j = (fy.floor() as usize).min(ih - 1);
+                let (j1, ty) = ((j + 1).min(ih - 1), (fy - j as f64) as f32);
+                let (kt, kb) = ((j, cols.start, cols.end), (j1, cols.start, cols.end));
+                if top.0 != kt {
+                    if bottom.0 == kt {
+                        std::mem::swap(&mut top, &mut bottom);
+                    } else {
+                        across(j, &cols, &mut top.1);
+                        top.0 = kt;
+                    }
+                }
+                if bottom.0 != kb {
+                    across(j1, &cols, &mut bottom.1);
+                    bottom.0 = kb;
+                }
+                let (a, b) = (cols.start * 3, cols.end * 3);
+                let row = &mut out[y * w * 3..(y + 1) * w * 3];
+                blend_rows(&mut row[a..b], &top.1[a..b], &bottom.1[a..b], ty);
             }
-        }
-        if bottom.0 != kb {
-            across(j1, &cols, &mut bottom.1);
-            bottom.0 = kb;
-        }
-        let (a, b) = (cols.start * 3, cols.end * 3);
-        let row = &mut out[y * w * 3..(y + 1) * w * 3];
-        blend_rows(&mut row[a..b], &top.1[a..b], &bottom.1[a..b], ty);
-    }
+        },
+    );
     RgbImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
 }
 
 /// `out = round(top·(1 − t) + bottom·t)`, eight values at a time (on fixed-size arrays the
 /// conversion to bytes vectorises).
+#[inline(always)]
 fn blend_rows(out: &mut [u8], top: &[f32], bottom: &[f32], t: f32) {
     let u = 1.0 - t;
     // The blend of two values in 0–255 plus a half lies in [0, 256), where `as i32` then `as
