@@ -22,12 +22,17 @@ thread_local! {
 /// [`baseline`]).
 #[inline(always)]
 pub fn fast<R>(f: impl FnOnce() -> R) -> R {
-    static ARCH: OnceLock<pulp::Arch> = OnceLock::new();
     if BASELINE.get() {
         pulp::Arch::Scalar.dispatch(f)
     } else {
-        ARCH.get_or_init(pulp::Arch::new).dispatch(f)
+        arch().dispatch(f)
     }
+}
+
+/// The instruction set this CPU offers, detected once.
+fn arch() -> pulp::Arch {
+    static ARCH: OnceLock<pulp::Arch> = OnceLock::new();
+    *ARCH.get_or_init(pulp::Arch::new)
 }
 
 /// `f()` with every [`fast`] it calls on this thread run on baseline x86-64 instructions (work
@@ -46,7 +51,7 @@ pub fn baseline<R>(f: impl FnOnce() -> R) -> R {
 
 /// Whether this CPU runs [`fast`]'s code on AVX2 (x86-64-v3).
 pub fn wide() -> bool {
-    !matches!(pulp::Arch::new(), pulp::Arch::Scalar)
+    !matches!(arch(), pulp::Arch::Scalar)
 }
 
 #[cfg(test)]

@@ -17,15 +17,15 @@ use ballboy::vision::player_tracker::{PlayerTracker, TrackerConfig};
 use image::RgbImage;
 
 /// `f()` on a pool of one thread, once as it runs and once on baseline instructions: both
-/// results, as their debug text (equal text is equal bits: floats print exactly).
-fn both<R: std::fmt::Debug>(f: impl Fn() -> R + Sync) -> (String, String) {
+/// results as their debug text (equal text is equal bits: floats print exactly), and the first.
+fn both<R: std::fmt::Debug + Send>(f: impl Fn() -> R + Sync) -> (String, String, R) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .expect("a one-thread pool");
-    let fast = pool.install(|| format!("{:?}", f()));
+    let fast = pool.install(&f);
     let slow = pool.install(|| baseline(|| format!("{:?}", f())));
-    (fast, slow)
+    (format!("{fast:?}"), slow, fast)
 }
 
 /// Everything the frame goes through: the gradients, the players found with the camera and on
@@ -62,12 +62,7 @@ fn check_frame(name: &str, img: &RgbImage, cam: &Camera, svm: &LinearSvm) -> usi
             .collect::<Vec<_>>()
     });
     assert_eq!(tracked.0, tracked.1, "{name}: tracked people");
-    let mut t = PlayerTracker::new(*cam, TrackerConfig::default());
-    frames
-        .iter()
-        .map(|f| t.step(f, 1.0 / 15.0, svm).len())
-        .last()
-        .unwrap_or(0)
+    tracked.2.last().map_or(0, Vec::len)
 }
 
 #[test]

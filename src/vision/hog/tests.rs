@@ -15,8 +15,6 @@ fn atan_matches_std() {
     }
 }
 
-/// The interleaved dot product is the plain one (to rounding), at every length's tail and
-/// over the shorter of two lengths.
 /// Four dot products at once are each exactly the one [`dot`] gives (bit for bit: the scan's
 /// scores must not depend on which windows share a group), at every length's tail and over the
 /// shortest of the slices.
@@ -56,6 +54,8 @@ fn dot4_is_four_dots() {
     }
 }
 
+/// The interleaved dot product is the plain one (to rounding), at every length's tail and
+/// over the shorter of two lengths.
 #[test]
 fn dot_is_the_plain_sum() {
     let a: Vec<f32> = (0..3780)
